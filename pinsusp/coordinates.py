@@ -1,0 +1,205 @@
+"""Map between Pinocchio's joint configuration and the report's coordinates.
+
+The report's q (MPS 11, DWB 14; names in :mod:`pinsusp.report`) contains the
+Pinocchio joints up to constant offsets (theta, l2, s, beta, gamma, psi, l8,
+delta1, delta2), the knuckle orientation as Rodrigues parameters c, and the
+contact-point displacement (x, y, z).  :class:`ReportChart` holds the design
+values that link the two; it is derived from the design-pose hardpoints alone,
+so a hardpoint file gets the same chart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from . import report
+from .geometry import SuspensionGeometry, chain_axes
+
+__all__ = [
+    "ReportChart",
+    "make_chart",
+    "report_q",
+    "pin_q",
+    "knuckle_rotation",
+    "euler_xyz_angles",
+]
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+@dataclass(frozen=True)
+class ReportChart:
+    """Design values and joint indices linking Pinocchio q and the report's q.
+
+    Attributes:
+        kind: suspension kind.
+        names: report coordinate names.
+        design_q: the report coordinates of the design pose.
+        r2_design: knuckle frame {2} at the design pose (columns X2, Y2, Z2 in {0}).
+        chain_basis: columns a1, a2, a3 of the knuckle's 3-revolute chain.
+        chain_joints: names of the chain's joints (tilt a, tilt b, spin).
+        knuckle_joint: name of the joint that carries the knuckle body.
+        offsets: report name -> (Pinocchio joint name, design value): the
+            report coordinate is the joint value plus the design value.
+        p8_reference: contact point from which (x, y, z) are measured ({0}, m).
+    """
+
+    kind: str
+    names: tuple[str, ...]
+    design_q: np.ndarray
+    r2_design: np.ndarray
+    chain_basis: np.ndarray
+    chain_joints: tuple[str, str, str]
+    knuckle_joint: str
+    offsets: dict[str, tuple[str, float]]
+    p8_reference: np.ndarray
+
+
+def make_chart(geom: SuspensionGeometry) -> ReportChart:
+    """Derive the report chart of a suspension from its design-pose hardpoints."""
+    hp = {k: np.asarray(v, dtype=float) for k, v in geom.hardpoints.items()}
+    kind = geom.kind
+    p1 = hp["p1"]
+    theta = float(np.arctan2(p1[1] - hp["o1"][1], p1[0] - hp["o1"][0]))
+    top = hp["o2"] if kind == "macpherson" else hp["p2"]
+    x2 = _unit(top - p1)
+    arm = hp["p4"] - hp["p3"]
+    y2 = _unit(arm - np.dot(arm, x2) * x2)
+    r2 = np.column_stack([x2, y2, np.cross(x2, y2)])
+    c = report.rodrigues_from_matrix(r2)
+    rod = _unit(hp["p4"] - hp["p5"])
+    gamma = float(np.arcsin(np.clip(rod[1], -1.0, 1.0)))
+    beta = float(np.arctan2(-rod[2], rod[0]))
+    xyz = hp["p8"] - np.asarray(geom.p8_reference)
+    vals = {"theta": theta, "c1": c[0], "c2": c[1], "c3": c[2], "s": 0.0,
+            "x": xyz[0], "y": xyz[1], "z": xyz[2], "beta": beta, "gamma": gamma}  # fmt: skip
+    offsets = {
+        "theta": ("lower_arm_theta", theta),
+        "s": ("rack_s", 0.0),
+        "beta": ("tie_rod_beta", beta),
+        "gamma": ("tie_rod_gamma", gamma),
+    }
+    if kind == "macpherson":
+        l2 = float(np.linalg.norm(hp["o2"] - p1))
+        vals["l2"] = l2
+        offsets["l2"] = ("strut_l2", l2)
+        chain = ("strut_tilt_a", "strut_tilt_b", "strut_spin")
+        knuckle_joint = "strut_l2"
+    else:
+        r1 = np.array(geom.upper_arm_frame)
+        d = r1.T @ (hp["p2"] - hp["o2"])
+        psi = float(np.arctan2(d[1], d[0]))
+        u = _unit(hp["o3"] - hp["p7"])
+        l8 = float(np.linalg.norm(hp["o3"] - hp["p7"]))
+        d1 = float(np.arctan2(u[2], u[1]))
+        d2 = float(np.arctan2(np.hypot(u[1], u[2]), u[0]))
+        vals.update(psi=psi, l8=l8, delta1=d1, delta2=d2)
+        offsets.update(
+            psi=("upper_arm_psi", psi),
+            l8=("leg_l8", l8),
+            delta1=("leg_delta1", d1),
+            delta2=("leg_delta2", d2),
+        )
+        chain = ("knuckle_tilt_a", "knuckle_tilt_b", "knuckle_spin")
+        knuckle_joint = "knuckle_spin"
+    names = report.coordinate_names(kind)
+    basis = np.column_stack(chain_axes(x2))
+    return ReportChart(
+        kind=kind,
+        names=names,
+        design_q=np.array([vals[n] for n in names]),
+        r2_design=r2,
+        chain_basis=basis,
+        chain_joints=chain,
+        knuckle_joint=knuckle_joint,
+        offsets=offsets,
+        p8_reference=np.asarray(geom.p8_reference, dtype=float),
+    )
+
+
+def euler_xyz_angles(r: np.ndarray) -> np.ndarray:
+    """Angles (a1, a2, a3) with r = Rx(a1) Ry(a2) Rz(a3), a2 in [-pi/2, pi/2]."""
+    a2 = np.arctan2(r[0, 2], np.hypot(r[0, 0], r[0, 1]))
+    a1 = np.arctan2(-r[1, 2], r[2, 2])
+    a3 = np.arctan2(-r[0, 1], r[0, 0])
+    return np.array([a1, a2, a3])
+
+
+def knuckle_rotation(susp, data, q: np.ndarray, *, kinematics_done: bool = False) -> np.ndarray:
+    """Knuckle frame {2} in {0}: 0_2R (columns X2, Y2, Z2).
+
+    Args:
+        susp: the suspension.
+        data: its :class:`~pinsusp.model.SuspensionData`.
+        q: Pinocchio configuration.
+        kinematics_done: ``forwardKinematics`` at q has already been run.
+    """
+    if not kinematics_done:
+        pin.forwardKinematics(susp.model, data.pin, q)
+    jid = susp.model.getJointId(susp.chart.knuckle_joint)
+    return susp.iso_R_frame0.T @ data.pin.oMi[jid].rotation @ susp.chart.r2_design
+
+
+def report_q(susp, data, q: np.ndarray) -> np.ndarray:
+    """The report's coordinates of a Pinocchio configuration.
+
+    Rodrigues parameters are infinite (``+-inf``) at a 180-degree knuckle
+    rotation; they are never clipped.
+
+    Args:
+        susp: the suspension.
+        data: its workspace.
+        q: Pinocchio configuration (nq).
+
+    Returns:
+        Report coordinates in the report's order (MPS 11, DWB 14).
+    """
+    ch = susp.chart
+    model = susp.model
+    pin.forwardKinematics(model, data.pin, q)
+    fid = susp.frames["p8"]
+    pin.updateFramePlacement(model, data.pin, fid)
+    p8 = susp.to_frame0(data.pin.oMf[fid].translation)
+    c = report.rodrigues_from_matrix(knuckle_rotation(susp, data, q, kinematics_done=True))
+    xyz = p8 - ch.p8_reference
+    vals = {"c1": c[0], "c2": c[1], "c3": c[2], "x": xyz[0], "y": xyz[1], "z": xyz[2]}
+    for rname, (jname, design) in ch.offsets.items():
+        vals[rname] = design + q[susp.joint_q[jname]]
+    return np.array([vals[n] for n in ch.names])
+
+
+def pin_q(susp, q_report, q_ref: np.ndarray | None = None) -> np.ndarray:
+    """Pinocchio configuration of a report configuration.
+
+    (x, y, z) are functions of the others and are not used.  The knuckle
+    chain's spin angle is taken on the 2 pi branch closest to ``q_ref``.
+
+    Args:
+        susp: the suspension.
+        q_report: report coordinates, the report's order.
+        q_ref: a Pinocchio configuration to unwrap the spin against
+            (default: the design pose).
+    """
+    ch = susp.chart
+    vals = dict(zip(ch.names, np.asarray(q_report, dtype=float), strict=True))
+    q = np.zeros(susp.model.nq) if q_ref is None else np.array(q_ref, dtype=float)
+    for rname, (jname, design) in ch.offsets.items():
+        q[susp.joint_q[jname]] = vals[rname] - design
+    r2 = report.rodrigues((vals["c1"], vals["c2"], vals["c3"]))
+    r_link = r2 @ ch.r2_design.T
+    if ch.kind == "double_wishbone":
+        r_link = report.rot_z(q[susp.joint_q["lower_arm_theta"]]).T @ r_link
+    b = ch.chain_basis
+    angles = euler_xyz_angles(b.T @ r_link @ b)
+    i_spin = susp.joint_q[ch.chain_joints[2]]
+    ref = 0.0 if q_ref is None else float(q_ref[i_spin])
+    angles[2] += 2 * np.pi * np.round((ref - angles[2]) / (2 * np.pi))
+    for jname, a in zip(ch.chain_joints, angles, strict=True):
+        q[susp.joint_q[jname]] = a
+    return q

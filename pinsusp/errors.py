@@ -1,0 +1,69 @@
+"""The exception hierarchy for user-facing errors.
+
+Every error that a user can cause (a bad model name, an unreachable pose, a
+bad time step, a malformed file) or that a run can meet (a diverging
+integration) is a :class:`PinsuspError`.  The command line turns
+:class:`InputError` subclasses into exit code 2 and every other
+:class:`PinsuspError` into exit code 1, each with a one-line message.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "PinsuspError",
+    "InputError",
+    "UnknownModelError",
+    "ModelFileError",
+    "UnreachableError",
+    "SimulationError",
+    "DivergenceError",
+    "SingularityError",
+]
+
+
+class PinsuspError(Exception):
+    """Base class of every error pinsusp raises on purpose."""
+
+
+class InputError(PinsuspError, ValueError):
+    """A value given by the user is invalid (exit code 2 on the command line)."""
+
+
+class UnknownModelError(InputError, KeyError):
+    """A model name is not in the registry and is not a readable hardpoint file."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class ModelFileError(InputError):
+    """A hardpoint, CSV or URDF file is missing, unreadable or malformed."""
+
+
+class UnreachableError(InputError):
+    """No configuration on the assembly branch reaches the requested (s, y)."""
+
+    def __init__(self, message: str, *, s: float, y: float) -> None:
+        super().__init__(message)
+        self.s = s
+        self.y = y
+
+
+class SimulationError(PinsuspError, RuntimeError):
+    """A simulation could not be completed (exit code 1 on the command line).
+
+    Attributes:
+        t: simulation time (s) at which the run stopped, if known.
+    """
+
+    def __init__(self, message: str, *, t: float | None = None) -> None:
+        super().__init__(message)
+        self.t = t
+
+
+class DivergenceError(SimulationError):
+    """The state became non-finite or a residual exploded."""
+
+
+class SingularityError(SimulationError):
+    """The actuator coordinates (s, y) stop being coordinates (dead centre)."""

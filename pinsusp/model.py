@@ -1,0 +1,226 @@
+"""Load a suspension: Pinocchio model, visuals, loop closures, frames, chart.
+
+``load("macpherson")`` / ``load("double_wishbone")`` builds the open-tree URDF
+from the report's tables (:mod:`pinsusp.urdf`; the same text is committed under
+``models/urdf/``), parses it with Pinocchio and adds the closed loops as
+``pin.RigidConstraintModel`` ball joints (``CONTACT_3D``) between two named
+frames.  A hardpoint file path (``*.toml``) is accepted too
+(:mod:`pinsusp.hardpoint_file`).
+
+Cut joints (why: the tree must be open, every report joint appears once, and
+joints the report does not have must not appear):
+
+- MPS: ``p1`` (lower ball joint, knuckle - lower arm) and ``p4`` (tie-rod outer
+  ball joint, knuckle - tie rod).
+- DWB: ``p2`` (upper ball joint, knuckle - upper arm), ``p4`` (tie-rod outer
+  ball joint) and ``p7`` (spring-leg ball joint, leg - lower arm).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from . import geometry as geo
+from .coordinates import ReportChart, make_chart
+from .errors import UnknownModelError
+from .params import DoubleWishboneParams, MacPhersonParams
+from .urdf import urdf_xml
+
+__all__ = [
+    "MODEL_NAMES",
+    "CUTS",
+    "Suspension",
+    "SuspensionData",
+    "load",
+    "build",
+    "create_data",
+]
+
+#: Registered model names and their parameter classes.
+_REGISTRY = {"macpherson": MacPhersonParams, "double_wishbone": DoubleWishboneParams}
+MODEL_NAMES = tuple(_REGISTRY)
+
+#: Loop-closure cuts: name -> (frame on the knuckle/leg side, frame on the other body).
+CUTS = {
+    "macpherson": {"p1": ("p1", "lower_arm_p1"), "p4": ("p4", "tie_rod_p4")},
+    "double_wishbone": {
+        "p2": ("p2", "upper_arm_p2"),
+        "p4": ("p4", "tie_rod_p4"),
+        "p7": ("spring_leg_p7", "p7"),
+    },
+}
+
+#: Named hardpoint frames of each kind (all are Pinocchio frames of the model).
+FRAME_NAMES = {
+    "macpherson": geo.HARDPOINT_NAMES["macpherson"],
+    "double_wishbone": geo.HARDPOINT_NAMES["double_wishbone"],
+}
+
+
+@dataclass(frozen=True)
+class Suspension:
+    """Everything that describes one suspension corner (the "model" side).
+
+    Attributes:
+        name: registry name or file stem.
+        kind: ``"macpherson"`` or ``"double_wishbone"``.
+        model: the Pinocchio model of the open tree (gravity -z_iso = -Y0).
+        visual_model: visual geometry (primitives) from the URDF.
+        constraint_models: the loop closures, one ``CONTACT_3D`` per cut.
+        constraint_names: the cut names, in the order of ``constraint_models``.
+        cut_frames: per cut, the (frame id on side 1, frame id on side 2).
+        frames: hardpoint name -> Pinocchio frame id.
+        params: the report's parameters (or ``None`` for a hardpoint file).
+        geometry: hardpoints, bodies and force elements at the design pose.
+        urdf: the URDF text the model was parsed from.
+        iso_R_frame0: rotation from {0} axes to the chassis (world) axes.
+        joint_q: joint name -> index in q (and in v: every joint is 1-DOF).
+        source: what was loaded (name or file path).
+        chart: the map to the report's coordinates.
+    """
+
+    name: str
+    kind: str
+    model: pin.Model
+    visual_model: pin.GeometryModel
+    constraint_models: pin.StdVec_RigidConstraintModel
+    constraint_names: tuple[str, ...]
+    cut_frames: tuple[tuple[int, int], ...]
+    frames: dict[str, int]
+    params: object
+    geometry: geo.SuspensionGeometry
+    urdf: str
+    iso_R_frame0: np.ndarray
+    joint_q: dict[str, int]
+    source: str
+    chart: ReportChart
+
+    @property
+    def n_constraints(self) -> int:
+        """Number of scalar loop-closure equations (3 per cut ball joint)."""
+        return 3 * len(self.constraint_names)
+
+    @property
+    def mobility(self) -> int:
+        """Degrees of freedom of the closed-loop mechanism: nv - constraint rows."""
+        return self.model.nv - self.n_constraints
+
+    def to_frame0(self, p_world: np.ndarray) -> np.ndarray:
+        """A world (chassis ISO) vector expressed in {0} axes."""
+        return self.iso_R_frame0.T @ p_world
+
+    def to_world(self, p_frame0: np.ndarray) -> np.ndarray:
+        """A {0} vector expressed in world (chassis ISO) axes."""
+        return self.iso_R_frame0 @ p_frame0
+
+
+@dataclass
+class SuspensionData:
+    """Per-thread workspace for a :class:`Suspension` (the "data" side).
+
+    Attributes:
+        pin: ``pin.Data`` of the model.
+        constraint_datas: one ``RigidConstraintData`` per constraint model.
+    """
+
+    pin: pin.Data
+    constraint_datas: pin.StdVec_RigidConstraintData
+
+
+def create_data(susp: Suspension) -> SuspensionData:
+    """Allocate the workspace for ``susp`` (as ``model.createData()``)."""
+    cdatas = pin.StdVec_RigidConstraintData()
+    for cm in susp.constraint_models:
+        cdatas.append(cm.createData())
+    return SuspensionData(susp.model.createData(), cdatas)
+
+
+def build(
+    geometry: geo.SuspensionGeometry,
+    *,
+    name: str,
+    params: object = None,
+    source: str = "",
+) -> Suspension:
+    """Build the Pinocchio side of a suspension from its design-pose geometry.
+
+    Args:
+        geometry: hardpoints, axes and bodies in {0}.
+        name: the suspension's name.
+        params: the report's parameters, if it is one of the report's models.
+        source: a description of where it came from.
+    """
+    xml = urdf_xml(geometry)
+    model = pin.buildModelFromXML(xml)
+    # {0} in the world as parsed (the URDF's rpy is rounded to 12 digits); gravity
+    # is set exactly along -Y0 of that frame, so the physics in {0} is MODEL.md's.
+    iso_r_0 = model.frames[model.getFrameId("frame0")].placement.rotation.copy()
+    model.gravity = pin.Motion(iso_r_0 @ np.array([0.0, -geometry.forces.g, 0.0]), np.zeros(3))
+    visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL)
+    kind = geometry.kind
+    cmodels = pin.StdVec_RigidConstraintModel()
+    cut_frames = []
+    for cut, (fa_name, fb_name) in CUTS[kind].items():
+        fa = model.getFrameId(fa_name)
+        fb = model.getFrameId(fb_name)
+        a, b = model.frames[fa], model.frames[fb]
+        cm = pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_3D,
+            model,
+            a.parentJoint,
+            a.placement,
+            b.parentJoint,
+            b.placement,
+            pin.ReferenceFrame.LOCAL,
+        )
+        cm.name = cut
+        cmodels.append(cm)
+        cut_frames.append((fa, fb))
+    frames = {n: model.getFrameId(n) for n in FRAME_NAMES[kind]}
+    joint_q = {model.names[j]: model.joints[j].idx_q for j in range(1, model.njoints)}
+    return Suspension(
+        name=name,
+        kind=kind,
+        model=model,
+        visual_model=visual,
+        constraint_models=cmodels,
+        constraint_names=tuple(CUTS[kind]),
+        cut_frames=tuple(cut_frames),
+        frames=frames,
+        params=params,
+        geometry=geometry,
+        urdf=xml,
+        iso_R_frame0=iso_r_0,
+        joint_q=joint_q,
+        source=source or name,
+        chart=make_chart(geometry),
+    )
+
+
+def load(name: str | Path) -> Suspension:
+    """Load a registered suspension by name, or a hardpoint file by path.
+
+    Args:
+        name: ``"macpherson"``, ``"double_wishbone"``, or a path to a
+            ``.toml`` hardpoint file.
+
+    Raises:
+        UnknownModelError: the name is not registered and is no hardpoint file.
+    """
+    key = str(name)
+    if key in _REGISTRY:
+        params = _REGISTRY[key]()
+        return build(geo.from_report(params), name=key, params=params, source=key)
+    path = Path(key)
+    if path.suffix.lower() == ".toml":
+        from .hardpoint_file import load_hardpoint_file
+
+        return load_hardpoint_file(path)
+    raise UnknownModelError(
+        f"unknown model {key!r}; valid names: {', '.join(MODEL_NAMES)} "
+        "(or a path to a .toml hardpoint file)"
+    )

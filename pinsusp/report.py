@@ -1,0 +1,355 @@
+"""The report's own coordinates and loop-closure equations (no Pinocchio).
+
+This module states Chapters 3-4 and Appendix A of the report once, in the
+report's coordinates (MODEL.md, "Coordinates"):
+
+- MPS, 11: ``q = [theta, l2, c1, c2, c3, s, x, y, z, beta, gamma]``
+- DWB, 14: ``q = [theta, psi, c1, c2, c3, s, x, y, z, beta, gamma, l8, delta1, delta2]``
+
+The geometry functions are written with plain arithmetic and an ``ops``
+namespace for ``sin``/``cos`` so that the same code evaluates floats (numpy)
+and builds symbolic expressions (sympy) for :mod:`pinsusp.lagrange`.
+The loop-closure residuals are the unscaled vector forms (Eqs. A.5, A.14,
+3.2 and A.23, A.32, 4.4, 4.10), in metres; the report's Eqs. A.7-A.9 are the
+same equations multiplied by ``c_Delta = 1 + c.c``.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+from scipy.optimize import root
+
+from .errors import UnreachableError
+from .params import DoubleWishboneParams, MacPhersonParams, SuspensionParams
+
+__all__ = [
+    "MPS_NAMES",
+    "DWB_NAMES",
+    "coordinate_names",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "euler_xyz",
+    "rodrigues",
+    "rodrigues_from_matrix",
+    "points",
+    "eta",
+    "actuator_indices",
+    "passive_indices",
+    "solve",
+    "design_q",
+    "PRINTED_Q",
+    "EXACT_Q",
+]
+
+MPS_NAMES = ("theta", "l2", "c1", "c2", "c3", "s", "x", "y", "z", "beta", "gamma")
+DWB_NAMES = (
+    "theta", "psi", "c1", "c2", "c3", "s", "x", "y", "z", "beta", "gamma", "l8", "delta1", "delta2",
+)  # fmt: skip
+
+#: The report's printed initial configurations at s = y = 0.05 m (Sections 3.3, 4.3).
+PRINTED_Q = {
+    "macpherson": (0.452, 0.388, -1.62, -2.52, 1.43, 0.050, -0.007, 0.050, -0.028, -0.055, 0.456),
+    "double_wishbone": (
+        0.348, 0.515, -1.66, -2.21, 1.34, 0.050, -0.011, 0.050, 0.008, -0.710, 0.421, 0.422, 0.030,
+        1.97,
+    ),
+}  # fmt: skip
+
+#: MODEL.md's exact solve of the report's equations at s = y = 0.05 m (6 decimals).
+EXACT_Q = {
+    "macpherson": (
+        0.451528, 0.388388, -1.633317, -2.528254, 1.442661, 0.05, -0.007995, 0.05, -0.027995,
+        -0.055607, 0.455767,
+    ),
+    "double_wishbone": (
+        0.348484, 0.515596, -1.657021, -2.199815, 1.347946, 0.05, -0.012333, 0.05, 0.008557,
+        -0.710904, 0.422183, 0.421428, 0.028363, 1.97248,
+    ),
+}  # fmt: skip
+
+_NUMPY_OPS = SimpleNamespace(sin=np.sin, cos=np.cos)
+
+
+def coordinate_names(kind: str) -> tuple[str, ...]:
+    """Names of the report coordinates, in the report's order.
+
+    Args:
+        kind: ``"macpherson"`` or ``"double_wishbone"``.
+    """
+    return MPS_NAMES if kind == "macpherson" else DWB_NAMES
+
+
+def actuator_indices(kind: str) -> tuple[int, int]:
+    """Indices of s and y in the report's q (the same for both suspensions)."""
+    del kind
+    return (5, 7)
+
+
+def passive_indices(kind: str) -> tuple[int, ...]:
+    """Indices of the passive coordinates phi in the report's q."""
+    n = len(coordinate_names(kind))
+    return tuple(i for i in range(n) if i not in (5, 7))
+
+
+# ---------------------------------------------------------------- rotations
+def _mat(rows):
+    return np.array(rows, dtype=object if _is_symbolic(rows) else float)
+
+
+def _is_symbolic(rows) -> bool:
+    return any(not isinstance(v, (int, float, np.floating, np.integer)) for row in rows for v in row)
+
+
+def rot_x(a, ops=_NUMPY_OPS):
+    """Rotation about X by angle a (rad)."""
+    c, s = ops.cos(a), ops.sin(a)
+    return _mat([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def rot_y(a, ops=_NUMPY_OPS):
+    """Rotation about Y by angle a (rad)."""
+    c, s = ops.cos(a), ops.sin(a)
+    return _mat([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def rot_z(a, ops=_NUMPY_OPS):
+    """Rotation about Z by angle a (rad)."""
+    c, s = ops.cos(a), ops.sin(a)
+    return _mat([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def euler_xyz(angles, ops=_NUMPY_OPS):
+    """XYZ Euler angles: R = Rx(a1) Ry(a2) Rz(a3) (Eq. 3.1)."""
+    a1, a2, a3 = angles
+    return rot_x(a1, ops) @ rot_y(a2, ops) @ rot_z(a3, ops)
+
+
+def rodrigues(c):
+    """Rotation from Rodrigues parameters c (MODEL.md, "Coordinates").
+
+    R = ((1 - c.c) I + 2 c c^T + 2 [c]x) / (1 + c.c); works on floats and on
+    sympy symbols.
+    """
+    c1, c2, c3 = c
+    cc = c1 * c1 + c2 * c2 + c3 * c3
+    d = 1 + cc
+    rows = [
+        [(1 + c1 * c1 - c2 * c2 - c3 * c3) / d, 2 * (c1 * c2 - c3) / d, 2 * (c1 * c3 + c2) / d],
+        [2 * (c1 * c2 + c3) / d, (1 - c1 * c1 + c2 * c2 - c3 * c3) / d, 2 * (c2 * c3 - c1) / d],
+        [2 * (c1 * c3 - c2) / d, 2 * (c2 * c3 + c1) / d, (1 - c1 * c1 - c2 * c2 + c3 * c3) / d],
+    ]
+    return _mat(rows)
+
+
+def rodrigues_from_matrix(rotation: np.ndarray) -> np.ndarray:
+    """Rodrigues parameters c = tan(angle/2) axis of a rotation matrix.
+
+    At a 180-degree rotation c is infinite; the components are then
+    ``+-inf`` along the rotation axis (never silently clipped).
+
+    Args:
+        rotation: 3x3 rotation matrix.
+    """
+    r = np.asarray(rotation, dtype=float)
+    # Shepperd's method for the quaternion (w, v); c = v / w.
+    tr = np.trace(r)
+    cand = np.array([tr, r[0, 0], r[1, 1], r[2, 2]])
+    k = int(np.argmax(cand))
+    if k == 0:
+        w = 0.5 * math.sqrt(max(1.0 + tr, 0.0))
+        v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (4.0 * w)
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        vi = 0.5 * math.sqrt(max(1.0 + 2.0 * r[i, i] - tr, 0.0))
+        v = np.empty(3)
+        v[i] = vi
+        v[j] = (r[j, i] + r[i, j]) / (4.0 * vi)
+        v[m] = (r[m, i] + r[i, m]) / (4.0 * vi)
+        w = (r[m, j] - r[j, m]) / (4.0 * vi)
+    if w < 0.0:
+        w, v = -w, -v
+    if w == 0.0:
+        return np.where(v == 0.0, 0.0, np.copysign(np.inf, v))
+    return v / w
+
+
+# ---------------------------------------------------------------- geometry
+def _vec(a):
+    return np.array(a, dtype=object if _is_symbolic([a]) else float)
+
+
+def points(params: SuspensionParams, q, ops=_NUMPY_OPS, r2=None) -> dict:
+    """Hardpoints and link rotations of the report's model at configuration q.
+
+    Args:
+        params: the suspension's parameters.
+        q: report coordinates (floats or sympy symbols), report order.
+        ops: namespace with ``sin`` and ``cos`` (numpy by default).
+        r2: the knuckle rotation 0_2R to use instead of rodrigues(q[2:5])
+            (a re-centred orientation chart; q[2:5] is then ignored).
+
+    Returns:
+        A dict of 3-vectors in {0} (m): ``p1, p3, p4, p5, p6, p8`` and, MPS,
+        ``knuckle_top, o2``; DWB ``p2, p7, o2, o3``; and rotations
+        ``R2`` (knuckle {2}), ``R4`` (tie rod), DWB also ``R_upper`` (upper
+        arm, 0_1R Rz(psi)) and ``R_leg`` (spring leg, Rx(delta1) Rz(delta2)).
+    """
+    if r2 is None:
+        r2 = rodrigues(q[2:5])
+    if isinstance(params, MacPhersonParams):
+        return _mps_points(params, q, ops, r2)
+    if isinstance(params, DoubleWishboneParams):
+        return _dwb_points(params, q, ops, r2)
+    raise TypeError(f"unknown parameter type {type(params).__name__}")
+
+
+def _mps_points(p: MacPhersonParams, q, ops, r2) -> dict:
+    theta, l2, _c1, _c2, _c3, s, _x, _y, _z, beta, gamma = q
+    x2 = r2[:, 0]
+    p1 = _vec((p.l1 * ops.cos(theta), p.l1 * ops.sin(theta), 0)) + _vec(p.o1)
+    p3 = p1 + p.r * x2
+    p4 = p3 + r2 @ _vec(p.l4)
+    p6 = p1 + p.rho * x2
+    p8 = p6 + r2 @ _vec(p.l6)
+    rack_axis = euler_xyz(p.rack_euler)[:, 0]
+    p5 = _vec(p.p5) + s * rack_axis
+    r4 = rot_y(beta, ops) @ rot_z(gamma, ops)
+    return {
+        "o2": _vec(p.o2),
+        "p1": p1,
+        "knuckle_top": p1 + p.l7 * x2,
+        "strut_top_from_l2": p1 + l2 * x2,
+        "p3": p3,
+        "p4": p4,
+        "p5": p5,
+        "p6": p6,
+        "p8": p8,
+        "R2": r2,
+        "R4": r4,
+    }
+
+
+def _dwb_points(p: DoubleWishboneParams, q, ops, r2) -> dict:
+    theta, psi, _c1, _c2, _c3, s, _x, _y, _z, beta, gamma, l8, d1, d2 = q
+    x2 = r2[:, 0]
+    ez = _vec((ops.cos(theta), ops.sin(theta), 0))
+    p1 = _vec(p.o1) + p.l1 * ez
+    r_upper = euler_xyz(p.upper_arm_euler) @ rot_z(psi, ops)
+    p2 = _vec(p.o2) + r_upper @ _vec((p.l3, 0, 0))
+    p3 = p1 + (p.r * p.l2) * x2
+    p4 = p3 + r2 @ _vec(p.l4)
+    p6 = p1 + (p.rho * p.l2) * x2
+    p8 = p6 + r2 @ _vec(p.l6)
+    rack_axis = euler_xyz(p.rack_euler)[:, 0]
+    p5 = _vec(p.p5) + s * rack_axis
+    r4 = rot_y(beta, ops) @ rot_z(gamma, ops)
+    r_leg = rot_x(d1, ops) @ rot_z(d2, ops)
+    p7 = _vec(p.o1) + p.ls * ez
+    return {
+        "o2": _vec(p.o2),
+        "o3": _vec(p.o3),
+        "p1": p1,
+        "p2": p2,
+        "p2_from_knuckle": p1 + p.l2 * x2,
+        "p3": p3,
+        "p4": p4,
+        "p5": p5,
+        "p6": p6,
+        "p7": p7,
+        "o3_from_leg": p7 + l8 * r_leg[:, 0],
+        "p8": p8,
+        "R2": r2,
+        "R4": r4,
+        "R_upper": r_upper,
+        "R_leg": r_leg,
+    }
+
+
+def eta(params: SuspensionParams, q, ops=_NUMPY_OPS, r2=None):
+    """Loop-closure residual eta(q) (m), the report's order.
+
+    MPS: [eta1 (A.5), eta3 (A.14), eta4 (3.2)], 9 rows.
+    DWB: [eta1 (A.23), eta3 (A.32), eta4 (4.4), eta5 (4.12-4.14)], 12 rows.
+    ``r2`` overrides the knuckle rotation as in :func:`points`.
+    """
+    pts = points(params, q, ops, r2)
+    x, y, z = q[6], q[7], q[8]
+    eta3 = _vec((params.p8[0] + x, params.p8[1] + y, params.p8[2] + z)) - pts["p8"]
+    eta4 = pts["p4"] - pts["p5"] - pts["R4"] @ _vec((params.l5, 0, 0))
+    if isinstance(params, MacPhersonParams):
+        eta1 = pts["o2"] - pts["strut_top_from_l2"]
+        parts = (eta1, eta3, eta4)
+    else:
+        eta1 = pts["p2"] - pts["p2_from_knuckle"]
+        eta5 = pts["o3_from_leg"] - pts["o3"]
+        parts = (eta1, eta3, eta4, eta5)
+    return np.concatenate(parts)
+
+
+def solve(
+    params: SuspensionParams,
+    s: float,
+    y: float,
+    q_start,
+    *,
+    tol: float = 1e-13,
+    steps: int = 1,
+) -> np.ndarray:
+    """Solve eta(q) = 0 for the passive coordinates at given (s, y).
+
+    Used for the design pose and as the Pinocchio-free reference solve.
+    Continues in ``steps`` equal steps from the (s, y) of ``q_start``.
+
+    Args:
+        params: suspension parameters.
+        s: rack travel (m).
+        y: vertical travel of the contact point (m).
+        q_start: start configuration, report coordinates.
+        tol: residual tolerance on |eta| (m).
+        steps: number of continuation steps.
+
+    Returns:
+        The report configuration q with q[5] = s and q[7] = y.
+
+    Raises:
+        UnreachableError: the solve does not converge to |eta| < tol.
+    """
+    kind = params.kind
+    ia = actuator_indices(kind)
+    ip = list(passive_indices(kind))
+    q = np.array(q_start, dtype=float)
+    s0, y0 = q[ia[0]], q[ia[1]]
+    for k in range(1, steps + 1):
+        q[ia[0]] = s0 + (s - s0) * k / steps
+        q[ia[1]] = y0 + (y - y0) * k / steps
+
+        def fun(phi, q=q):
+            qq = q.copy()
+            qq[ip] = phi
+            return eta(params, qq)
+
+        sol = root(fun, q[ip], method="hybr", options={"xtol": 1e-15})
+        q[ip] = sol.x
+    res = float(np.linalg.norm(eta(params, q)))
+    if not np.isfinite(res) or res > tol:
+        raise UnreachableError(
+            f"report equations do not close at s={s:g} m, y={y:g} m (|eta| = {res:.3g} m)",
+            s=s,
+            y=y,
+        )
+    return q
+
+
+def design_q(params: SuspensionParams) -> np.ndarray:
+    """The design pose: the report's branch at s = y = 0 (MODEL.md).
+
+    Starts from the report's printed configuration at s = y = 0.05 m, solves
+    there, and continues to s = y = 0.
+    """
+    q0 = solve(params, 0.05, 0.05, PRINTED_Q[params.kind])
+    return solve(params, 0.0, 0.0, q0, steps=5)
