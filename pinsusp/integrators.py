@@ -2,17 +2,20 @@
 
 A *formulation* (Pinocchio or Lagrangian, configuration or actuator space)
 exposes its state as a flat vector ``x`` in a local chart and implements the
-:class:`Formulation` protocol.  Charts are re-centred (and the constraint
-manifold re-projected) only between steps, in :meth:`Formulation.end_step`,
-so that every Runge-Kutta step runs in one fixed chart: this is what keeps
-RK4 4th order on a manifold (quaternions included), unlike adding tangent
-vectors from different base points.
+:class:`Formulation` protocol.  Charts are re-centred (and the state projected
+back onto the constraint manifold) only between steps, in
+:meth:`Formulation.end_step`, so that every Runge-Kutta step runs in one fixed
+chart: this is what keeps RK4 4th order on a manifold (quaternions included),
+unlike adding tangent vectors from different base points.
 
-:func:`run` drives either fixed-step RK4 or scipy's adaptive DOP853
-(``solve_ivp``'s method, used through its step API so that end_step can act
-between steps), evaluates the checks after every step, stops with a
-:class:`~pinsusp.errors.DivergenceError` when the state stops being finite or
-a residual explodes, and returns a :class:`Trajectory`.
+:func:`run` drives fixed-step RK4 or scipy's adaptive DOP853 (through its
+step API, so that ``end_step`` acts between steps) and records the states.
+The checks of report Section 2.4 (|eta|, |J q'|, energy) are then evaluated
+on every recorded state; a run whose state stops being finite or whose
+residual explodes stops with a :class:`~pinsusp.errors.DivergenceError` and
+keeps the valid part of its trajectory.  ``wall_time_s`` is the integration
+(steps, stabilisation, recording); the checks and output conversion are timed
+separately (``checks_time_s``).
 """
 
 from __future__ import annotations
@@ -24,8 +27,9 @@ from typing import Protocol
 
 import numpy as np
 from scipy.integrate import DOP853
+from scipy.linalg.blas import daxpy
 
-from .errors import DivergenceError, InputError, PinsuspError, SimulationError
+from .errors import DivergenceError, InputError, SimulationError
 
 __all__ = [
     "Formulation",
@@ -76,7 +80,7 @@ class Formulation(Protocol):
         """dx/dt in the current chart."""
 
     def end_step(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Stabilise / re-centre after an accepted step; may raise SimulationError."""
+        """Stabilise / re-centre after an accepted step; raises SimulationError on failure."""
 
     def checks(self, t: float, x: np.ndarray) -> np.ndarray:
         """The quantities of :data:`CHECK_NAMES` at state x."""
@@ -98,11 +102,12 @@ class Trajectory:
         report_q: report coordinates, one row per recorded time.
         checks: :data:`CHECK_NAMES` columns per recorded time.
         loads: cut-joint loads per recorded time (n x cuts x 3, N) or None.
-        max_checks: maxima over *every* step (not only recorded ones).
-        steps: accepted steps; rhs_evaluations: right-hand-side calls.
-        wall_time_s: wall time of the integration loop (s).
+        states: the formulation's state vectors per recorded time.
+        steps: accepted steps; rhs_evaluations: right-hand-side evaluations.
+        wall_time_s: wall time of the integration (s).
+        checks_time_s: wall time of the checks and output conversion (s).
         error: the error that stopped the run early, or None.
-        meta: formulation description and settings.
+        meta: settings of the run.
     """
 
     t: np.ndarray
@@ -111,11 +116,12 @@ class Trajectory:
     report_q: np.ndarray
     checks: np.ndarray
     loads: np.ndarray | None
-    max_checks: dict[str, float]
+    states: np.ndarray
     steps: int
     rhs_evaluations: int
     wall_time_s: float
-    error: PinsuspError | None = None
+    checks_time_s: float
+    error: SimulationError | None = None
     meta: dict = field(default_factory=dict)
 
     @property
@@ -126,27 +132,74 @@ class Trajectory:
 
     @property
     def energy_balance_error_percent(self) -> np.ndarray:
-        """100 (H(t) + W_dissipated(t) - H(0)) / H(0) per recorded time."""
+        """100 (H(t) + W(t) - H(0)) / H(0): the energy balance with dampers."""
         h = self.checks[:, 2] + self.checks[:, 3]
         return 100.0 * (h - h[0]) / self.checks[0, 2]
 
+    def summary(self) -> dict[str, float]:
+        """Maxima of the checks over the recorded states.
+
+        Keys: ``max_constraint_residual`` (m), ``max_velocity_residual`` (m/s),
+        ``max_energy_error_percent``, ``max_energy_balance_error_percent``,
+        ``max_energy_error_over_kinetic`` (|H - H0| / max T).
+        """
+        c = self.checks
+        h = c[:, 2]
+        max_t = float(np.max(c[:, 4]))
+        return {
+            "max_constraint_residual": float(np.max(c[:, 0])),
+            "max_velocity_residual": float(np.max(c[:, 1])),
+            "max_energy_error_percent": float(np.max(np.abs(self.energy_error_percent))),
+            "max_energy_balance_error_percent": float(
+                np.max(np.abs(self.energy_balance_error_percent))
+            ),
+            "max_energy_error_over_kinetic": (
+                float(np.max(np.abs(h - h[0])) / max_t) if max_t > 0 else 0.0
+            ),
+        }
+
 
 def rk4_step(f, t: float, x: np.ndarray, h: float) -> np.ndarray:
-    """One classical Runge-Kutta step of dx/dt = f(t, x) in a fixed chart."""
+    """One classical Runge-Kutta step of dx/dt = f(t, x) in a fixed chart.
+
+    The vector updates use BLAS ``daxpy`` (z = a x + y, y overwritten): about
+    1 us each against 2 us for ``x + a * k`` in numpy, which matters when a
+    right-hand side costs 10-20 us.  ``f`` must return a new array each call.
+    """
+    hh = 0.5 * h
     k1 = f(t, x)
-    k2 = f(t + 0.5 * h, x + (0.5 * h) * k1)
-    k3 = f(t + 0.5 * h, x + (0.5 * h) * k2)
-    k4 = f(t + h, x + h * k3)
-    return x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+    k2 = f(t + hh, daxpy(k1, x.copy(), a=hh))
+    k3 = f(t + hh, daxpy(k2, x.copy(), a=hh))
+    k4 = f(t + h, daxpy(k3, x.copy(), a=h))
+    daxpy(k3, k2)  # k2 + k3
+    daxpy(k2, k1, a=2.0)  # k1 + 2 (k2 + k3)
+    daxpy(k4, k1)  # ... + k4
+    return daxpy(k1, x.copy(), a=h / 6.0)
 
 
-def validate_times(duration: float, dt: float) -> None:
-    """Reject non-positive, non-finite or inconsistent duration and dt (InputError)."""
-    for name, val in (("duration", duration), ("dt", dt)):
-        if not isinstance(val, (int, float)) or not math.isfinite(val) or val <= 0:
-            raise InputError(f"{name} must be a positive finite number of seconds, got {val!r}")
+def _positive(name: str, val) -> float:
+    if isinstance(val, bool) or not isinstance(val, (int, float)):
+        raise InputError(f"{name} must be a number, got {val!r}")
+    if not math.isfinite(val) or val <= 0:
+        raise InputError(f"{name} must be a positive finite number, got {val!r}")
+    return float(val)
+
+
+def validate_times(duration: float, dt: float) -> int:
+    """Validate duration and dt (s); return the number of steps.
+
+    Raises:
+        InputError: non-positive, NaN or infinite values, dt > duration, or a
+            duration that is not a whole number of steps.
+    """
+    duration = _positive("duration", duration)
+    dt = _positive("dt", dt)
     if dt > duration:
         raise InputError(f"dt={dt!r} s is larger than duration={duration!r} s")
+    n_steps = int(round(duration / dt))
+    if abs(n_steps * dt - duration) > 1e-9 * duration:
+        raise InputError(f"duration={duration!r} s is not a whole number of dt={dt!r} s steps")
+    return n_steps
 
 
 class _Counter:
@@ -157,10 +210,6 @@ class _Counter:
     def __call__(self, t, x):
         self.n += 1
         return self.f(t, x)
-
-
-def _diverged(t: float, what: str) -> DivergenceError:
-    return DivergenceError(f"run diverged at t = {t:.6g} s: {what}", t=t)
 
 
 def run(
@@ -184,123 +233,116 @@ def run(
         integrator: ``"rk4"`` or ``"adaptive"`` (DOP853 with rtol/atol).
         rtol: relative tolerance (adaptive).
         atol: absolute tolerance (adaptive).
-        every: record every N-th step (RK4) or output time (adaptive).
+        every: record every N-th step (RK4) or output time (adaptive); the
+            last state is always recorded.
         with_loads: record the cut-joint loads.
-        max_residual: a constraint residual above this (m) is divergence.
+        max_residual: a constraint residual above this (m) counts as divergence.
 
     Returns:
         The trajectory; if the run stopped early, ``error`` holds the reason
         and the arrays hold the valid part.
+
+    Raises:
+        InputError: invalid settings.
     """
-    validate_times(duration, dt)
+    n_steps = validate_times(duration, dt)
     if integrator not in INTEGRATORS:
         raise InputError(f"unknown integrator {integrator!r}; valid: {', '.join(INTEGRATORS)}")
-    if not isinstance(every, int) or every < 1:
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise InputError(f"every must be a positive integer, got {every!r}")
-    for name, val in (("rtol", rtol), ("atol", atol)):
-        if not math.isfinite(val) or val <= 0:
-            raise InputError(f"{name} must be a positive finite number, got {val!r}")
-    n_steps = int(round(duration / dt))
-    if abs(n_steps * dt - duration) > 1e-9 * duration:
-        raise InputError(f"duration={duration!r} s is not a whole number of dt={dt!r} s steps")
-    f = _Counter(form.rhs)
-    rec = _Recorder(form, with_loads)
-    maxima = np.zeros(len(CHECK_NAMES))
-    h0 = None
+    rtol = _positive("rtol", rtol)
+    atol = _positive("atol", atol)
+    times = [0.0]
+    states = [form.initial_state()]
     error = None
+    progress = _Progress()
+    counter = _Counter(form.rhs)
     t0 = time.perf_counter()
-    x = form.initial_state()
     try:
-        chk = form.checks(0.0, x)
-        h0 = chk[2]
-        rec.add(0.0, x, chk)
-        maxima = np.maximum(maxima, np.abs(chk))
-        max_de = 0.0
-        max_bal = 0.0
-        for k, t, x, chk in _steps(form, f, x, n_steps, dt, integrator, rtol, atol):
-            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(chk))):
-                raise _diverged(t, "the state is not finite")
-            if chk[0] > max_residual:
-                raise _diverged(t, f"constraint residual {chk[0]:.3g} m exceeds {max_residual:g} m")
-            maxima = np.maximum(maxima, np.abs(chk))
-            max_de = max(max_de, abs(chk[2] - h0))
-            max_bal = max(max_bal, abs(chk[2] + chk[3] - h0))
-            if k % every == 0:
-                rec.add(t, x, chk)
+        if integrator == "rk4":
+            _rk4(form, states, times, n_steps, dt, every, progress)
+        else:
+            _adaptive(form, counter, states, times, n_steps, dt, every, rtol, atol, progress)
     except SimulationError as exc:
         error = exc
     wall = time.perf_counter() - t0
-    traj = rec.finish()
-    max_checks = {n: float(v) for n, v in zip(CHECK_NAMES, maxima, strict=True)}
-    if h0 is not None:
-        max_checks["energy_error_percent"] = float(100.0 * max_de / abs(h0)) if error is None or True else 0.0
-        max_checks["energy_balance_error_percent"] = float(100.0 * max_bal / abs(h0))
+    steps = progress.steps
+    n_rhs = 4 * steps if integrator == "rk4" else counter.n
+    t1 = time.perf_counter()
+    rows = []
+    for t, x in zip(times, states, strict=True):
+        chk = form.checks(t, x)
+        if not np.all(np.isfinite(chk)) or chk[0] > max_residual:
+            if error is None:
+                what = "the state is not finite" if not np.all(np.isfinite(chk)) else (
+                    f"constraint residual {chk[0]:.3g} m exceeds {max_residual:g} m"
+                )  # fmt: skip
+                error = DivergenceError(f"run diverged at t = {t:.6g} s: {what}", t=t)
+            break
+        s, y, rq = form.outputs(t, x)
+        rows.append((t, s, y, rq, chk, form.loads(t, x) if with_loads else None, x))
+    checks_time = time.perf_counter() - t1
     return Trajectory(
-        t=traj["t"],
-        s=traj["s"],
-        y=traj["y"],
-        report_q=traj["q"],
-        checks=traj["checks"],
-        loads=traj["loads"],
-        max_checks=max_checks,
-        steps=rec.steps,
-        rhs_evaluations=f.n,
+        t=np.array([r[0] for r in rows]),
+        s=np.array([r[1] for r in rows]),
+        y=np.array([r[2] for r in rows]),
+        report_q=np.array([r[3] for r in rows]),
+        checks=np.array([r[4] for r in rows]),
+        loads=np.array([r[5] for r in rows]) if with_loads else None,
+        states=np.array([r[6] for r in rows]),
+        steps=steps,
+        rhs_evaluations=n_rhs,
         wall_time_s=wall,
+        checks_time_s=checks_time,
         error=error,
         meta={"integrator": integrator, "dt": dt, "duration": duration, "rtol": rtol,
               "atol": atol, "every": every},  # fmt: skip
     )
 
 
-def _steps(form, f, x, n_steps, dt, integrator, rtol, atol):
-    """Yield (step index, t, x, checks) after every accepted step or output time."""
-    if integrator == "rk4":
-        for k in range(1, n_steps + 1):
-            t = k * dt
-            x = form.end_step(t, rk4_step(f, t - dt, x, dt))
-            yield k, t, x, form.checks(t, x)
-        return
+class _Progress:
+    """Accepted steps so far (survives an exception in the loop)."""
+
+    steps = 0
+
+
+def _rk4(form, states, times, n_steps, dt, every, progress) -> None:
+    f = form.rhs
+    end = form.end_step
+    x = states[0]
+    for k in range(1, n_steps + 1):
+        t = k * dt
+        x = end(t, rk4_step(f, t - dt, x, dt))
+        progress.steps = k
+        if k % every == 0 or k == n_steps:
+            times.append(t)
+            states.append(x)
+
+
+def _adaptive(form, f, states, times, n_steps, dt, every, rtol, atol, progress) -> None:
     t_end = n_steps * dt
     t = 0.0
+    x = states[0]
     first = None
     k = 0
     while k < n_steps:
         solver = DOP853(f, t, x, t_end, rtol=rtol, atol=atol, first_step=first)
         msg = solver.step()
-        if solver.status == "failed" or msg is not None:
-            raise _diverged(t, f"adaptive step failed ({msg})")
-        dense = solver.dense_output()
+        if solver.status == "failed":
+            raise DivergenceError(f"run diverged at t = {t:.6g} s: adaptive step failed ({msg})",
+                                  t=t)  # fmt: skip
+        progress.steps += 1
         t_new = solver.t
-        while k < n_steps and (k + 1) * dt <= t_new + 1e-12 * t_end:
+        dense = None
+        while k < n_steps and (k + 1) * dt <= t_new * (1 + 1e-12):
             k += 1
             tk = k * dt
-            xk = dense(tk) if tk < t_new else solver.y
-            yield k, tk, xk, form.checks(tk, xk)
-        first = min(solver.step_size, max(t_end - t_new, 1e-15)) if t_new < t_end else None
+            if k % every == 0 or k == n_steps:
+                if dense is None:
+                    dense = solver.dense_output()
+                times.append(tk)
+                states.append(solver.y if tk >= t_new else dense(tk))
+        x = form.end_step(t_new, solver.y)
+        if k < n_steps:
+            first = min(solver.step_size, t_end - t_new)
         t = t_new
-        x = form.end_step(t, solver.y)
-
-
-class _Recorder:
-    def __init__(self, form, with_loads: bool) -> None:
-        self.form = form
-        self.with_loads = with_loads
-        self.rows: list = []
-        self.steps = 0
-
-    def add(self, t, x, chk) -> None:
-        s, y, q = self.form.outputs(t, x)
-        loads = self.form.loads(t, x) if self.with_loads else None
-        self.rows.append((t, s, y, q, chk, loads))
-        self.steps = max(self.steps, 0)
-
-    def finish(self) -> dict:
-        r = self.rows
-        return {
-            "t": np.array([a[0] for a in r]),
-            "s": np.array([a[1] for a in r]),
-            "y": np.array([a[2] for a in r]),
-            "q": np.array([a[3] for a in r]),
-            "checks": np.array([a[4] for a in r]),
-            "loads": np.array([a[5] for a in r]) if self.with_loads else None,
-        }

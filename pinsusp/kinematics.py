@@ -15,15 +15,19 @@ import math
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dgetrf, dgetrs
 
 from .errors import InputError, UnreachableError
 
 __all__ = [
+    "closure_jacobian",
+    "closure_error",
     "constraint_residual",
     "constraint_jacobian",
     "velocity_residual",
     "actuators",
     "closure_system",
+    "follow",
     "solve",
     "hardpoints",
     "actuator_jacobian",
@@ -39,6 +43,32 @@ def _cut_points(susp, data) -> list[tuple[np.ndarray, np.ndarray]]:
         pin.updateFramePlacement(susp.model, data.pin, fb)
         out.append((data.pin.oMf[fa].translation, data.pin.oMf[fb].translation))
     return out
+
+
+def closure_jacobian(susp, data, q: np.ndarray) -> np.ndarray:
+    """``pin.getConstraintsJacobian`` of the loop closures at q.
+
+    Rows are 3 per cut, in the cut's side-1 frame; J = -d e / dv on the
+    manifold for e of :func:`closure_error` (the sign of Pinocchio's
+    convention), and J v is the cut joints' relative velocity.
+    """
+    model, pd = susp.model, data.pin
+    pin.computeJointJacobians(model, pd, q)
+    for cm, cd in zip(susp.constraint_list, data.constraint_data_list):
+        cm.calc(model, pd, cd)
+    return pin.getConstraintsJacobian(model, pd, susp.constraint_models, data.constraint_datas)
+
+
+def closure_error(susp, data, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cut-joint position errors and their Jacobian, in the cuts' local frames.
+
+    Returns:
+        (e, J): e stacks ``c1Mc2.translation`` of every cut (m; |e| = |eta|)
+        and J is :func:`closure_jacobian`, so the minimum-norm Newton step
+        towards e = 0 is dq = J^T (J J^T)^-1 e.
+    """
+    jac = closure_jacobian(susp, data, q)
+    return np.concatenate([cd.c1Mc2.translation for cd in data.constraint_data_list]), jac
 
 
 def constraint_residual(susp, data, q: np.ndarray) -> np.ndarray:
@@ -102,9 +132,8 @@ def actuators(susp, data, q: np.ndarray) -> tuple[float, float]:
 
 def _actuators_after_fk(susp, data, q) -> tuple[float, float]:
     fid = susp.frames["p8"]
-    pin.updateFramePlacement(susp.model, data.pin, fid)
-    p8 = susp.to_frame0(data.pin.oMf[fid].translation)
-    return float(q[susp.joint_q["rack_s"]]), float(p8[1] - susp.chart.p8_reference[1])
+    y = pin.updateFramePlacement(susp.model, data.pin, fid).translation[2]  # world z = Y0
+    return float(q[susp.joint_q["rack_s"]]), float(y - susp.chart.p8_reference[1])
 
 
 def closure_system(
@@ -112,21 +141,29 @@ def closure_system(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Residual and Jacobian of the square system [eta; s - s*; y - y*].
 
+    The eta rows are the cut errors in the cuts' local frames (as
+    :func:`closure_error`, sign flipped so that A = d r / dv); the last two
+    rows are the rack joint and the Y0 velocity of p8.
+
     Returns:
         (r, A) with r of size nv (m) and A = d r / dv (nv x nv).
     """
-    model = susp.model
-    pin.computeJointJacobians(model, data.pin, q)
-    eta = np.concatenate([susp.to_frame0(a - b) for a, b in _cut_points(susp, data)])
-    s, y = _actuators_after_fk(susp, data, q)
-    jac = np.empty((model.nv, model.nv))
+    model, pd = susp.model, data.pin
+    e, jac = closure_error(susp, data, q)
     nc = susp.n_constraints
-    jac[:nc] = _stacked_jacobian(susp, data)
-    jac[nc] = 0.0
-    jac[nc, susp.joint_q["rack_s"]] = 1.0
-    jac[nc + 1] = (susp.iso_R_frame0.T @ _jacobian_rows(susp, data, susp.frames["p8"]))[1]
-    r = np.concatenate([eta, [s - s_target, y - y_target]])
-    return r, jac
+    fid = susp.frames["p8"]
+    a = np.empty((model.nv, model.nv))
+    a[:nc] = jac
+    a[nc] = 0.0
+    a[nc, susp.joint_q["rack_s"]] = 1.0
+    a[nc + 1] = pin.getFrameJacobian(model, pd, fid, _LWA)[2]
+    pin.updateFramePlacement(model, pd, fid)
+    y = pd.oMf[fid].translation[2] - susp.chart.p8_reference[1]
+    r = np.empty(model.nv)
+    r[:nc] = -e
+    r[nc] = q[susp.joint_q["rack_s"]] - s_target
+    r[nc + 1] = y - y_target
+    return r, a
 
 
 def actuator_jacobian(susp, data, q: np.ndarray) -> np.ndarray:
@@ -137,22 +174,34 @@ def actuator_jacobian(susp, data, q: np.ndarray) -> np.ndarray:
     return np.linalg.solve(a, rhs)
 
 
-def _newton(susp, data, q, s, y, tol, max_iter):
-    """Newton on the square closure system; returns (q, A, iterations) or None."""
+def _det_sign(lu: np.ndarray, piv: np.ndarray) -> float:
+    """Sign of det A from its LU factors (LAPACK dgetrf)."""
+    d = np.diagonal(lu)
+    if not np.all(d):
+        return 0.0
+    flips = int(np.count_nonzero(piv - np.arange(piv.shape[0])))
+    return -1.0 if (flips + int(np.count_nonzero(d < 0.0))) % 2 else 1.0
+
+
+def _newton(susp, data, q, s, y, tol, max_iter, first=None):
+    """Newton on the square closure system at target (s, y).
+
+    Returns:
+        (q, A, lu, piv) at convergence, or None.
+    """
+    integrate = pin.integrate
+    model = susp.model
     for it in range(max_iter + 1):
-        r, a = closure_system(susp, data, q, s, y)
-        err = float(np.linalg.norm(r))
+        r, a = first if (it == 0 and first is not None) else closure_system(susp, data, q, s, y)
+        err = math.sqrt(r @ r)
         if not math.isfinite(err):
             return None
+        lu, piv, info = dgetrf(a)
         if err < tol:
-            return q, a, it
-        if it == max_iter:
+            return (q, a, lu, piv) if info == 0 else None
+        if it == max_iter or info != 0:
             return None
-        try:
-            dq = np.linalg.solve(a, -r)
-        except np.linalg.LinAlgError:
-            return None
-        q = pin.integrate(susp.model, q, dq)
+        q = integrate(model, q, -dgetrs(lu, piv, r)[0])
     return None
 
 
@@ -160,6 +209,91 @@ def _check_target(s: float, y: float) -> None:
     for name, val in (("s", s), ("y", y)):
         if not math.isfinite(val):
             raise InputError(f"{name} must be a finite number of metres, got {val!r}")
+
+
+def follow(
+    susp,
+    data,
+    targets,
+    q0: np.ndarray | None = None,
+    *,
+    tol: float = 1e-12,
+    max_step: float = 0.01,
+    max_iter: int = 8,
+):
+    """Follow the assembly branch through a sequence of (s, y) targets.
+
+    A generator: yields the configuration q at each target in turn (a sweep
+    costs one predictor and one or two Newton iterations per nearby point).
+    The start is ``q0`` closed at its own (s, y) (warm start) or, without
+    ``q0``, the design pose.  Between targets it continues in steps of at most
+    ``max_step``: an Euler predictor along the manifold, then Newton on
+    [eta; s - s*; y - y*].  A step that does not converge in ``max_iter``
+    iterations or changes the sign of det A (a fold: a dead centre or a branch
+    flip) is halved; below 1e-7 m the target is unreachable.
+
+    Args:
+        susp: the suspension.
+        data: its workspace.
+        targets: iterable of (s, y) pairs (m).
+        q0: start configuration (Pinocchio q), or ``None`` for the design pose.
+        tol: residual tolerance |[eta; s - s*; y - y*]| (m).
+        max_step: largest continuation step in (s, y) (m).
+        max_iter: Newton iterations allowed per step.
+
+    Yields:
+        q with |eta(q)| < tol at each target.
+
+    Raises:
+        InputError: a target is not finite, or q0 is malformed.
+        UnreachableError: a target cannot be reached on the branch.
+    """
+    model = susp.model
+    q = pin.neutral(model) if q0 is None else np.array(q0, dtype=float)
+    if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
+        raise InputError(f"start configuration must be {model.nq} finite numbers")
+    nc = susp.n_constraints
+    r, a = closure_system(susp, data, q, 0.0, 0.0)
+    here = np.zeros(2) if q0 is None else r[nc:].copy()
+    r[nc:] -= here
+    res = _newton(susp, data, q, here[0], here[1], tol, 3 * max_iter, first=(r, a))
+    if res is None:
+        raise UnreachableError(
+            "the start configuration does not close the loops", s=float(here[0]), y=float(here[1])
+        )
+    q, a, lu, piv = res
+    sign0 = _det_sign(lu, piv)
+    rhs = np.zeros(model.nv)
+    for s, y in targets:
+        _check_target(s, y)
+        target = np.array([s, y], dtype=float)
+        step = max_step
+        while True:
+            gap = target - here
+            dist = math.hypot(gap[0], gap[1])
+            if dist == 0.0:
+                break
+            h = min(step, dist)
+            nxt = target if h == dist else here + gap * (h / dist)
+            rhs[-2:] = nxt - here
+            q_pred = pin.integrate(model, q, dgetrs(lu, piv, rhs)[0])
+            ok = _newton(susp, data, q_pred, nxt[0], nxt[1], tol, max_iter)
+            if ok is not None and _det_sign(ok[2], ok[3]) == sign0:
+                q, a, lu, piv = ok
+                here = nxt
+                step = min(max_step, 2 * step)
+                continue
+            step = 0.5 * h
+            if step < 1e-7:
+                sv = np.linalg.svd(a, compute_uv=False)
+                raise UnreachableError(
+                    f"unreachable (s, y) = ({s:.6g}, {y:.6g}) m: the linkage folds near "
+                    f"(s, y) = ({here[0]:.6g}, {here[1]:.6g}) m (smallest singular value "
+                    f"{sv[-1]:.3g}); no configuration on the assembly branch",
+                    s=s,
+                    y=y,
+                )
+        yield q
 
 
 def solve(
@@ -175,13 +309,9 @@ def solve(
 ) -> np.ndarray:
     """Configuration on the constraint manifold at actuator coordinates (s, y).
 
-    With ``q0`` the solve follows that start (warm start): q0 is first closed
-    at its own (s, y), then continued in steps of at most ``max_step`` to the
-    target.  Without ``q0`` it continues from the design pose along the
-    report's assembly branch.  Each step is an Euler predictor along the
-    manifold and a Newton corrector; a step that does not converge within
-    ``max_iter`` iterations, or that changes the sign of det A (a fold: the
-    linkage passed its dead centre or flipped branch), is halved.
+    With ``q0`` the solve follows that start (warm start); without it, it
+    continues from the design pose along the report's assembly branch.  See
+    :func:`follow` for the method and its failure modes.
 
     Args:
         susp: the suspension.
@@ -197,60 +327,17 @@ def solve(
         q with |eta(q)| < tol, s(q) = s and y(q) = y.
 
     Raises:
-        InputError: s or y is not finite.
+        InputError: s or y is not finite, or q0 is malformed.
         UnreachableError: (s, y) cannot be reached on the branch.
     """
     _check_target(s, y)
-    model = susp.model
-    q = pin.neutral(model) if q0 is None else np.array(q0, dtype=float)
-    if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
-        raise InputError(f"start configuration must be {model.nq} finite numbers")
-    if q0 is None:
-        s0, y0 = 0.0, 0.0
-    else:
-        s0, y0 = actuators(susp, data, q)
-    res = _newton(susp, data, q, s0, y0, tol, 3 * max_iter)
-    if res is None:
-        raise UnreachableError(
-            f"unreachable (s, y) = ({s:.6g}, {y:.6g}) m: the start configuration does not close",
-            s=s,
-            y=y,
-        )
-    q, a, _ = res
-    sign0 = np.sign(np.linalg.det(a))
-    here = np.array([s0, y0])
-    target = np.array([s, y])
-    step = max_step
-    rhs = np.zeros(model.nv)
-    while True:
-        gap = target - here
-        dist = float(np.linalg.norm(gap))
-        if dist == 0.0:
-            return q
-        h = min(step, dist)
-        nxt = target if h == dist else here + gap * (h / dist)
-        rhs[-2:] = nxt - here
-        ok = None
-        try:
-            q_pred = pin.integrate(model, q, np.linalg.solve(a, rhs))
-            ok = _newton(susp, data, q_pred, nxt[0], nxt[1], tol, max_iter)
-        except np.linalg.LinAlgError:
-            ok = None
-        if ok is not None and np.sign(np.linalg.det(ok[1])) == sign0:
-            q, a, _ = ok
-            here = nxt
-            step = min(max_step, 2 * step)
-            continue
-        step = 0.5 * h
-        if step < 1e-7:
-            sv = np.linalg.svd(a, compute_uv=False)
-            raise UnreachableError(
-                f"unreachable (s, y) = ({s:.6g}, {y:.6g}) m: the linkage folds near "
-                f"(s, y) = ({here[0]:.6g}, {here[1]:.6g}) m (smallest singular value "
-                f"{sv[-1]:.3g}); no configuration on the assembly branch",
-                s=s,
-                y=y,
-            )
+    try:
+        (q,) = follow(susp, data, [(s, y)], q0, tol=tol, max_step=max_step, max_iter=max_iter)
+    except UnreachableError as exc:
+        if exc.s == s and exc.y == y:
+            raise
+        raise UnreachableError(f"unreachable (s, y) = ({s:.6g}, {y:.6g}) m: {exc}", s=s, y=y) from None
+    return q
 
 
 def hardpoints(susp, data, q: np.ndarray) -> dict[str, np.ndarray]:

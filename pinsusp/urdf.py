@@ -13,7 +13,9 @@ large rotation (the spin about the strut or kingpin).  The 2-DOF joints of the
 tie rod and the DWB spring leg are two revolutes (no spin coordinate).
 
 Floats are written with 12 significant digits and values below 1e-12 in
-magnitude as 0, so that regeneration is byte-stable across machines.
+magnitude as 0, so that regeneration is byte-stable across machines; the one
+exception is the constant rpy (pi/2, 0, pi/2) of {0}, written in full so that
+the world z axis is Y0 to rounding (1e-16).
 """
 
 from __future__ import annotations
@@ -56,6 +58,10 @@ COLOURS = {
     "ball_joint": (0.95, 0.85, 0.1, 1.0),
     "mount": (0.5, 0.5, 0.5, 1.0),
 }
+
+
+#: rpy of {0} in the chassis (R = Rz(pi/2) Rx(pi/2) = ISO_R_FRAME0), written exactly.
+_FRAME0_RPY = f"{np.pi / 2!r} 0 {np.pi / 2!r}"
 
 
 def _num(x: float) -> str:
@@ -196,7 +202,8 @@ class _Tree:
     def _joint_xml(self, j: _Joint) -> list[str]:
         parent, child = self.links[j.parent], self.links[j.child]
         if j.parent == "chassis":
-            origin = f'<origin xyz="0 0 0" rpy="{_vec(_rpy(ISO_R_FRAME0))}"/>'
+            # pi/2 is a constant, not a solve result: full precision keeps world z = Y0 to 1e-16.
+            origin = f'<origin xyz="0 0 0" rpy="{_FRAME0_RPY}"/>'
         else:
             origin = f'<origin xyz="{_vec(child.origin - parent.origin)}" rpy="0 0 0"/>'
         lines = [f'  <joint name="{j.name}" type="{j.kind}">', f"    {origin}"]

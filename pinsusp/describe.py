@@ -1,0 +1,93 @@
+"""What was built: bodies, joints, loops and mobility of a loaded suspension."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .kinematics import constraint_jacobian
+
+__all__ = ["describe", "describe_text"]
+
+
+def describe(susp) -> dict:
+    """A JSON-ready description of a suspension (``pinsusp info``).
+
+    Keys: ``model``, ``kind``, ``source``, ``nq``, ``nv``, ``bodies`` (name,
+    mass in kg, COM in {0} at the design pose, joint), ``joints`` (name, type,
+    parent joint, axis in {0}), ``loops`` (cut name, type, frames), ``constraint_rows``,
+    ``mobility``, ``jacobian_rank`` and ``smallest_singular_value`` at the
+    design pose, ``total_mass`` (kg), ``frames`` (hardpoint names).
+    """
+    model = susp.model
+    joints = []
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        joints.append(
+            {
+                "name": model.names[j],
+                "type": jm.shortname().replace("JointModel", ""),
+                "parent": model.names[model.parents[j]],
+                "q_index": jm.idx_q,
+            }
+        )
+    bodies = [
+        {"name": name, "mass": b.mass, "com": list(b.com)}
+        for name, b in susp.geometry.bodies.items()
+    ]
+    loops = []
+    for name, (fa, fb) in zip(susp.constraint_names, susp.cut_frames, strict=True):
+        loops.append(
+            {
+                "name": name,
+                "type": "CONTACT_3D (ball joint)",
+                "frames": [model.frames[fa].name, model.frames[fb].name],
+                "rows": 3,
+            }
+        )
+    from .model import create_data
+
+    data = create_data(susp)
+    jac = constraint_jacobian(susp, data, pin.neutral(model))
+    sv = np.linalg.svd(jac, compute_uv=False)
+    return {
+        "model": susp.name,
+        "kind": susp.kind,
+        "source": susp.source,
+        "nq": model.nq,
+        "nv": model.nv,
+        "bodies": bodies,
+        "total_mass": float(sum(b.mass for b in susp.geometry.bodies.values())),
+        "joints": joints,
+        "loops": loops,
+        "constraint_rows": susp.n_constraints,
+        "mobility": susp.mobility,
+        "jacobian_rank": int(np.linalg.matrix_rank(jac)),
+        "smallest_singular_value": float(sv[-1]),
+        "frames": list(susp.frames),
+        "report_q_names": list(susp.chart.names),
+    }
+
+
+def describe_text(info: dict) -> str:
+    """Human-readable form of :func:`describe`."""
+    lines = [
+        f"{info['model']} ({info['kind']}) from {info['source']}",
+        f"nq = {info['nq']}, nv = {info['nv']}, constraint rows = {info['constraint_rows']}, "
+        f"mobility = {info['mobility']} (Jacobian rank {info['jacobian_rank']} at the design pose, "
+        f"smallest singular value {info['smallest_singular_value']:.3g})",
+        f"bodies ({info['total_mass']:.4g} kg):",
+    ]
+    for b in info["bodies"]:
+        c = b["com"]
+        lines.append(f"  {b['name']:18s} {b['mass']:8.4f} kg  COM ({c[0]: .4f}, {c[1]: .4f}, "
+                     f"{c[2]: .4f}) m")  # fmt: skip
+    lines.append("joints (tree):")
+    for j in info["joints"]:
+        lines.append(f"  {j['name']:16s} {j['type']:22s} parent {j['parent']}")
+    lines.append("loops (cut ball joints):")
+    for lp in info["loops"]:
+        lines.append(f"  {lp['name']:4s} {lp['type']} between {lp['frames'][0]} and "
+                     f"{lp['frames'][1]}")  # fmt: skip
+    lines.append("hardpoint frames: " + ", ".join(info["frames"]))
+    return "\n".join(lines)

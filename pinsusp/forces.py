@@ -1,0 +1,168 @@
+"""Force elements and energy on the Pinocchio model (MODEL.md, "Force elements").
+
+- Suspension spring along the strut (MPS) or spring leg (DWB): the spring length
+  is L = (slide length) - l7 with the slide length |o2 - p1| (MPS) or l8 = |o3 - p7|
+  (DWB), which is the design length plus the sliding joint's coordinate.
+  V = 1/2 ks (L - l0)^2; damper force -cs dL/dt (damped runs).
+- Tyre: a vertical (Y0) spring-damper at the contact point p8, fixed in the
+  knuckle: V = 1/2 kt (y - m5 g / kt)^2 with y the Y0 travel of p8, damper
+  force -ct dy/dt (damped runs); bilateral, no x or z force.
+- Gravity is the model's (``model.gravity``, -g along Y0) and enters through
+  Pinocchio's dynamics; its potential is sum(m g y_COM) with y_COM in {0}.
+
+Every function evaluates at the state it is given (no cached kinematics), so
+the forces are exact at each Runge-Kutta stage.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .geometry import spring_mount_length
+
+__all__ = [
+    "ForceModel",
+    "force_model",
+    "force_function",
+    "generalized_forces",
+    "potential_energy",
+    "energy",
+]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class ForceModel:
+    """Constants and indices of the force elements of one suspension.
+
+    Attributes:
+        slide_index: index in q and v of the sliding joint (strut_l2 / leg_l8).
+        slide_design: length of the slide at the design pose (m).
+        l7, l0: non-spring length of the strut/leg and unstretched spring length (m).
+        ks, cs, kt, ct: spring and damper rates (N/m, N s/m).
+        tyre_offset: m5 g / kt (m), the tyre's static deflection at y = 0.
+        p8_frame: frame id of the contact point.
+        p8y_reference: the Y0 coordinate from which y is measured (m).
+        spring_rest_q: the slide coordinate at which the spring is unstretched
+            (L = l0), so that L - l0 = q[slide_index] - spring_rest_q.
+
+    Y0 is the world z axis (the URDF writes the rotation of {0} exactly), so
+    the tyre acts along world z.
+    """
+
+    slide_index: int
+    slide_design: float
+    l7: float
+    l0: float
+    ks: float
+    cs: float
+    kt: float
+    ct: float
+    tyre_offset: float
+    p8_frame: int
+    p8y_reference: float
+    spring_rest_q: float
+
+    def spring_length(self, q: np.ndarray) -> float:
+        """Spring length L (m) at configuration q."""
+        return self.slide_design + q[self.slide_index] - self.l7
+
+
+def force_model(susp) -> ForceModel:
+    """The :class:`ForceModel` of a suspension."""
+    fe = susp.geometry.forces
+    slide = "strut_l2" if susp.kind == "macpherson" else "leg_l8"
+    return ForceModel(
+        slide_index=susp.joint_q[slide],
+        slide_design=spring_mount_length(susp.geometry),
+        l7=fe.l7,
+        l0=fe.l0,
+        ks=fe.ks,
+        cs=fe.cs,
+        kt=fe.kt,
+        ct=fe.ct,
+        tyre_offset=fe.tyre_preload_mass * fe.g / fe.kt,
+        p8_frame=susp.frames["p8"],
+        p8y_reference=float(susp.chart.p8_reference[1]),
+        spring_rest_q=fe.l0 + fe.l7 - spring_mount_length(susp.geometry),
+    )
+
+
+def force_function(susp, data, *, damper: bool):
+    """A fast function (q, v) -> (tau, P) for the spring, damper and tyre forces.
+
+    The constants are bound once; a call is one frame Jacobian, one frame
+    placement and a few float operations (the hot path of every right-hand
+    side).  Gravity is not included: Pinocchio's dynamics add it.
+
+    Args:
+        susp: the suspension.
+        data: its workspace (``data.pin`` is overwritten by each call).
+        damper: include the strut/leg and tyre dampers.
+
+    Returns:
+        f(q, v) returning tau (nv, N or N m per joint) and the power P (W)
+        dissipated by the dampers.
+    """
+    fm = force_model(susp)
+    model, pd, fid = susp.model, data.pin, fm.p8_frame
+    jacobian, placement = pin.computeFrameJacobian, pin.updateFramePlacement
+    kt, ct, ks, cs = fm.kt, fm.ct, fm.ks, fm.cs
+    y_free = fm.tyre_offset + fm.p8y_reference  # p8 height (Y0, m) at zero tyre force
+    rest, i = fm.spring_rest_q, fm.slide_index
+
+    def spring_and_tyre(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
+        tau = jacobian(model, pd, q, fid, _LWA)[2]  # d y / dv (a fresh row)
+        f_tyre = kt * (y_free - placement(model, pd, fid).translation[2])
+        tau *= f_tyre
+        tau[i] += ks * (rest - q[i])
+        return tau, 0.0
+
+    def with_dampers(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
+        tau = jacobian(model, pd, q, fid, _LWA)[2]
+        ydot = tau @ v
+        ldot = v[i]
+        f_tyre = kt * (y_free - placement(model, pd, fid).translation[2]) - ct * ydot
+        tau *= f_tyre
+        tau[i] += ks * (rest - q[i]) - cs * ldot
+        return tau, ct * ydot * ydot + cs * ldot * ldot
+
+    return with_dampers if damper else spring_and_tyre
+
+
+def generalized_forces(
+    susp, data, q: np.ndarray, v: np.ndarray, *, damper: bool
+) -> tuple[np.ndarray, float]:
+    """Joint forces of the spring, damper and tyre at (q, v) (gravity excluded).
+
+    Args:
+        susp: the suspension.
+        data: its workspace (``data.pin`` is overwritten).
+        q: configuration.
+        v: joint velocity.
+        damper: include the strut and tyre dampers.
+
+    Returns:
+        (tau, P): tau (nv) and the power P (W) dissipated by the dampers.
+    """
+    return force_function(susp, data, damper=damper)(q, v)
+
+
+def potential_energy(susp, fm: ForceModel, data, q: np.ndarray) -> float:
+    """V = sum(m g y_COM) + spring + tyre potentials (J), at configuration q."""
+    model = susp.model
+    pin.forwardKinematics(model, data.pin, q)
+    v_grav = pin.computePotentialEnergy(model, data.pin)
+    y = pin.updateFramePlacement(model, data.pin, fm.p8_frame).translation[2] - fm.p8y_reference
+    stretch = q[fm.slide_index] - fm.spring_rest_q
+    return float(v_grav + 0.5 * fm.ks * stretch**2 + 0.5 * fm.kt * (y - fm.tyre_offset) ** 2)
+
+
+def energy(susp, fm: ForceModel, data, q: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """Total energy H = T + V and kinetic energy T (J) at state (q, v)."""
+    t = pin.computeKineticEnergy(susp.model, data.pin, q, v)
+    return t + potential_energy(susp, fm, data, q), t

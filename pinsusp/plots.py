@@ -1,0 +1,92 @@
+"""The report's validation figures for a run, regenerated with matplotlib.
+
+For each run: s(t), y(t), |eta|(t), |J_eta q'|(t) and, spring-only, the energy
+error dH%(t) (damped runs: the energy balance error instead).  These are the
+report's Figures 3.4-3.23 and 4.2-4.19 for the corresponding case; the report's
+own images are not in the text we have, so the figures are regenerated, not
+compared.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from .simulate import SimulationResult  # noqa: E402
+
+__all__ = ["report_figure_numbers", "write_plots"]
+
+#: (kind, space, damper) -> the report's figure numbers for s, y, |eta|, |J q'|, dH%.
+_FIGURES = {
+    ("macpherson", "configuration", False): ("3.4", "3.5", "3.6", "3.7", "3.8"),
+    ("macpherson", "configuration", True): ("3.9", "3.10", "3.11", "3.12", None),
+    ("macpherson", "actuator", False): ("3.15", "3.16", "3.17", "3.18", "3.19"),
+    ("macpherson", "actuator", True): ("3.20", "3.21", "3.22", "3.23", None),
+    ("double_wishbone", "configuration", False): ("4.2", "4.3", "4.4", "4.5", "4.6"),
+    ("double_wishbone", "configuration", True): ("4.7", "4.8", "4.9", "4.10", None),
+    ("double_wishbone", "actuator", False): ("4.11", "4.12", "4.13", "4.14", "4.15"),
+    ("double_wishbone", "actuator", True): ("4.16", "4.17", "4.18", "4.19", None),
+}
+
+
+def report_figure_numbers(kind: str, space: str, damper: bool) -> tuple:
+    """The report's figure numbers for (s, y, |eta|, |J q'|, dH%) of a case."""
+    return _FIGURES.get((kind, space, damper), (None,) * 5)
+
+
+def _save(fig, path: Path) -> None:
+    """Save a figure atomically (temporary file, then rename)."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        fig.savefig(tmp, format="png", dpi=110)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_plots(result: SimulationResult, folder: str | os.PathLike) -> list[Path]:
+    """Write the run's figures as PNG files into ``folder`` (created if needed).
+
+    Returns:
+        The paths written, in the order s, y, |eta|, |J q'|, energy.
+    """
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    tr = result.trajectory
+    figs = report_figure_numbers(result.kind, result.space, result.damper)
+    tag = f"{result.model}_{result.space}_{'spring_damper' if result.damper else 'spring'}"
+    what = f"{result.model}, {result.space} space, {'spring + damper' if result.damper else 'spring'}"
+    series = [
+        ("s", tr.s, "rack travel s (m)", figs[0]),
+        ("y", tr.y, "wheel travel y (m)", figs[1]),
+        ("eta", tr.checks[:, 0], "|eta(q)| (m)", figs[2]),
+        ("jqdot", tr.checks[:, 1], "|J_eta q'| (m/s)", figs[3]),
+    ]
+    if result.damper:
+        series.append(("energy_balance", tr.energy_balance_error_percent,
+                       "100 (H + W_damper - H0) / H0 (%)", None))  # fmt: skip
+    else:
+        series.append(("energy", tr.energy_error_percent, "dH (%)", figs[4]))
+    paths = []
+    for key, values, label, fig_no in series:
+        fig, ax = plt.subplots(figsize=(6.4, 3.6))
+        ax.plot(tr.t, values, lw=1.0)
+        if key in ("eta", "jqdot"):
+            ax.set_yscale("log")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(label)
+        ref = f" (report Fig. {fig_no}, regenerated)" if fig_no else ""
+        ax.set_title(f"{what}{ref}", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        path = out / f"{tag}_{key}.png"
+        _save(fig, path)
+        plt.close(fig)
+        paths.append(path)
+    return paths

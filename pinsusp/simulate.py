@@ -1,0 +1,308 @@
+"""Run a free fall: choose a formulation, integrate, summarise, write outputs.
+
+:func:`simulate` is what ``pinsusp simulate`` calls.  It builds the requested
+formulation (Pinocchio or Lagrangian, configuration or actuator space),
+integrates it with :func:`pinsusp.integrators.run` and returns a
+:class:`SimulationResult`.  :func:`write_csv` writes a trajectory atomically
+(a temporary file renamed into place), so an output file is either complete or
+absent.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError, ModelFileError, SimulationError
+from .integrators import INTEGRATORS, Trajectory, run
+
+__all__ = [
+    "SPACES",
+    "FORMULATIONS",
+    "SimulationResult",
+    "make_formulation",
+    "simulate",
+    "write_csv",
+    "csv_columns",
+    "check_writable",
+    "atomic_write",
+]
+
+SPACES = ("configuration", "actuator")
+FORMULATIONS = ("pinocchio", "lagrange")
+
+
+@dataclass
+class SimulationResult:
+    """A finished (or stopped) run and its settings.
+
+    Attributes:
+        model: the model name.
+        kind: ``"macpherson"`` or ``"double_wishbone"``.
+        damper: whether the dampers were on.
+        space, formulation, integrator, stabilisation: the method.
+        trajectory: the recorded trajectory and its checks.
+        mass_matrix_dim: dimension of the mass matrix the method solves.
+        load_names: cut joints whose loads were recorded.
+    """
+
+    model: str
+    kind: str
+    damper: bool
+    space: str
+    formulation: str
+    integrator: str
+    stabilisation: str
+    trajectory: Trajectory
+    mass_matrix_dim: int
+    load_names: tuple[str, ...]
+    report_names: tuple[str, ...]
+
+    @property
+    def error(self) -> SimulationError | None:
+        """The error that stopped the run early, or None."""
+        return self.trajectory.error
+
+    def summary(self) -> dict:
+        """The JSON summary of ``pinsusp simulate`` (SI units)."""
+        tr = self.trajectory
+        meta = tr.meta
+        out = {
+            "model": self.model,
+            "kind": self.kind,
+            "damper": self.damper,
+            "space": self.space,
+            "formulation": self.formulation,
+            "integrator": self.integrator,
+            "stabilisation": self.stabilisation,
+            "duration": meta["duration"],
+            "dt": meta["dt"],
+            "rtol": meta["rtol"] if self.integrator == "adaptive" else None,
+            "atol": meta["atol"] if self.integrator == "adaptive" else None,
+            "steps": tr.steps,
+            "rhs_evaluations": tr.rhs_evaluations,
+            "wall_time_s": tr.wall_time_s,
+            "checks_time_s": tr.checks_time_s,
+            "mass_matrix_dim": self.mass_matrix_dim,
+            "recorded_rows": len(tr.t),
+            "completed": tr.error is None,
+            "error": None if tr.error is None else str(tr.error),
+            "final_t": float(tr.t[-1]) if len(tr.t) else None,
+            "final_s": float(tr.s[-1]) if len(tr.t) else None,
+            "final_y": float(tr.y[-1]) if len(tr.t) else None,
+            "report_q_names": list(self.report_names),
+            "final_report_q": [_json_float(v) for v in tr.report_q[-1]] if len(tr.t) else None,
+        }
+        if len(tr.t):
+            out.update(tr.summary())
+            if not self.damper:
+                out["max_energy_balance_error_percent"] = out["max_energy_error_percent"]
+        return out
+
+
+def _json_float(v: float):
+    """JSON has no inf/nan: they are written as the strings "inf", "-inf", "nan"."""
+    v = float(v)
+    if math.isfinite(v):
+        return v
+    return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+
+
+def make_formulation(
+    susp, *, damper: bool, s0: float, y0: float, space: str, formulation: str,
+    stabilisation: str,
+):  # fmt: skip
+    """Build the formulation object for :func:`pinsusp.integrators.run`.
+
+    Args:
+        susp: the loaded suspension (:func:`pinsusp.load`).
+        damper: include the dampers.
+        s0, y0: initial actuator coordinates (m).
+        space: ``"configuration"`` or ``"actuator"``.
+        formulation: ``"pinocchio"`` or ``"lagrange"``.
+        stabilisation: ``"projection"``, ``"baumgarte"`` or ``"none"``
+            (configuration space).
+    """
+    if space not in SPACES:
+        raise InputError(f"unknown space {space!r}; valid: {', '.join(SPACES)}")
+    if formulation not in FORMULATIONS:
+        raise InputError(f"unknown formulation {formulation!r}; valid: {', '.join(FORMULATIONS)}")
+    for name, val in (("s0", s0), ("y0", y0)):
+        if not math.isfinite(val):
+            raise InputError(f"{name} must be a finite number of metres, got {val!r}")
+    if formulation == "lagrange":
+        from . import lagrange
+
+        if susp.params is None:
+            raise InputError(
+                f"the Lagrangian formulation needs one of the report's models, not {susp.source!r}"
+            )
+        lm = lagrange.build(susp.params)
+        if space == "configuration":
+            return lagrange.LagrangeConfiguration(
+                lm, damper=damper, s0=s0, y0=y0, stabilisation=stabilisation
+            )
+        return lagrange.LagrangeActuator(lm, damper=damper, s0=s0, y0=y0)
+    if space == "configuration":
+        from .dynamics import PinocchioConfiguration
+
+        return PinocchioConfiguration(
+            susp, damper=damper, s0=s0, y0=y0, stabilisation=stabilisation
+        )
+    from .actuator import PinocchioActuator
+
+    return PinocchioActuator(susp, damper=damper, s0=s0, y0=y0)
+
+
+def simulate(
+    model,
+    *,
+    damper: bool = False,
+    duration: float = 2.0,
+    dt: float = 1e-3,
+    s0: float = 0.05,
+    y0: float = 0.05,
+    integrator: str = "rk4",
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    stabilisation: str = "projection",
+    every: int = 1,
+    loads: bool = False,
+    space: str = "configuration",
+    formulation: str = "pinocchio",
+) -> SimulationResult:
+    """Simulate the free fall of a suspension (report Sections 3.3, 4.3).
+
+    Defaults reproduce the report: s(0) = y(0) = 0.05 m, zero velocity, 2 s,
+    RK4 with h = 1e-3 s, tau = 0, configuration space.
+
+    Args:
+        model: a model name, a hardpoint-file path, or a loaded ``Suspension``.
+        damper: include the strut/leg and tyre dampers.
+        duration: simulated time (s).
+        dt: RK4 step, or the adaptive integrator's output interval (s).
+        s0, y0: initial rack and wheel travel (m).
+        integrator: ``"rk4"`` or ``"adaptive"`` (DOP853).
+        rtol, atol: adaptive tolerances.
+        stabilisation: ``"projection"`` (default), ``"baumgarte"`` or ``"none"``.
+        every: record every N-th step.
+        loads: record the cut-joint forces (Pinocchio configuration space).
+        space: ``"configuration"`` or ``"actuator"``.
+        formulation: ``"pinocchio"`` or ``"lagrange"``.
+
+    Raises:
+        InputError: invalid settings (checked before anything runs).
+    """
+    from .integrators import validate_times
+    from .model import Suspension, load
+
+    validate_times(duration, dt)
+    if integrator not in INTEGRATORS:
+        raise InputError(f"unknown integrator {integrator!r}; valid: {', '.join(INTEGRATORS)}")
+    susp = model if isinstance(model, Suspension) else load(model)
+    form = make_formulation(
+        susp, damper=damper, s0=s0, y0=y0, space=space, formulation=formulation,
+        stabilisation=stabilisation,
+    )  # fmt: skip
+    if loads and not form.load_names:
+        raise InputError(f"--loads is available for the Pinocchio configuration space, not {space}"
+                         f"/{formulation}")  # fmt: skip
+    traj = run(
+        form, duration=duration, dt=dt, integrator=integrator, rtol=rtol, atol=atol,
+        every=every, with_loads=loads,
+    )  # fmt: skip
+    return SimulationResult(
+        model=susp.name,
+        kind=susp.kind,
+        damper=bool(damper),
+        space=space,
+        formulation=formulation,
+        integrator=integrator,
+        stabilisation=stabilisation if space == "configuration" else "kinematics",
+        trajectory=traj,
+        mass_matrix_dim=form.mass_matrix_dim,
+        load_names=tuple(form.load_names) if loads else (),
+        report_names=tuple(form.report_names),
+    )
+
+
+def csv_columns(result: SimulationResult) -> list[str]:
+    """Column names of :func:`write_csv` (units in the README)."""
+    cols = ["t", "s", "y", *result.report_names]
+    cols += ["constraint_residual", "velocity_residual", "energy", "energy_error_percent"]
+    cols += ["dissipated_work", "energy_balance_error_percent"]
+    for name in result.load_names:
+        cols += [f"load_{name}_x", f"load_{name}_y", f"load_{name}_z"]
+    return cols
+
+
+def check_writable(path: str | os.PathLike, *, directory: bool = False) -> Path:
+    """Fail early (InputError) when an output path cannot be written.
+
+    Args:
+        path: the file (or, with ``directory``, the folder) to be written.
+        directory: the path is a folder that may be created.
+    """
+    p = Path(path)
+    parent = p if directory else p.parent
+    if directory and p.exists() and not p.is_dir():
+        raise InputError(f"output folder {str(p)!r} exists and is not a folder")
+    if not directory and p.is_dir():
+        raise InputError(f"output file {str(p)!r} is a folder")
+    probe = parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK):
+        raise InputError(f"cannot write to {str(p)!r}: {str(probe)!r} is not a writable folder")
+    return p
+
+
+def atomic_write(path: str | os.PathLike, write) -> None:
+    """Write a file atomically: ``write(fh)`` into a temporary file, then rename."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def write_csv(result: SimulationResult, path: str | os.PathLike) -> Path:
+    """Write the recorded trajectory as CSV (atomically); see :func:`csv_columns`.
+
+    Report coordinates that are infinite (the Rodrigues parameters at a
+    180-degree knuckle rotation) are written as ``inf`` / ``-inf``.
+    """
+    tr = result.trajectory
+    cols = csv_columns(result)
+    de = tr.energy_error_percent
+    bal = tr.energy_balance_error_percent
+
+    def write(fh) -> None:
+        w = csv.writer(fh)
+        w.writerow(cols)
+        for k in range(len(tr.t)):
+            row = [tr.t[k], tr.s[k], tr.y[k], *tr.report_q[k], *tr.checks[k, :3], de[k],
+                   tr.checks[k, 3], bal[k]]  # fmt: skip
+            if result.load_names:
+                row += list(np.asarray(tr.loads[k]).reshape(-1))
+            w.writerow([repr(float(v)) for v in row])
+
+    try:
+        atomic_write(path, write)
+    except OSError as exc:
+        raise ModelFileError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
+    return Path(path)
