@@ -3,14 +3,14 @@
 :class:`PinocchioConfiguration` is the Pinocchio configuration-space
 formulation for :func:`pinsusp.integrators.run`.
 
-State layout.  For a model whose joints are all 1-DOF revolute or prismatic
-(the suspensions: q lives in R^nq and ``integrate(q, dq) = q + dq``) the state
-is x = [q, v, W].  For any other model (spherical or free-flyer joints) it is
-x = [q_base (nq), delta (nv), v (nv), W] with q = integrate(q_base, delta):
-every Runge-Kutta step then runs in the chart around its start point
-(d delta/dt = dIntegrate_dv(q_base, delta)^-1 v) and :meth:`end_step` moves the
-chart to the step's end, which keeps RK4 4th order on the manifold.
-W is the work dissipated by the dampers (J).
+State layout (:class:`ChartedState`).  For a model whose joints are all 1-DOF
+revolute or prismatic (the suspensions: q lives in R^nq and
+``integrate(q, dq) = q + dq``) the state is x = [q, v, W].  For any other model
+(spherical or free-flyer joints) it is x = [q_base (nq), delta (nv), v (nv), W]
+with q = integrate(q_base, delta): every Runge-Kutta step then runs in the
+chart around its start point (d delta/dt = dIntegrate_dv(q_base, delta)^-1 v)
+and ``end_step`` moves the chart to the step's end, which keeps RK4 4th order
+on the manifold.  W is the work dissipated by the dampers (J).
 
 Stabilisation after each step (:meth:`~PinocchioConfiguration.end_step`):
 
@@ -41,6 +41,7 @@ __all__ = [
     "forward_dynamics",
     "constraint_loads",
     "project",
+    "ChartedState",
     "PinocchioConfiguration",
     "is_euclidean",
 ]
@@ -166,6 +167,80 @@ def project(
     return q, v, err0
 
 
+class ChartedState:
+    """State layout and chart handling of a Pinocchio model's first-order ODE.
+
+    For a model whose joints are all 1-DOF (q in R^nq) the state is
+    x = [q, v, W]; otherwise x = [q_base, delta, v, W] with
+    q = integrate(q_base, delta) and d delta/dt = dIntegrate_dv(q_base, delta)^-1 v,
+    so that a Runge-Kutta step runs in one chart; :meth:`recentre` moves the
+    chart to the current point between steps.  W is an extra scalar (the
+    dissipated work).
+
+    Args:
+        model: the Pinocchio model.
+    """
+
+    def __init__(self, model: pin.Model) -> None:
+        self.model = model
+        self.nq, self.nv = model.nq, model.nv
+        self.euclidean = is_euclidean(model)
+
+    def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) of a state vector."""
+        nq, nv = self.nq, self.nv
+        if self.euclidean:
+            return x[:nq], x[nq : nq + nv]
+        return pin.integrate(self.model, x[:nq], x[nq : nq + nv]), x[nq + nv : nq + 2 * nv]
+
+    def pack(self, q: np.ndarray, v: np.ndarray, work: float) -> np.ndarray:
+        """State vector with the chart centred at q."""
+        if self.euclidean:
+            return np.concatenate((q, v, (work,)))
+        return np.concatenate((q, np.zeros(self.nv), v, (work,)))
+
+    def recentre(self, x: np.ndarray) -> np.ndarray:
+        """The same state with the chart centred at its point (a no-op in R^nq)."""
+        return x if self.euclidean else self.pack(*self.split(x), x[-1])
+
+    def make_rhs(self, acceleration):
+        """dx/dt for accelerations ``acceleration(q, v) -> (a, P)``.
+
+        The vector-space case is a closure over locals (the hot path of a run).
+        """
+        n, nq = self.nv, self.nq
+        empty = np.empty
+        if self.euclidean:
+            n2, nx = 2 * n, 2 * n + 1
+
+            def rhs(t: float, x: np.ndarray) -> np.ndarray:
+                v = x[n:n2]
+                a, power = acceleration(x[:n], v)
+                out = empty(nx)
+                out[:n] = v
+                out[n:n2] = a
+                out[n2] = power
+                return out
+
+            return rhs
+        model = self.model
+        integrate, d_integrate = pin.integrate, pin.dIntegrate
+        arg = pin.ArgumentPosition.ARG1
+        i1, i2, nx = nq + n, nq + 2 * n, nq + 2 * n + 1
+
+        def rhs_chart(t: float, x: np.ndarray) -> np.ndarray:
+            qb, d, v = x[:nq], x[nq:i1], x[i1:i2]
+            a, power = acceleration(integrate(model, qb, d), v)
+            out = empty(nx)
+            out[:nq] = 0.0
+            out[nq:i1] = np.linalg.solve(d_integrate(model, qb, d, arg), v)
+            out[i1:i2] = a
+            out[i2] = power
+            return out
+
+        return rhs_chart
+
+
 class PinocchioConfiguration:
     """Pinocchio, configuration space: ``pin.constraintDynamics`` on the loop closures.
 
@@ -213,8 +288,8 @@ class PinocchioConfiguration:
         self.fm = force_model(susp)
         self.data = create_data(susp)
         model = susp.model
+        self.state = ChartedState(model)
         self.nq, self.nv = model.nq, model.nv
-        self.euclidean = is_euclidean(model)
         if stabilisation == "baumgarte":
             kp, kd = baumgarte
             cms = pin.StdVec_RigidConstraintModel()
@@ -230,68 +305,33 @@ class PinocchioConfiguration:
             q0 = solve_kinematics(susp, self.data, s0, y0)
         self.q0 = np.array(q0, dtype=float)
         self.v0 = np.zeros(self.nv) if v0 is None else np.array(v0, dtype=float)
-        self._forces = force_function(susp, self.data, damper=self.damper)
+        forces = force_function(susp, self.data, damper=self.damper)
+        pd, cms, cds = self.data.pin, self.cmodels, self.data.constraint_datas
+        dynamics = pin.constraintDynamics
+
+        def acceleration(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
+            tau, power = forces(q, v)
+            return dynamics(model, pd, q, v, tau, cms, cds), power
+
         #: dx/dt in the current chart (the Formulation protocol's ``rhs``).
-        self.rhs = self._vector_space_rhs() if self.euclidean else self._rhs_chart
+        self.rhs = self.state.make_rhs(acceleration)
 
     # -- state layout -------------------------------------------------------------
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) of a state vector."""
-        nq, nv = self.nq, self.nv
-        if self.euclidean:
-            return x[:nq], x[nq : nq + nv]
-        q = pin.integrate(self.susp.model, x[:nq], x[nq : nq + nv])
-        return q, x[nq + nv : nq + 2 * nv]
-
-    def pack(self, q: np.ndarray, v: np.ndarray, work: float) -> np.ndarray:
-        """State vector (chart centred at q)."""
-        if self.euclidean:
-            return np.concatenate((q, v, (work,)))
-        return np.concatenate((q, np.zeros(self.nv), v, (work,)))
+        return self.state.split(x)
 
     # -- Formulation protocol ---------------------------------------------------
     def initial_state(self) -> np.ndarray:
         """The state at t = 0."""
-        return self.pack(self.q0, self.v0, 0.0)
-
-    def _vector_space_rhs(self):
-        """dx/dt = [v, a, P] for q in R^nq, as a closure over locals (the hot path)."""
-        model, pd = self.susp.model, self.data.pin
-        cms, cds = self.cmodels, self.data.constraint_datas
-        forces, dynamics, empty = self._forces, pin.constraintDynamics, np.empty
-        n = self.nv
-        n2, nx = 2 * n, 2 * n + 1
-
-        def rhs(t: float, x: np.ndarray) -> np.ndarray:
-            q = x[:n]
-            v = x[n:n2]
-            tau, power = forces(q, v)
-            out = empty(nx)
-            out[:n] = v
-            out[n:n2] = dynamics(model, pd, q, v, tau, cms, cds)
-            out[n2] = power
-            return out
-
-        return rhs
-
-    def _rhs_chart(self, t: float, x: np.ndarray) -> np.ndarray:
-        """dx/dt = [0, dIntegrate^-1 v, a, P] in the chart around q_base."""
-        nq, nv = self.nq, self.nv
-        model = self.susp.model
-        qb, d, v = x[:nq], x[nq : nq + nv], x[nq + nv : nq + 2 * nv]
-        q = pin.integrate(model, qb, d)
-        tau, power = self._forces(q, v)
-        a = pin.constraintDynamics(model, self.data.pin, q, v, tau, self.cmodels,
-                                   self.data.constraint_datas)  # fmt: skip
-        jd = pin.dIntegrate(model, qb, d, pin.ArgumentPosition.ARG1)
-        return np.concatenate((np.zeros(nq), np.linalg.solve(jd, v), a, (power,)))
+        return self.state.pack(self.q0, self.v0, 0.0)
 
     def end_step(self, t: float, x: np.ndarray) -> np.ndarray:
         """Move the chart to the step's end and stabilise (projection)."""
         if self.stabilisation != "projection":
             if not math.isfinite(x.sum()):
                 raise DivergenceError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
-            return x if self.euclidean else self.pack(*self.split(x), x[-1])
+            return self.state.recentre(x)
         q, v = self.split(x)
         try:
             q, v, _ = project(
@@ -300,7 +340,7 @@ class PinocchioConfiguration:
             )  # fmt: skip
         except DivergenceError as exc:
             raise DivergenceError(f"run diverged at t = {t:.6g} s: {exc}", t=t) from None
-        return self.pack(q, v, x[-1])
+        return self.state.pack(q, v, x[-1])
 
     def checks(self, t: float, x: np.ndarray) -> np.ndarray:
         """[|eta| (m), |J v| (m/s), H (J), W (J), T (J)] at state x."""

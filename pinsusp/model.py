@@ -31,6 +31,7 @@ from .params import DoubleWishboneParams, MacPhersonParams
 from .urdf import urdf_xml
 
 __all__ = [
+    "REGISTRY",
     "MODEL_NAMES",
     "CUTS",
     "Suspension",
@@ -41,8 +42,8 @@ __all__ = [
 ]
 
 #: Registered model names and their parameter classes.
-_REGISTRY = {"macpherson": MacPhersonParams, "double_wishbone": DoubleWishboneParams}
-MODEL_NAMES = tuple(_REGISTRY)
+REGISTRY = {"macpherson": MacPhersonParams, "double_wishbone": DoubleWishboneParams}
+MODEL_NAMES = tuple(REGISTRY)
 
 #: Loop-closure cuts: name -> (frame on the knuckle/leg side, frame on the other body).
 CUTS = {
@@ -217,8 +218,8 @@ def load(name: str | Path) -> Suspension:
         UnknownModelError: the name is not registered and is no hardpoint file.
     """
     key = str(name)
-    if key in _REGISTRY:
-        params = _REGISTRY[key]()
+    if key in REGISTRY:
+        params = REGISTRY[key]()
         return build(geo.from_report(params), name=key, params=params, source=key)
     path = Path(key)
     if path.suffix.lower() == ".toml":

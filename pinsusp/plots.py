@@ -57,7 +57,7 @@ def write_plots(result: SimulationResult, folder: str | os.PathLike) -> list[Pat
         The paths written, in the order s, y, |eta|, |J q'|, energy.
     """
     out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
+    out.mkdir(exist_ok=True)
     tr = result.trajectory
     figs = report_figure_numbers(result.kind, result.space, result.damper)
     tag = f"{result.model}_{result.space}_{'spring_damper' if result.damper else 'spring'}"

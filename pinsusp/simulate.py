@@ -245,28 +245,32 @@ def csv_columns(result: SimulationResult) -> list[str]:
 def check_writable(path: str | os.PathLike, *, directory: bool = False) -> Path:
     """Fail early (InputError) when an output path cannot be written.
 
+    A file's folder must exist; a ``directory`` may be created if its parent
+    exists.
+
     Args:
         path: the file (or, with ``directory``, the folder) to be written.
-        directory: the path is a folder that may be created.
+        directory: the path is a folder.
     """
     p = Path(path)
-    parent = p if directory else p.parent
-    if directory and p.exists() and not p.is_dir():
-        raise InputError(f"output folder {str(p)!r} exists and is not a folder")
-    if not directory and p.is_dir():
-        raise InputError(f"output file {str(p)!r} is a folder")
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK):
-        raise InputError(f"cannot write to {str(p)!r}: {str(probe)!r} is not a writable folder")
+    if directory:
+        if p.exists() and not p.is_dir():
+            raise InputError(f"output folder {str(p)!r} exists and is not a folder")
+        folder = p if p.exists() else p.parent
+    else:
+        if p.is_dir():
+            raise InputError(f"output file {str(p)!r} is a folder")
+        folder = p.parent
+    if not folder.is_dir():
+        raise InputError(f"cannot write {str(p)!r}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"cannot write {str(p)!r}: folder {str(folder)!r} is not writable")
     return p
 
 
 def atomic_write(path: str | os.PathLike, write) -> None:
     """Write a file atomically: ``write(fh)`` into a temporary file, then rename."""
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", newline="") as fh:
