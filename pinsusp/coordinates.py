@@ -19,6 +19,7 @@ from . import report
 from .geometry import SuspensionGeometry, chain_axes
 
 __all__ = [
+    "report_rates",
     "ReportChart",
     "make_chart",
     "report_q",
@@ -203,3 +204,52 @@ def pin_q(susp, q_report, q_ref: np.ndarray | None = None) -> np.ndarray:
     for jname, a in zip(ch.chain_joints, angles, strict=True):
         q[susp.joint_q[jname]] = a
     return q
+
+
+def report_rates(
+    susp, data, q: np.ndarray, v: np.ndarray, a: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Time derivatives of the report coordinates along a Pinocchio motion.
+
+    Exact (no differences): offset coordinates are joint rates; x, y, z are the
+    velocity/classical acceleration of p8 in {0}; the Rodrigues rates follow
+    from the knuckle's angular velocity omega and acceleration omega' in {0}:
+    c' = 1/2 (omega + omega x c + c (c . omega)), and c'' is its derivative.
+
+    Args:
+        susp: the suspension.
+        data: its workspace.
+        q: configuration.
+        v: joint velocity.
+        a: joint acceleration, or None for velocities only.
+
+    Returns:
+        (q_report', q_report'') in the report's order (the second is None
+        without ``a``).
+    """
+    ch = susp.chart
+    model, pd = susp.model, data.pin
+    acc = np.zeros(model.nv) if a is None else a
+    pin.forwardKinematics(model, pd, q, v, acc)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    fid = susp.frames["p8"]
+    pin.updateFramePlacement(model, pd, fid)
+    r0 = susp.iso_R_frame0.T
+    p8_v = r0 @ pin.getFrameVelocity(model, pd, fid, lwa).linear
+    p8_a = r0 @ pin.getFrameClassicalAcceleration(model, pd, fid, lwa).linear
+    jid = model.getJointId(ch.knuckle_joint)
+    rot = pd.oMi[jid].rotation
+    omega = r0 @ rot @ pd.v[jid].angular
+    omega_dot = r0 @ rot @ pd.a[jid].angular
+    c = report.rodrigues_from_matrix(r0 @ rot @ ch.r2_design)
+    cdot = 0.5 * (omega + np.cross(omega, c) + c * (c @ omega))
+    cddot = 0.5 * (omega_dot + np.cross(omega_dot, c) + np.cross(omega, cdot)
+                   + cdot * (c @ omega) + c * (cdot @ omega + c @ omega_dot))  # fmt: skip
+    rates = {"c1": cdot[0], "c2": cdot[1], "c3": cdot[2], "x": p8_v[0], "y": p8_v[1], "z": p8_v[2]}
+    accs = {"c1": cddot[0], "c2": cddot[1], "c3": cddot[2], "x": p8_a[0], "y": p8_a[1],
+            "z": p8_a[2]}  # fmt: skip
+    for rname, (jname, _) in ch.offsets.items():
+        rates[rname] = v[susp.joint_q[jname]]
+        accs[rname] = acc[susp.joint_q[jname]]
+    qd = np.array([rates[n] for n in ch.names])
+    return qd, (None if a is None else np.array([accs[n] for n in ch.names]))

@@ -55,20 +55,30 @@ rotation enters every expression linearly through its nine entries
 derivatives of the Rodrigues map are evaluated numerically.  The angular
 velocity of the knuckle is ``vee(dW/dt W^T)`` (equal to
 ``R_ref 2 (c'_dot + c' x c'_dot) / (1 + c'.c')``).  Everything is compiled with
-``sympy.lambdify(..., cse=True)`` at :func:`build` time (about a second per
-suspension, cached per parameter set); M (Eq. 2.6) and the Christoffel
-symbols of C (Eq. 2.7) are assembled numerically from the exact body
-Jacobians and their exact derivatives.
+``sympy.lambdify(..., cse=True)`` at :func:`build` time (2-4 s per
+suspension, no generated files; cached per parameter set in the process); M
+(Eq. 2.6) and the Christoffel symbols of C (Eq. 2.7) are assembled
+numerically from the exact body Jacobians and their exact derivatives.
 
 Formulations for :func:`pinsusp.integrators.run`: :class:`LagrangeConfiguration`
 (Eq. 2.2 solved for q'' and lambda) and :class:`LagrangeActuator` (Eqs.
 2.12-2.18, the report's Method 2 with the passive coordinates solved at every
 Runge-Kutta stage).  The actuator formulation stops with a
-:class:`~pinsusp.errors.SingularityError` when the smallest singular value of
-``[J_eta; ds/dq; dy/dq]`` falls below ``min_singular_value``
-(default :data:`DEFAULT_MIN_SINGULAR_VALUE`): the MPS steering linkage passes
-close to a dead centre at about t = 0.156 s in the spring-only free fall,
-where (s, y) stop being coordinates.
+:class:`~pinsusp.errors.SingularityError` when the smallest singular value
+sigma_min of ``[J_eta; ds/dq; dy/dq]`` falls below ``min_singular_value``
+(default :data:`DEFAULT_MIN_SINGULAR_VALUE` = 5e-3).  sigma_min is evaluated
+in the report's coordinates with the knuckle chart centred at the current
+orientation (:meth:`LagrangeModel.sigma_min`), so it depends on the
+configuration only.  Measured along the configuration-space free falls (RK4,
+h = 1 ms): MPS spring only, sigma_min = 0.0128 at 0.150 s, < 1e-2 from 0.152 s,
+< 5e-3 from 0.154 s, < 1e-3 at 0.156 s (the steering dead centre of
+``MODEL.md``, where s reaches its maximum); MPS damped, < 5e-3 from 0.101 s
+(minimum sampled 1.1e-3 at 0.103 s); DWB >= 0.119 (spring only) and >= 0.106
+(damped) over the 2 s.  With 5e-3 the MPS actuator-space runs stop at
+t = 0.154 s (spring only; dH = 1.2e-3 % at the last accepted step) and
+0.101 s (damped), before the stage solve can fail at the fold (which a
+threshold of 1e-3 does not prevent in the damped run), and the DWB runs the
+full 2 s with a margin of 20.
 """
 
 from __future__ import annotations
@@ -86,16 +96,16 @@ from .errors import DivergenceError, InputError, SingularityError, UnreachableEr
 from .params import DoubleWishboneParams, MacPhersonParams, SuspensionParams, inertia_diag_in_frame0
 
 __all__ = [
-    "KINDS",
-    "STABILISATIONS",
     "DEFAULT_MIN_SINGULAR_VALUE",
+    "KINDS",
     "RECENTRE_THRESHOLD",
+    "STABILISATIONS",
+    "LagrangeActuator",
+    "LagrangeConfiguration",
     "LagrangeModel",
     "build",
-    "LagrangeConfiguration",
-    "LagrangeActuator",
-    "rodrigues_derivatives",
     "knuckle_angular_velocity_matrix",
+    "rodrigues_derivatives",
 ]
 
 KINDS = ("macpherson", "double_wishbone")
@@ -201,8 +211,16 @@ class _Packed:
         self.layout = []
         for name, shape, flat in outputs:
             idx = [i for i, e in enumerate(flat) if e != 0]
-            self.layout.append((name, shape, int(np.prod(shape)), np.array(idx, dtype=int),
-                                len(exprs), len(exprs) + len(idx)))  # fmt: skip
+            self.layout.append(
+                (
+                    name,
+                    shape,
+                    int(np.prod(shape)),
+                    np.array(idx, dtype=int),
+                    len(exprs),
+                    len(exprs) + len(idx),
+                )
+            )
             exprs += [flat[i] for i in idx]
         self.n_exprs = len(exprs)
         self.f = sp.lambdify(args, exprs, modules="math", cse=True)
@@ -231,7 +249,7 @@ class _Body:
 
 
 def _derive(params: SuspensionParams):
-    """Derive and compile the model of one suspension (sympy; about a second)."""
+    """Derive and compile the model of one suspension (sympy; 2-4 s)."""
     import sympy as sp
 
     kind = params.kind
@@ -293,12 +311,15 @@ def _derive(params: SuspensionParams):
     m_seg = params.m2 * lk / (lk + l4n)
     m_arm = params.m2 * l4n / (lk + l4n)
     r_len = params.r if kind == "macpherson" else params.r * params.l2
-    b_k = (m_seg * 0.5 * lk * np.array([1.0, 0.0, 0.0]) + m_arm * (r_len * np.array([1.0, 0, 0])
-           + 0.5 * l4)) / params.m2  # fmt: skip
+    b_k = (
+        m_seg * 0.5 * lk * np.array([1.0, 0.0, 0.0])
+        + m_arm * (r_len * np.array([1.0, 0, 0]) + 0.5 * l4)
+    ) / params.m2
     knuckle_com = pts["p1"] + w_arr @ b_k
     wheel_offset = params.wheel_radius * (r2_d.T @ ey)  # in {2}
-    p8_from_coords = np.array([params.p8[0] + q[6], params.p8[1] + q[7], params.p8[2] + q[8]],
-                              dtype=object)  # fmt: skip
+    p8_from_coords = np.array(
+        [params.p8[0] + q[6], params.p8[1] + q[7], params.p8[2] + q[8]], dtype=object
+    )
     wheel_com = p8_from_coords + w_arr @ wheel_offset
     tie_rod_com = (pts["p4"] + pts["p5"]) * sp.Rational(1, 2)
     lower_com = (np.array(params.o1, dtype=float) + pts["p1"]) * sp.Rational(1, 2)
@@ -318,8 +339,10 @@ def _derive(params: SuspensionParams):
 
     knuckle_cols = {}
     for k in range(3):
-        s = [[sum(dw_sym[k][a][i] * w_sym[b][i] for i in range(3)) for b in range(3)]
-             for a in range(3)]  # fmt: skip
+        s = [
+            [sum(dw_sym[k][a][i] * w_sym[b][i] for i in range(3)) for b in range(3)]
+            for a in range(3)
+        ]
         knuckle_cols[2 + k] = vee_skew(s)
     beta = q[9]
     tie_rod_cols = {9: [0, 1, 0], 10: [sp.sin(beta), 0, sp.cos(beta)]}
@@ -355,12 +378,27 @@ def _derive(params: SuspensionParams):
         leg_upper = pts["p7"] + (q[11] - (l8_d - params.l7) / 2) * u
         r1m = sp.Matrix(r1)
         body = _Body(
-            names=["lower_arm", "upper_arm", "knuckle", "wheel", "tie_rod", "leg_lower",
-                   "leg_upper"],  # fmt: skip
-            masses=np.array([params.m1, params.m1, params.m2, params.m5, params.m4, params.m3,
-                             params.m6]),  # fmt: skip
-            positions=[lower_com, upper_com, knuckle_com, wheel_com, tie_rod_com, leg_lower,
-                       leg_upper],  # fmt: skip
+            names=[
+                "lower_arm",
+                "upper_arm",
+                "knuckle",
+                "wheel",
+                "tie_rod",
+                "leg_lower",
+                "leg_upper",
+            ],
+            masses=np.array(
+                [params.m1, params.m1, params.m2, params.m5, params.m4, params.m3, params.m6]
+            ),
+            positions=[
+                lower_com,
+                upper_com,
+                knuckle_com,
+                wheel_com,
+                tie_rod_com,
+                leg_lower,
+                leg_upper,
+            ],
             rot_names=["lower_arm", "upper_arm", "knuckle_wheel", "tie_rod"],
             inertia0=[
                 np.diag(iso(params.inertia_arm)),
@@ -394,11 +432,15 @@ def _derive(params: SuspensionParams):
     drift = [sum(dd(jq[i], j) * qd[j] for j in range(n)) for i in range(m_rows)]
     pos = [list(p) for p in body.positions]
     jv = [[[dd(p[a], j) for j in range(n)] for a in range(3)] for p in pos]
-    hv = [[[[dd(jv[b][a][i], j) for j in range(n)] for i in range(n)] for a in range(3)]
-          for b in range(len(pos))]  # fmt: skip
+    hv = [
+        [[[dd(jv[b][a][i], j) for j in range(n)] for i in range(n)] for a in range(3)]
+        for b in range(len(pos))
+    ]
     jw = [[[colset[j][a] for j in range(n)] for a in range(3)] for colset in body.omega_cols]
-    djw = [[[[dd(sp.sympify(jw[b][a][i]), j) for j in range(n)] for i in range(n)]
-             for a in range(3)] for b in range(len(jw))]  # fmt: skip
+    djw = [
+        [[[dd(sp.sympify(jw[b][a][i]), j) for j in range(n)] for i in range(n)] for a in range(3)]
+        for b in range(len(jw))
+    ]
     carried = [cm for cm in body.carried if cm is not None]
 
     def flat(x):
@@ -439,8 +481,8 @@ def _derive(params: SuspensionParams):
     rod = [sp.expand(sp.cancel(e)) for e in rod]
     rod_d = [dc(e, k) for k in range(3) for e in rod]
     rod_dd = [dc(dc(e, k), m) for k, m in _SYM_PAIRS for e in rod]
-    rod1 = sp.lambdify(list(cs) + [us], rod + rod_d, modules="math", cse=True)
-    rod2 = sp.lambdify(list(cs) + [us], rod + rod_d + rod_dd, modules="math", cse=True)
+    rod1 = sp.lambdify([*cs, us], rod + rod_d, modules="math", cse=True)
+    rod2 = sp.lambdify([*cs, us], rod + rod_d + rod_dd, modules="math", cse=True)
     return SimpleNamespace(
         rod1=rod1,
         rod2=rod2,
@@ -546,8 +588,11 @@ class LagrangeModel:
             self.constraint_names = ("eta1_strut_top", "eta3_contact_point", "eta4_tie_rod")
         else:
             self.constraint_names = (
-                "eta1_upper_ball_joint", "eta3_contact_point", "eta4_tie_rod", "eta5_spring_leg",
-            )  # fmt: skip
+                "eta1_upper_ball_joint",
+                "eta3_contact_point",
+                "eta4_tie_rod",
+                "eta5_spring_leg",
+            )
         self.body_names = tuple(g.body.names)
         self.rotating_body_names = tuple(g.body.rot_names)
         self.n_expressions = g.n_exprs
@@ -645,7 +690,7 @@ class LagrangeModel:
         return out
 
     def eta(self, q, r_ref=None) -> np.ndarray:
-        """Loop-closure residual eta(q) (m), the report's row order (Eqs. 3.2-3.6, 4.4-4.14)."""
+        """Loop-closure residual (m) in the report's row order (Eqs. 3.2-3.6, 4.4-4.14)."""
         return self._kin(q, r_ref)["eta"]
 
     def eta_jacobian(self, q, r_ref=None) -> np.ndarray:
@@ -794,9 +839,7 @@ class LagrangeModel:
         q = np.asarray(q, dtype=float)
         return _sigma_min(self._kin(q, r_ref)["J_eta"], q[_C])
 
-    def actuator_terms(
-        self, q, qd, r_ref=None, *, damper: bool = False, tau=None
-    ) -> dict:
+    def actuator_terms(self, q, qd, r_ref=None, *, damper: bool = False, tau=None) -> dict:
         """The actuator-space reduction, Eqs. 2.12-2.18, at a configuration on eta = 0.
 
         Args:
@@ -1110,9 +1153,7 @@ class LagrangeConfiguration:
         mm = self.lm._assemble(q, qd, d, derivative=False)["M"]
         kin = 0.5 * float(qd @ mm @ qd)
         h = kin + self.lm._potential(q, d)
-        return np.array(
-            [np.linalg.norm(d["eta"]), np.linalg.norm(d["J_eta"] @ qd), h, x[-1], kin]
-        )
+        return np.array([np.linalg.norm(d["eta"]), np.linalg.norm(d["J_eta"] @ qd), h, x[-1], kin])
 
     def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
         """(s, y, report q) at state x."""
@@ -1128,7 +1169,7 @@ class LagrangeConfiguration:
 
 
 class LagrangeActuator:
-    """The report's actuator-space formulation (Eqs. 2.12-2.18, Method 2) for :func:`integrators.run`.
+    """The report's actuator-space formulation (Eqs. 2.12-2.18, Method 2) for integrators.run.
 
     Integrates theta = (s, y) and theta'; the passive coordinates are solved
     (Newton on eta = 0) at every Runge-Kutta stage, warm-started from the
@@ -1225,9 +1266,9 @@ class LagrangeActuator:
                 f"y = {th[1]:.6g} m ({exc})",
                 t=t,
             ) from None
-        sig = _sigma_min(j_eta, q[_C])
         if not guard:
-            return q, j_eta, rr, sig
+            return q, j_eta, rr, math.nan
+        sig = _sigma_min(j_eta, q[_C])
         jump = float(np.max(np.abs(q - q_last)[self.lm._ip]))
         if jump > self.max_passive_step:
             raise SingularityError(
@@ -1284,9 +1325,7 @@ class LagrangeActuator:
         mm = self.lm._assemble(q, qd, d, derivative=False)["M"]
         kin = 0.5 * float(qd @ mm @ qd)
         h = kin + self.lm._potential(q, d)
-        return np.array(
-            [np.linalg.norm(d["eta"]), np.linalg.norm(d["J_eta"] @ qd), h, x[-1], kin]
-        )
+        return np.array([np.linalg.norm(d["eta"]), np.linalg.norm(d["J_eta"] @ qd), h, x[-1], kin])
 
     def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
         """(s, y, report q) at state x."""
@@ -1295,11 +1334,12 @@ class LagrangeActuator:
         return float(x[0]), float(x[1]), rq
 
     def loads(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Multipliers lambda per eta block ((m/3) x 3, N), from Eq. 2.2 at (q, J_q_theta theta')."""
+        """Multipliers lambda per eta block ((m/3) x 3, N), Eq. 2.2 at (q, J_q_theta theta')."""
         q, qd, rr, _, _ = self._state(t, x)
         _, lam = self.lm.forward_dynamics(q, qd, rr, damper=self.damper)
         return lam.reshape(-1, 3)
 
     def sigma_min(self, t: float, x: np.ndarray) -> float:
-        """Smallest singular value of [J_eta; ds/dq; dy/dq] at state x."""
-        return self._state(t, x)[4]
+        """Smallest singular value of [J_eta; ds/dq; dy/dq] at state x (see LagrangeModel)."""
+        q, _, _, j_eta, _ = self._state(t, x)
+        return _sigma_min(j_eta, q[_C])

@@ -210,9 +210,11 @@ def simulate(
         susp, damper=damper, s0=s0, y0=y0, space=space, formulation=formulation,
         stabilisation=stabilisation,
     )  # fmt: skip
-    if loads and not form.load_names:
-        raise InputError(f"--loads is available for the Pinocchio configuration space, not {space}"
-                         f"/{formulation}")  # fmt: skip
+    if loads and (space, formulation) != ("configuration", "pinocchio"):
+        raise InputError(
+            f"loads (cut-joint forces) come from the Pinocchio configuration space, not "
+            f"{formulation}/{space}"
+        )
     traj = run(
         form, duration=duration, dt=dt, integrator=integrator, rtol=rtol, atol=atol,
         every=every, with_loads=loads,
@@ -227,7 +229,7 @@ def simulate(
         stabilisation=stabilisation if space == "configuration" else "kinematics",
         trajectory=traj,
         mass_matrix_dim=form.mass_matrix_dim,
-        load_names=tuple(form.load_names) if loads else (),
+        load_names=tuple(form.load_names) if loads else (),  # Pinocchio cut joints
         report_names=tuple(form.report_names),
     )
 

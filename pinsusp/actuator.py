@@ -1,0 +1,297 @@
+"""Actuator space: the 2-DOF reduction in theta = (s, y) on the Pinocchio model.
+
+On the constraint manifold the joint velocity is v = J_q_theta theta' with
+J_q_theta = A^-1 [0; I2], A = [J_eta; ds/dq; dy/dq] (the square closure
+system of :mod:`pinsusp.kinematics`).  Differentiating A v = [0; theta'] gives
+v' = J_q_theta theta'' + Jdot theta' with Jdot theta' = -A^-1 [a_eta; 0; a_y],
+where a_eta and a_y are the drift accelerations (classical accelerations of the
+cut points and of p8 at zero joint acceleration, from Pinocchio's
+``forwardKinematics(q, v, 0)``; no finite differences).  Projecting the joint
+equations of motion with J_q_theta^T (report Eqs. 2.12-2.18):
+
+    M_theta theta'' + C_theta theta' + G_theta = tau_theta
+    M_theta = J^T M J,   C_theta theta' = J^T (M Jdot theta' + C(q, v) v),
+    G_theta = J^T (g(q) - tau_springs(q)),   tau_theta = J^T tau_dampers(q, v).
+
+:class:`PinocchioActuator` integrates (s, y, s', y') with the closed-loop
+kinematics solved at every Runge-Kutta stage (the report's Method 2), warm
+started from the last step, and stops with a
+:class:`~pinsusp.errors.SingularityError` when the smallest singular value of A
+drops below a threshold (the MPS steering linkage's dead centre, MODEL.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dgetrf, dgetrs
+
+from . import coordinates
+from .errors import InputError, SimulationError, SingularityError
+from .forces import energy, force_function, force_model
+from .kinematics import closure_error, closure_system
+from .kinematics import solve as solve_kinematics
+from .model import Suspension, create_data
+
+__all__ = ["ActuatorTerms", "actuator_terms", "PinocchioActuator", "DEFAULT_MIN_SINGULAR_VALUE"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+#: Default stop threshold on the smallest singular value of A (see the README):
+#: the MPS spring-only free fall crosses it at t = 0.15 s, just before the dead
+#: centre; the DWB stays far above it for the whole run.
+DEFAULT_MIN_SINGULAR_VALUE = 2e-3
+
+
+@dataclass(frozen=True)
+class ActuatorTerms:
+    """The actuator-space equation of motion at one state (SI units).
+
+    Attributes:
+        J_qtheta: joint velocity per unit (s', y') (nv x 2).
+        Jdot_thetadot: Jdot theta' (nv), the joint acceleration at theta'' = 0.
+        M_theta: 2 x 2 mass matrix (kg).
+        velocity_term: C_theta theta' (N).
+        G_theta: gravity, spring and tyre forces along (s, y) (N).
+        tau_theta: damper forces along (s, y) (N), zero without dampers.
+        theta_dd: (s'', y'') (m/s^2).
+        v: joint velocity J_q_theta theta' (nv).
+        power: power dissipated by the dampers (W).
+    """
+
+    J_qtheta: np.ndarray
+    Jdot_thetadot: np.ndarray
+    M_theta: np.ndarray
+    velocity_term: np.ndarray
+    G_theta: np.ndarray
+    tau_theta: np.ndarray
+    theta_dd: np.ndarray
+    v: np.ndarray
+    power: float
+
+
+class _Reduction:
+    """Bound constants for the reduction of one suspension (a workspace)."""
+
+    def __init__(self, susp: Suspension, data, *, damper: bool) -> None:
+        self.susp, self.data = susp, data
+        model = susp.model
+        self.model, self.pd = model, data.pin
+        self.nv = model.nv
+        self.nc = susp.n_constraints
+        self.cut_frames = susp.cut_frames
+        self.p8 = susp.frames["p8"]
+        self.spring_tyre = force_function(susp, data, damper=False)
+        self.full_forces = force_function(susp, data, damper=True) if damper else None
+        self.unit = np.zeros((self.nv, 2))
+        self.unit[-2:] = np.eye(2)
+        self.zero = np.zeros(self.nv)
+
+    def drift(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """[a_eta; 0; a_y]: accelerations of the closure rows at zero joint acceleration.
+
+        The eta rows are those of :func:`pinsusp.kinematics.closure_system` (the
+        cut errors in each cut's side-1 frame, R1^T (p1 - p2)).  On the manifold
+        the two points of a cut move together (J v = 0), so the drift of a row
+        block is R1^T (a1 - a2) with a1, a2 the points' classical accelerations
+        at q'' = 0 (the frame's rotation rate multiplies p1' - p2' = 0).
+        """
+        model, pd = self.model, self.pd
+        pin.forwardKinematics(model, pd, q, v, self.zero)
+        classical = pin.getFrameClassicalAcceleration
+        out = np.zeros(self.nv)
+        for k, (fa, fb) in enumerate(self.cut_frames):
+            rot = pin.updateFramePlacement(model, pd, fa).rotation
+            acc = classical(model, pd, fa, _LWA).linear - classical(model, pd, fb, _LWA).linear
+            out[3 * k : 3 * k + 3] = rot.T @ acc
+        out[self.nc + 1] = classical(model, pd, self.p8, _LWA).linear[2]
+        return out
+
+    def terms(self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray) -> ActuatorTerms:
+        """Actuator-space terms at q (on the manifold) with closure matrix A = a.
+
+        M J is two inverse-dynamics calls (rnea(q, 0, J e_k) - g), so the full
+        joint-space mass matrix is never formed; theta'' is a closed-form 2 x 2
+        solve.
+        """
+        lu, piv, info = dgetrf(a)
+        if info != 0:
+            raise np.linalg.LinAlgError("closure matrix A is singular")
+        jqt = dgetrs(lu, piv, self.unit)[0]
+        v = jqt @ thetad
+        jdot = -dgetrs(lu, piv, self.drift(q, v))[0]
+        model, pd, zero = self.model, self.pd, self.zero
+        rnea = pin.rnea
+        grav = pin.computeGeneralizedGravity(model, pd, q).copy()
+        mj0 = rnea(model, pd, q, zero, jqt[:, 0]) - grav
+        mj1 = rnea(model, pd, q, zero, jqt[:, 1]) - grav
+        m00, m01, m11 = jqt[:, 0] @ mj0, jqt[:, 0] @ mj1, jqt[:, 1] @ mj1
+        vel_term = jqt.T @ (rnea(model, pd, q, v, jdot) - grav)
+        tau_k, _ = self.spring_tyre(q, v)
+        g_theta = jqt.T @ (grav - tau_k)
+        if self.full_forces is None:
+            tau_theta = np.zeros(2)
+            power = 0.0
+        else:
+            tau_all, power = self.full_forces(q, v)
+            tau_theta = jqt.T @ (tau_all - tau_k)
+        f0, f1 = tau_theta - vel_term - g_theta
+        det = m00 * m11 - m01 * m01
+        theta_dd = np.array([(m11 * f0 - m01 * f1) / det, (m00 * f1 - m01 * f0) / det])
+        m_theta = np.array([[m00, m01], [m01, m11]])
+        return ActuatorTerms(jqt, jdot, m_theta, vel_term, g_theta, tau_theta, theta_dd, v, power)
+
+
+def actuator_terms(
+    susp: Suspension, data, q: np.ndarray, thetad: np.ndarray, *, damper: bool = False
+) -> ActuatorTerms:
+    """The actuator-space equation of motion at (q, theta') (report Eqs. 2.12-2.18).
+
+    Args:
+        susp: the suspension.
+        data: its workspace.
+        q: configuration on the constraint manifold.
+        thetad: (s', y') in m/s.
+        damper: include the dampers in tau_theta.
+    """
+    r, a = closure_system(susp, data, q, 0.0, 0.0)
+    del r
+    return _Reduction(susp, data, damper=damper).terms(q, a, np.asarray(thetad, dtype=float))
+
+
+class PinocchioActuator:
+    """Pinocchio, actuator space: (s, y) integrated, kinematics solved at every stage.
+
+    State x = [s, y, s', y', W, q_anchor (nq), s_anchor, y_anchor, J_anchor (2 nv)]:
+    the anchor (the configuration at the last step's end, its (s, y) and its
+    J_q_theta) is the warm start of every stage solve and has zero time
+    derivative; :meth:`end_step` refreshes it.  So the object keeps no state
+    between calls.
+
+    Args:
+        susp: the suspension.
+        damper: include the dampers.
+        s0, y0: initial (s, y) (m); zero initial velocity.
+        min_singular_value: stop (SingularityError) when the smallest singular
+            value of A = [J_eta; ds/dq; dy/dq] falls below this.
+        tol: kinematics residual tolerance (m).
+    """
+
+    space = "actuator"
+    formulation = "pinocchio"
+    load_names: tuple[str, ...] = ()
+    mass_matrix_dim = 2
+
+    def __init__(
+        self,
+        susp: Suspension,
+        *,
+        damper: bool = False,
+        s0: float = 0.05,
+        y0: float = 0.05,
+        min_singular_value: float = DEFAULT_MIN_SINGULAR_VALUE,
+        tol: float = 1e-12,
+    ) -> None:
+        if not (math.isfinite(min_singular_value) and min_singular_value >= 0):
+            raise InputError(f"min_singular_value must be >= 0, got {min_singular_value!r}")
+        self.susp = susp
+        self.kind = susp.kind
+        self.damper = bool(damper)
+        self.report_names = susp.chart.names
+        self.min_singular_value = min_singular_value
+        self.tol = tol
+        self.data = create_data(susp)
+        self.red = _Reduction(susp, self.data, damper=self.damper)
+        self.fm = force_model(susp)
+        nq, nv = susp.model.nq, susp.model.nv
+        self.nq, self.nv = nq, nv
+        self._iq = slice(5, 5 + nq)
+        self._ith = slice(5 + nq, 7 + nq)
+        self._ij = slice(7 + nq, 7 + nq + 2 * nv)
+        self.q0 = solve_kinematics(susp, self.data, s0, y0)
+        self.theta0 = np.array([s0, y0], dtype=float)
+
+    # -- helpers ----------------------------------------------------------------
+    def _anchor(self, q: np.ndarray, theta: np.ndarray, a: np.ndarray) -> np.ndarray:
+        lu, piv, _ = dgetrf(a)
+        jqt = dgetrs(lu, piv, self.red.unit)[0]
+        return np.concatenate((q, theta, jqt.reshape(-1)))
+
+    def configuration(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, A) on the manifold at the state's (s, y), warm-started from its anchor.
+
+        Raises:
+            SimulationError: the kinematics do not converge (time, s, y in the message).
+        """
+        s, y = x[0], x[1]
+        q = x[self._iq] + x[self._ij].reshape(self.nv, 2) @ (x[:2] - x[self._ith])
+        for _ in range(10):
+            r, a = closure_system(self.susp, self.data, q, s, y)
+            err = math.sqrt(r @ r)
+            if err < self.tol:
+                return q, a
+            if not math.isfinite(err):
+                break
+            lu, piv, info = dgetrf(a)
+            if info != 0:
+                break
+            q = q - dgetrs(lu, piv, r)[0]
+        raise SimulationError(
+            f"actuator-space kinematics failed at t = {t:.6g} s, (s, y) = ({s:.6g}, {y:.6g}) m",
+            t=t,
+        )
+
+    # -- Formulation protocol ---------------------------------------------------
+    def initial_state(self) -> np.ndarray:
+        """The state at t = 0 (zero velocity)."""
+        _, a = closure_system(self.susp, self.data, self.q0, *self.theta0)
+        head = np.array([self.theta0[0], self.theta0[1], 0.0, 0.0, 0.0])
+        return np.concatenate((head, self._anchor(self.q0, self.theta0, a)))
+
+    def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        """[s', y', s'', y'', P, 0...]."""
+        q, a = self.configuration(t, x)
+        terms = self.red.terms(q, a, x[2:4])
+        out = np.zeros_like(x)
+        out[0:2] = x[2:4]
+        out[2:4] = terms.theta_dd
+        out[4] = terms.power
+        return out
+
+    def end_step(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Refresh the anchor; stop before A becomes singular or the branch flips."""
+        if not math.isfinite(x[:5].sum()):
+            raise SimulationError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
+        q, a = self.configuration(t, x)
+        sv = np.linalg.svd(a, compute_uv=False)
+        if sv[-1] < self.min_singular_value:
+            raise SingularityError(
+                f"actuator coordinates become singular at t = {t:.6g} s, (s, y) = "
+                f"({x[0]:.6g}, {x[1]:.6g}) m: smallest singular value of [J_eta; ds/dq; dy/dq] "
+                f"{sv[-1]:.3g} < {self.min_singular_value:g} (dead centre of the linkage)",
+                t=t,
+            )
+        out = x.copy()
+        out[5:] = self._anchor(q, x[:2], a)
+        return out
+
+    def checks(self, t: float, x: np.ndarray) -> np.ndarray:
+        """[|eta| (m), |J v| (m/s), H (J), W (J), T (J)] at the state's configuration."""
+        q, a = self.configuration(t, x)
+        lu, piv, _ = dgetrf(a)
+        v = dgetrs(lu, piv, self.red.unit)[0] @ x[2:4]
+        e, jac = closure_error(self.susp, self.data, q)
+        h, kin = energy(self.susp, self.fm, self.data, q, v)
+        return np.array([math.sqrt(e @ e), float(np.linalg.norm(jac @ v)), h, x[4], kin])
+
+    def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """(s, y, report q) at the state."""
+        q, _ = self.configuration(t, x)
+        return float(x[0]), float(x[1]), coordinates.report_q(self.susp, self.data, q)
+
+    def loads(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Not provided in actuator space (the constraint forces are eliminated)."""
+        raise InputError("cut-joint loads are not computed in actuator space")
