@@ -136,7 +136,8 @@ def project(
     about 1e-8 relative, so J v is still removed to ~1e-8 of itself).
 
     Returns:
-        (q, v, |eta| before projection in m).
+        (q, v, |eta| before projection in m); q and v are the input objects
+        when both were within tolerance.
 
     Raises:
         DivergenceError: the state is not finite, the Jacobian lost rank, or
@@ -332,14 +333,16 @@ class PinocchioConfiguration:
             if not math.isfinite(x.sum()):
                 raise DivergenceError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
             return self.state.recentre(x)
-        q, v = self.split(x)
+        q0, v0 = self.split(x)
         try:
             q, v, _ = project(
-                self.susp, self.data, q, v, position_tol=self.position_tol,
+                self.susp, self.data, q0, v0, position_tol=self.position_tol,
                 velocity_tol=self.velocity_tol,
             )  # fmt: skip
         except DivergenceError as exc:
             raise DivergenceError(f"run diverged at t = {t:.6g} s: {exc}", t=t) from None
+        if q is q0 and v is v0:
+            return self.state.recentre(x)
         return self.state.pack(q, v, x[-1])
 
     def checks(self, t: float, x: np.ndarray) -> np.ndarray:

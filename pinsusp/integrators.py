@@ -320,29 +320,31 @@ def _rk4(form, states, times, n_steps, dt, every, progress) -> None:
 
 
 def _adaptive(form, f, states, times, n_steps, dt, every, rtol, atol, progress) -> None:
+    """DOP853 through scipy's step API; restarted only when end_step changed the state."""
     t_end = n_steps * dt
     t = 0.0
     x = states[0]
-    first = None
+    solver = DOP853(f, t, x, t_end, rtol=rtol, atol=atol)
     k = 0
     while k < n_steps:
-        solver = DOP853(f, t, x, t_end, rtol=rtol, atol=atol, first_step=first)
         msg = solver.step()
         if solver.status == "failed":
             raise DivergenceError(f"run diverged at t = {t:.6g} s: adaptive step failed ({msg})",
                                   t=t)  # fmt: skip
         progress.steps += 1
-        t_new = solver.t
+        t = solver.t
         dense = None
-        while k < n_steps and (k + 1) * dt <= t_new * (1 + 1e-12):
+        while k < n_steps and (k + 1) * dt <= t * (1 + 1e-12):
             k += 1
             tk = k * dt
             if k % every == 0 or k == n_steps:
                 if dense is None:
                     dense = solver.dense_output()
                 times.append(tk)
-                states.append(solver.y if tk >= t_new else dense(tk))
-        x = form.end_step(t_new, solver.y)
-        if k < n_steps:
-            first = min(solver.step_size, t_end - t_new)
-        t = t_new
+                states.append(solver.y.copy() if tk >= t else dense(tk))
+        x = form.end_step(t, solver.y)
+        if k < n_steps and not np.array_equal(x, solver.y):
+            # the state was projected or re-charted: restart from it, keeping the step size
+            # the controller proposed (``h_abs``; the last step's size would never grow)
+            h_next = min(getattr(solver, "h_abs", solver.step_size), t_end - t)
+            solver = DOP853(f, t, x, t_end, rtol=rtol, atol=atol, first_step=h_next)

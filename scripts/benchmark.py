@@ -1,0 +1,251 @@
+"""Benchmarks and accuracy targets of pinsusp (issues: configuration space, actuator space).
+
+Sections (all measured in this process, on this machine):
+
+  targets   spring-only 2 s, RK4 h = 1e-3 with projection: max |eta|, max |J q'|, max |dH%|
+  order     error of (s, y) at t = 2 s against a converged run, h = 1e-3, 5e-4, 2.5e-4
+  speed     wall time / (rhs evaluations x one bare pin.constraintDynamics call), four runs
+  adaptive  DOP853 rtol 1e-10 against RK4 h = 1e-4 over 1 s
+  table     the analogue of the report's Tables 5.1/5.2 (2 s free fall, RK4 h = 1e-3):
+            Pinocchio and Lagrange, configuration and actuator space, with the report's times
+  agree     (s, y) of the four formulations at RK4 h = 1e-4: DWB over 1 s, MPS over 0.13 s
+  kc        K&C sweep cost per point (scripts/benchmark_kc.py, if present)
+
+Usage:
+    python scripts/benchmark.py [--sections targets order ...] [--out out/benchmark]
+
+Speed targets are checked here, never in the tests.  Timings vary with the
+machine's load: run it on an idle machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+import pinsusp
+from pinsusp.actuator import PinocchioActuator
+from pinsusp.dynamics import PinocchioConfiguration
+from pinsusp.integrators import run
+from pinsusp.simulate import simulate
+
+MODELS = ("macpherson", "double_wishbone")
+#: Report Tables 5.1/5.2 (CPU seconds for the 2 s free fall, h = 1e-3).
+REPORT_TIME = {
+    ("macpherson", "configuration"): 196.2,
+    ("macpherson", "actuator"): 2.16,
+    ("double_wishbone", "configuration"): 376.2,
+    ("double_wishbone", "actuator"): 2.34,
+}
+REPORT_DIM = {"macpherson": 11, "double_wishbone": 14}
+SECTIONS = ("targets", "order", "speed", "adaptive", "table", "agree", "kc")
+
+
+def bare_constraint_dynamics_time(susp, states, *, repeats: int = 5, calls: int = 2000) -> float:
+    """Median over states of the best-of-``repeats`` mean time of one bare constraintDynamics call."""
+    model = susp.model
+    data = pinsusp.create_data(susp)
+    cms, cds = susp.constraint_models, data.constraint_datas
+    pin.initConstraintDynamics(model, data.pin, cms, cds)
+    per_state = []
+    for x in states:
+        q, v = x[: model.nq], x[model.nq : model.nq + model.nv]
+        tau = np.zeros(model.nv)
+        best = np.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                pin.constraintDynamics(model, data.pin, q, v, tau, cms, cds)
+            best = min(best, (time.perf_counter() - t0) / calls)
+        per_state.append(best)
+    return statistics.median(per_state)
+
+
+def sec_targets(out: dict) -> list[str]:
+    lines = ["## Configuration-space targets (spring only, 2 s, RK4 h = 1e-3, projection)", "",
+             "| model | max abs eta (m) | max abs J q' (m/s) | max abs dH (%) | targets met |",
+             "|---|---|---|---|---|"]  # fmt: skip
+    for name in MODELS:
+        s = simulate(name).summary()
+        ok = (s["max_constraint_residual"] <= 1e-10 and s["max_velocity_residual"] <= 1e-10
+              and s["max_energy_error_percent"] <= 1e-3)  # fmt: skip
+        out.setdefault("targets", {})[name] = s
+        lines.append(f"| {name} | {s['max_constraint_residual']:.2e} | "
+                     f"{s['max_velocity_residual']:.2e} | {s['max_energy_error_percent']:.2e} | "
+                     f"{'yes' if ok else 'NO'} |")  # fmt: skip
+    return lines + [""]
+
+
+def sec_order(out: dict) -> list[str]:
+    lines = ["## Convergence order (spring only, error of (s, y) at t = 2 s)", "",
+             "Reference: DOP853 rtol 1e-12 without stabilisation (a converged run; its loop",
+             "residual stays below 2e-12 m).  RK4's asymptotic ratio is 16; target >= 10.", "",
+             "| model | stabilisation | err h=1e-3 (m) | err h=5e-4 (m) | ratio | err h=2.5e-4 (m) |"
+             " ratio 5e-4/2.5e-4 |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for name in MODELS:
+        susp = pinsusp.load(name)
+        ref = run(PinocchioConfiguration(susp, stabilisation="none"), duration=2.0, dt=1e-3,
+                  integrator="adaptive", rtol=1e-12, atol=1e-14, every=2000)  # fmt: skip
+        ref_sy = np.array([ref.s[-1], ref.y[-1]])
+        for stab in ("none", "projection"):
+            errs = []
+            for h in (1e-3, 5e-4, 2.5e-4):
+                tr = run(PinocchioConfiguration(susp, stabilisation=stab), duration=2.0, dt=h,
+                         every=10**9)  # fmt: skip
+                errs.append(float(np.linalg.norm(np.array([tr.s[-1], tr.y[-1]]) - ref_sy)))
+            out.setdefault("order", {})[f"{name}/{stab}"] = {"errors": errs,
+                                                              "ratio": errs[0] / errs[1]}
+            lines.append(f"| {name} | {stab} | {errs[0]:.3e} | {errs[1]:.3e} | "
+                         f"{errs[0] / errs[1]:.1f} | {errs[2]:.3e} | {errs[1] / errs[2]:.1f} |")
+    return lines + [""]
+
+
+def sec_speed(out: dict) -> list[str]:
+    lines = ["## Speed: wall time / (rhs evaluations x bare constraintDynamics), RK4 h = 1e-3, 2 s",
+             "", "Target <= 3.0 (projection included).  t_cd: median over 5 trajectory states of",
+             "the best-of-5 mean of 2000 bare calls.  The checks pass afterwards is not in the wall",
+             "time (shown separately).", "",
+             "| model | case | wall (s) | rhs | t_cd (us) | ratio | plain RK4 ratio (no projection)"
+             " | checks pass (s) |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for name in MODELS:
+        susp = pinsusp.load(name)
+        for damper in (False, True):
+            tr = run(PinocchioConfiguration(susp, damper=damper), duration=2.0, dt=1e-3)
+            plain = run(PinocchioConfiguration(susp, damper=damper, stabilisation="none"),
+                        duration=2.0, dt=1e-3)  # fmt: skip
+            idx = np.linspace(0, len(tr.states) - 1, 5).astype(int)
+            tcd = bare_constraint_dynamics_time(susp, tr.states[idx])
+            ratio = tr.wall_time_s / (tr.rhs_evaluations * tcd)
+            pratio = plain.wall_time_s / (plain.rhs_evaluations * tcd)
+            case = "spring + damper" if damper else "spring"
+            out.setdefault("speed", {})[f"{name}/{case}"] = {
+                "wall_s": tr.wall_time_s, "rhs": tr.rhs_evaluations, "t_cd_s": tcd,
+                "ratio": ratio, "plain_ratio": pratio, "checks_s": tr.checks_time_s}  # fmt: skip
+            lines.append(f"| {name} | {case} | {tr.wall_time_s:.3f} | {tr.rhs_evaluations} | "
+                         f"{tcd * 1e6:.2f} | {ratio:.2f} | {pratio:.2f} | "
+                         f"{tr.checks_time_s:.3f} |")  # fmt: skip
+    return lines + [""]
+
+
+def sec_adaptive(out: dict) -> list[str]:
+    lines = ["## Adaptive DOP853 (rtol 1e-10, atol 1e-12) vs RK4 h = 1e-4, spring only, 1 s", "",
+             "| model | max abs ds (m) | max abs dy (m) | adaptive steps | target 1e-7 met |",
+             "|---|---|---|---|---|"]  # fmt: skip
+    for name in MODELS:
+        ad = simulate(name, duration=1.0, integrator="adaptive", rtol=1e-10, atol=1e-12)
+        rk = simulate(name, duration=1.0, dt=1e-4, every=10)
+        ds = float(np.max(np.abs(ad.trajectory.s - rk.trajectory.s)))
+        dy = float(np.max(np.abs(ad.trajectory.y - rk.trajectory.y)))
+        out.setdefault("adaptive", {})[name] = {"ds": ds, "dy": dy, "steps": ad.trajectory.steps}
+        lines.append(f"| {name} | {ds:.2e} | {dy:.2e} | {ad.trajectory.steps} | "
+                     f"{'yes' if max(ds, dy) <= 1e-7 else 'NO'} |")  # fmt: skip
+    return lines + [""]
+
+
+def sec_table(out: dict) -> list[str]:
+    lines = ["## Timing table (analogue of Tables 5.1/5.2): 2 s spring-only free fall, RK4 h = 1e-3",
+             "", "Wall time of the integration (s).  MPS actuator space: the run stops at the",
+             "steering dead centre (SingularityError at t ~ 0.15 s); its time is for that valid",
+             "window and the ratio to the report compares per simulated second.", "",
+             "| model | space | formulation | dim M | report dim M | simulated (s) | wall (s) | "
+             "report CPU (s) | report / ours (per simulated s) |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    walls = {}
+    for name in MODELS:
+        for space in ("configuration", "actuator"):
+            for form in ("pinocchio", "lagrange"):
+                res = simulate(name, space=space, formulation=form)
+                tr = res.trajectory
+                sim_t = float(tr.t[-1])
+                walls[(name, space, form)] = (tr.wall_time_s, sim_t)
+                rep = REPORT_TIME[(name, space)]
+                speedup = (rep / 2.0) / (tr.wall_time_s / sim_t)
+                out.setdefault("table", {})[f"{name}/{space}/{form}"] = {
+                    "wall_s": tr.wall_time_s, "simulated_s": sim_t, "dim_M": res.mass_matrix_dim,
+                    "report_s": rep, "speedup_vs_report": speedup,
+                    "stopped": None if res.error is None else str(res.error)}  # fmt: skip
+                rdim = REPORT_DIM[name] if space == "configuration" else 2
+                lines.append(f"| {name} | {space} | {form} | {res.mass_matrix_dim} | {rdim} | "
+                             f"{sim_t:.3f} | {tr.wall_time_s:.3f} | {rep} | {speedup:.0f} |")  # fmt: skip
+    lines += ["", "Point formulation (report [4], DWB): 5280 s (31x31).", "",
+              "Pinocchio actuator / configuration space, same model and window "
+              "(target <= 3):", ""]  # fmt: skip
+    for name in MODELS:
+        wa, ta = walls[(name, "actuator", "pinocchio")]
+        wc, tc = walls[(name, "configuration", "pinocchio")]
+        ratio = (wa / ta) / (wc / tc)
+        out.setdefault("actuator_over_configuration", {})[name] = ratio
+        lines.append(f"- {name}: {ratio:.2f} (per simulated second)")
+    return lines + [""]
+
+
+def sec_agree(out: dict) -> list[str]:
+    lines = ["## Agreement of the four formulations, RK4 h = 1e-4 (converged)", "",
+             "Windows: DWB 1 s; MPS 0.13 s (the steering dead centre at ~0.156 s ends the",
+             "actuator coordinates).  Max deviation from Pinocchio configuration space (m).", "",
+             "| model | case | formulation | max abs ds | max abs dy | target 1e-7 met |",
+             "|---|---|---|---|---|---|"]  # fmt: skip
+    for name, horizon in (("double_wishbone", 1.0), ("macpherson", 0.13)):
+        for damper in (False, True):
+            runs = {}
+            for space in ("configuration", "actuator"):
+                for form in ("pinocchio", "lagrange"):
+                    tr = simulate(name, damper=damper, duration=horizon, dt=1e-4, every=10,
+                                  space=space, formulation=form).trajectory  # fmt: skip
+                    runs[(space, form)] = tr
+            base = runs[("configuration", "pinocchio")]
+            for key, tr in runs.items():
+                if key == ("configuration", "pinocchio"):
+                    continue
+                k = min(len(tr.t), len(base.t))
+                ds = float(np.max(np.abs(tr.s[:k] - base.s[:k])))
+                dy = float(np.max(np.abs(tr.y[:k] - base.y[:k])))
+                case = "spring + damper" if damper else "spring"
+                out.setdefault("agree", {})[f"{name}/{case}/{key[0]}/{key[1]}"] = {
+                    "ds": ds, "dy": dy, "t_end": float(tr.t[k - 1])}  # fmt: skip
+                lines.append(f"| {name} | {case} | {key[1]} {key[0]} | {ds:.2e} | {dy:.2e} | "
+                             f"{'yes' if max(ds, dy) <= 1e-7 else 'NO'} |")  # fmt: skip
+    return lines + [""]
+
+
+def sec_kc(out: dict) -> list[str]:
+    script = Path(__file__).with_name("benchmark_kc.py")
+    if not script.exists():
+        return ["## K&C sweep", "", "scripts/benchmark_kc.py not present.", ""]
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
+    out["kc"] = proc.stdout
+    return ["## K&C sweep (scripts/benchmark_kc.py)", "", "```", proc.stdout.strip(), "```", ""]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the selected sections, print Markdown and write it with a JSON copy."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sections", nargs="+", default=list(SECTIONS), choices=SECTIONS)
+    ap.add_argument("--out", type=Path, default=Path("out/benchmark"))
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    results: dict = {}
+    md = [f"# pinsusp benchmark ({time.strftime('%Y-%m-%d %H:%M')}, pin {pin.__version__})", ""]
+    for sec in args.sections:
+        t0 = time.perf_counter()
+        lines = globals()[f"sec_{sec}"](results)
+        md += lines
+        print("\n".join(lines), flush=True)
+        print(f"({sec}: {time.perf_counter() - t0:.1f} s)\n", flush=True)
+    (args.out / "benchmark.md").write_text("\n".join(md), encoding="utf-8")
+    (args.out / "benchmark.json").write_text(json.dumps(results, indent=1, default=str),
+                                             encoding="utf-8")  # fmt: skip
+    print(f"wrote {args.out / 'benchmark.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
