@@ -73,6 +73,16 @@ class ActuatorTerms:
     power: float
 
 
+def _solve_columns(lu: np.ndarray, piv: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """A^-1 rhs for a few columns, one LAPACK call per column.
+
+    OpenBLAS may thread ``dgetrs`` with several right-hand sides; with the
+    other core busy a 2-column solve was measured at 0.7-1.7 ms against about
+    2 us for two 1-column solves.
+    """
+    return np.column_stack([dgetrs(lu, piv, rhs[:, k])[0] for k in range(rhs.shape[1])])
+
+
 class _Reduction:
     """Bound constants for the reduction of one suspension (a workspace)."""
 
@@ -120,7 +130,7 @@ class _Reduction:
         lu, piv, info = dgetrf(a)
         if info != 0:
             raise np.linalg.LinAlgError("closure matrix A is singular")
-        jqt = dgetrs(lu, piv, self.unit)[0]
+        jqt = _solve_columns(lu, piv, self.unit)
         v = jqt @ thetad
         jdot = -dgetrs(lu, piv, self.drift(q, v))[0]
         model, pd, zero = self.model, self.pd, self.zero
@@ -165,11 +175,14 @@ def actuator_terms(
 class PinocchioActuator:
     """Pinocchio, actuator space: (s, y) integrated, kinematics solved at every stage.
 
-    State x = [s, y, s', y', W, q_anchor (nq), s_anchor, y_anchor, J_anchor (2 nv)]:
-    the anchor (the configuration at the last step's end, its (s, y) and its
-    J_q_theta) is the warm start of every stage solve and has zero time
-    derivative; :meth:`end_step` refreshes it.  So the object keeps no state
-    between calls.
+    State x = [s, y, s', y', W | anchor], the anchor being the configuration at
+    the last step's end with what was computed there: q_a (nq), (s, y)_a,
+    (s', y')_a, J_q_theta (2 nv), Jdot theta' (nv) and the right-hand side
+    (s'', y'', P).  The anchor has zero time derivative and is refreshed by
+    :meth:`end_step`; it warm-starts every stage solve with a second-order
+    predictor q_a + J Dtheta + 1/2 tau^2 Jdot theta' (tau = Dtheta . theta'_a /
+    |theta'_a|^2), and the first stage of a step (the anchor's own state) reuses
+    the stored right-hand side.  So the object keeps no state between calls.
 
     Args:
         susp: the suspension.
@@ -208,17 +221,22 @@ class PinocchioActuator:
         self.fm = force_model(susp)
         nq, nv = susp.model.nq, susp.model.nv
         self.nq, self.nv = nq, nv
-        self._iq = slice(5, 5 + nq)
-        self._ith = slice(5 + nq, 7 + nq)
-        self._ij = slice(7 + nq, 7 + nq + 2 * nv)
+        i = 5
+        self._iq = slice(i, i + nq)
+        self._ith = slice(i + nq, i + nq + 2)
+        self._ithd = slice(i + nq + 2, i + nq + 4)
+        self._ij = slice(i + nq + 4, i + nq + 4 + 2 * nv)
+        self._ijd = slice(i + nq + 4 + 2 * nv, i + nq + 4 + 3 * nv)
+        self._ider = slice(i + nq + 4 + 3 * nv, i + nq + 7 + 3 * nv)
         self.q0 = solve_kinematics(susp, self.data, s0, y0)
         self.theta0 = np.array([s0, y0], dtype=float)
 
     # -- helpers ----------------------------------------------------------------
-    def _anchor(self, q: np.ndarray, theta: np.ndarray, a: np.ndarray) -> np.ndarray:
-        lu, piv, _ = dgetrf(a)
-        jqt = dgetrs(lu, piv, self.red.unit)[0]
-        return np.concatenate((q, theta, jqt.reshape(-1)))
+    def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray) -> np.ndarray:
+        """The state [head | anchor at (q, A)] with the anchor's terms evaluated."""
+        terms = self.red.terms(q, a, head[2:4])
+        return np.concatenate((head, q, head[:4], terms.J_qtheta.reshape(-1),
+                               terms.Jdot_thetadot, terms.theta_dd, (terms.power,)))  # fmt: skip
 
     def configuration(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, A) on the manifold at the state's (s, y), warm-started from its anchor.
@@ -227,7 +245,13 @@ class PinocchioActuator:
             SimulationError: the kinematics do not converge (time, s, y in the message).
         """
         s, y = x[0], x[1]
-        q = x[self._iq] + x[self._ij].reshape(self.nv, 2) @ (x[:2] - x[self._ith])
+        dth = x[:2] - x[self._ith]
+        q = x[self._iq] + x[self._ij].reshape(self.nv, 2) @ dth
+        thd = x[self._ithd]
+        speed2 = thd @ thd
+        if speed2 > 0.0:
+            tau = (dth @ thd) / speed2
+            q += (0.5 * tau * tau) * x[self._ijd]
         for _ in range(10):
             r, a = closure_system(self.susp, self.data, q, s, y)
             err = math.sqrt(r @ r)
@@ -249,20 +273,23 @@ class PinocchioActuator:
         """The state at t = 0 (zero velocity)."""
         _, a = closure_system(self.susp, self.data, self.q0, *self.theta0)
         head = np.array([self.theta0[0], self.theta0[1], 0.0, 0.0, 0.0])
-        return np.concatenate((head, self._anchor(self.q0, self.theta0, a)))
+        return self._anchor(self.q0, a, head)
 
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         """[s', y', s'', y'', P, 0...]."""
-        q, a = self.configuration(t, x)
-        terms = self.red.terms(q, a, x[2:4])
         out = np.zeros_like(x)
         out[0:2] = x[2:4]
+        if np.array_equal(x[:4], x[self._ith.start : self._ithd.stop]):
+            out[2:5] = x[self._ider]  # the anchor's own state (first stage): reuse
+            return out
+        q, a = self.configuration(t, x)
+        terms = self.red.terms(q, a, x[2:4])
         out[2:4] = terms.theta_dd
         out[4] = terms.power
         return out
 
     def end_step(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Refresh the anchor; stop before A becomes singular or the branch flips."""
+        """Refresh the anchor; stop before A becomes singular."""
         if not math.isfinite(x[:5].sum()):
             raise SimulationError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
         q, a = self.configuration(t, x)
@@ -274,15 +301,13 @@ class PinocchioActuator:
                 f"{sv[-1]:.3g} < {self.min_singular_value:g} (dead centre of the linkage)",
                 t=t,
             )
-        out = x.copy()
-        out[5:] = self._anchor(q, x[:2], a)
-        return out
+        return self._anchor(q, a, x[:5].copy())
 
     def checks(self, t: float, x: np.ndarray) -> np.ndarray:
         """[|eta| (m), |J v| (m/s), H (J), W (J), T (J)] at the state's configuration."""
         q, a = self.configuration(t, x)
         lu, piv, _ = dgetrf(a)
-        v = dgetrs(lu, piv, self.red.unit)[0] @ x[2:4]
+        v = _solve_columns(lu, piv, self.red.unit) @ x[2:4]
         e, jac = closure_error(self.susp, self.data, q)
         h, kin = energy(self.susp, self.fm, self.data, q, v)
         return np.array([math.sqrt(e @ e), float(np.linalg.norm(jac @ v)), h, x[4], kin])

@@ -199,7 +199,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     def common(sp) -> None:
-        sp.add_argument("model", help="macpherson, double_wishbone, or a .toml hardpoint file")
+        sp.add_argument("model", help="macpherson, double_wishbone, or a .toml/.json hardpoint file")
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
     sp = sub.add_parser("info", help="bodies, joints, loops, nq, nv, constraint rows, mobility")
@@ -239,8 +239,16 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-#: Hooks that add further subcommands (filled by modules that provide them).
-_EXTRA_COMMANDS: list[Callable] = []
+def _add_extra_commands() -> list[Callable]:
+    """Subcommands provided by other modules (they import Pinocchio lazily)."""
+    from .equilibrium import add_equilibrium_command
+    from .kc import add_kc_command
+
+    return [add_equilibrium_command, add_kc_command]
+
+
+#: Hooks that add further subcommands.
+_EXTRA_COMMANDS: list[Callable] = _add_extra_commands()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

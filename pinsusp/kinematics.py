@@ -169,9 +169,16 @@ def closure_system(
 def actuator_jacobian(susp, data, q: np.ndarray) -> np.ndarray:
     """J_q_theta: joint velocities per unit (s', y') on the manifold (nv x 2)."""
     _, a = closure_system(susp, data, q, 0.0, 0.0)
-    rhs = np.zeros((susp.model.nv, 2))
-    rhs[-2:] = np.eye(2)
-    return np.linalg.solve(a, rhs)
+    lu, piv, info = dgetrf(a)
+    if info != 0:
+        raise np.linalg.LinAlgError("closure matrix A is singular")
+    unit = np.zeros(susp.model.nv)
+    cols = []
+    for k in (2, 1):  # one right-hand side per call (see pinsusp.actuator._solve_columns)
+        unit[:] = 0.0
+        unit[-k] = 1.0
+        cols.append(dgetrs(lu, piv, unit)[0])
+    return np.column_stack(cols)
 
 
 def _det_sign(lu: np.ndarray, piv: np.ndarray) -> float:

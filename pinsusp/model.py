@@ -212,7 +212,7 @@ def load(name: str | Path) -> Suspension:
 
     Args:
         name: ``"macpherson"``, ``"double_wishbone"``, or a path to a
-            ``.toml`` hardpoint file.
+            ``.toml`` (or ``.json``) hardpoint file.
 
     Raises:
         UnknownModelError: the name is not registered and is no hardpoint file.
@@ -222,11 +222,11 @@ def load(name: str | Path) -> Suspension:
         params = REGISTRY[key]()
         return build(geo.from_report(params), name=key, params=params, source=key)
     path = Path(key)
-    if path.suffix.lower() == ".toml":
+    if path.suffix.lower() in (".toml", ".json"):
         from .hardpoint_file import load_hardpoint_file
 
         return load_hardpoint_file(path)
     raise UnknownModelError(
         f"unknown model {key!r}; valid names: {', '.join(MODEL_NAMES)} "
-        "(or a path to a .toml hardpoint file)"
+        "(or a path to a .toml/.json hardpoint file)"
     )

@@ -1,0 +1,326 @@
+"""Static equilibrium of a corner with the chassis fixed (ride height).
+
+The corner rests under gravity, the suspension spring and the tyre (MODEL.md,
+"Force elements") with the chassis fixed and the rack held at a given travel s.
+With the rack held, the mechanism has one degree of freedom, the wheel travel y
+(the report's: vertical displacement of the contact point p8 from its
+reference).  The equilibrium is the stationary point of the potential energy
+
+    V(q) = sum(m g z_COM) + 1/2 ks (L - l0)^2 + 1/2 kt (y - m5 g / kt)^2
+
+along the closed-loop manifold at fixed s, i.e. the root of the reduced force
+
+    f(y) = (dq/dy)^T dV/dq   (N),
+
+where dq/dy is the second column of the actuator Jacobian J_q_theta
+(:func:`pinsusp.kinematics.actuator_jacobian`) and dV/dq is Pinocchio's
+generalised gravity plus the spring and tyre terms.  f is found by a secant
+iteration on y (closed-loop kinematics warm-started at each iterate), started
+with the slope kt + ks (dL/dy)^2.  The rack holding force is (dq/ds)^T dV/dq.
+
+The loads follow from Pinocchio's constrained dynamics at v = 0 with the rack
+holding force applied: the accelerations vanish (checked) and the constraint
+forces are the static cut-joint loads (:func:`pinsusp.dynamics.constraint_loads`).
+
+Sign conventions: spring force positive in compression (the spring pushes the
+knuckle away from the top mount), tyre force positive upwards on the wheel, tyre
+deflection positive in compression, rack force along the rack axis (+s) applied
+to the rack by whatever holds it.  Cut-joint loads are the forces on the
+knuckle (MPS p1, p4; DWB p2, p4) or spring leg (DWB p7) from the body on the
+other side of the cut, in N, given in {0} axes and in ISO 8855 (chassis) axes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError, UnreachableError
+
+# Pinocchio and the model modules are imported inside the functions, so that registering
+# the command (``add_equilibrium_command``) does not import Pinocchio.
+
+__all__ = [
+    "Equilibrium",
+    "add_equilibrium_command",
+    "reduced_forces",
+    "static_equilibrium",
+]
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """A static equilibrium of a corner (chassis fixed, rack held).
+
+    Attributes:
+        model: the suspension's name.
+        q: Pinocchio configuration.
+        rack: rack travel s (m).
+        travel: wheel travel y of the contact point from its reference (m).
+        spring_length: L = slide length - l7 (m).
+        spring_force: ks (l0 - L), positive in compression (N).
+        tyre_deflection: m5 g / kt - y, positive in compression (m).
+        tyre_force: kt times the deflection, positive upwards on the wheel (N).
+        rack_force: force along +s that holds the rack (N).
+        cut_loads_frame0: cut name -> force on the side-1 body, {0} axes (N).
+        cut_loads_iso: the same forces in ISO 8855 chassis axes (N).
+        wheel_centre: wheel centre in the chassis ISO frame, origin o1 (m).
+        contact_point: the model's contact point p8 (the knuckle point where the tyre
+            force acts) in the chassis ISO frame (m).
+        residual_force: |f(y)| at the solution (N).
+        max_acceleration: largest |joint acceleration| of the constrained
+            dynamics at v = 0 with the rack force applied (rad/s^2 or m/s^2).
+        iterations: secant iterations used.
+        report_q: the report's coordinates of q.
+    """
+
+    model: str
+    q: np.ndarray
+    rack: float
+    travel: float
+    spring_length: float
+    spring_force: float
+    tyre_deflection: float
+    tyre_force: float
+    rack_force: float
+    cut_loads_frame0: dict
+    cut_loads_iso: dict
+    wheel_centre: np.ndarray
+    contact_point: np.ndarray
+    residual_force: float
+    max_acceleration: float
+    iterations: int
+    report_q: np.ndarray
+
+    def as_dict(self) -> dict:
+        """JSON-ready dict (SI units)."""
+        return {
+            "model": self.model,
+            "rack": self.rack,
+            "travel": self.travel,
+            "spring_length": self.spring_length,
+            "spring_force": self.spring_force,
+            "tyre_deflection": self.tyre_deflection,
+            "tyre_force": self.tyre_force,
+            "rack_force": self.rack_force,
+            "cut_loads_frame0": {k: v.tolist() for k, v in self.cut_loads_frame0.items()},
+            "cut_loads_iso": {k: v.tolist() for k, v in self.cut_loads_iso.items()},
+            "wheel_centre": self.wheel_centre.tolist(),
+            "contact_point_p8": self.contact_point.tolist(),
+            "residual_force": self.residual_force,
+            "max_acceleration": self.max_acceleration,
+            "iterations": self.iterations,
+            "pinocchio_q": self.q.tolist(),
+            "report_q": self.report_q.tolist(),
+        }
+
+
+def _gradient(susp, data, fm, q: np.ndarray) -> np.ndarray:
+    """dV/dq: gravity (Pinocchio), spring and tyre terms (N or N m per joint)."""
+    import pinocchio as pin
+
+    from .forces import force_function
+
+    grad = pin.computeGeneralizedGravity(susp.model, data.pin, q).copy()
+    tau, _ = force_function(susp, data, damper=False)(q, np.zeros(susp.model.nv))
+    return grad - tau  # force_function gives the applied forces -dV/dq of spring and tyre
+
+
+def reduced_forces(susp, data, q: np.ndarray) -> tuple[float, float]:
+    """Generalised forces dV/ds and dV/dy along the closed-loop manifold (N).
+
+    Args:
+        susp: the suspension.
+        data: its workspace.
+        q: a configuration on the constraint manifold.
+
+    Returns:
+        (f_s, f_y): the rack holding force and the reduced force of wheel
+        travel; f_y = 0 at a static equilibrium.
+    """
+    from . import kinematics as kin
+    from .forces import force_model
+
+    fm = force_model(susp)
+    x = kin.actuator_jacobian(susp, data, q)
+    grad = _gradient(susp, data, fm, q)
+    return float(x[:, 0] @ grad), float(x[:, 1] @ grad)
+
+
+def static_equilibrium(
+    susp, data=None, *, rack: float = 0.0, tol: float = 1e-6, max_iter: int = 40
+) -> Equilibrium:
+    """The static equilibrium with the chassis fixed and the rack held at ``rack``.
+
+    Args:
+        susp: the suspension.
+        data: its workspace (created if ``None``).
+        rack: rack travel s (m).
+        tol: tolerance on the reduced force |f(y)| (N).
+        max_iter: secant iterations allowed.
+
+    Returns:
+        The :class:`Equilibrium`.
+
+    Raises:
+        InputError: ``rack`` is not finite.
+        UnreachableError: the rack travel is unreachable, or the iteration
+            leaves the reachable wheel travel or does not converge.
+    """
+    import pinocchio as pin
+
+    from . import coordinates
+    from . import kinematics as kin
+    from .dynamics import constraint_loads
+    from .forces import force_function, force_model
+    from .model import create_data
+
+    if not math.isfinite(rack):
+        raise InputError(f"rack must be a finite number of metres, got {rack!r}")
+    data = create_data(susp) if data is None else data
+    fm = force_model(susp)
+    q = kin.solve(susp, data, rack, 0.0)
+
+    def force(q) -> tuple[float, float, np.ndarray]:
+        x = kin.actuator_jacobian(susp, data, q)
+        grad = _gradient(susp, data, fm, q)
+        return float(x[:, 1] @ grad), float(x[:, 0] @ grad), x
+
+    y = 0.0
+    f, _, x = force(q)
+    slope = fm.kt + fm.ks * float(x[fm.slide_index, 1]) ** 2
+    it = 0
+    while True:
+        if abs(f) <= tol:
+            break
+        if it == max_iter:
+            raise UnreachableError(
+                f"static equilibrium did not converge in {max_iter} iterations at rack "
+                f"s = {rack:g} m (last y = {y:.6g} m, |f| = {abs(f):.3g} N)",
+                s=rack,
+                y=y,
+            )
+        step = -f / slope
+        step = max(-0.05, min(0.05, step))  # stay within continuation reach per iterate
+        y_new = y + step
+        q = kin.solve(susp, data, rack, y_new, q)
+        f_new, _, x = force(q)
+        if f_new != f and y_new != y:
+            secant = (f_new - f) / (y_new - y)
+            if secant > 0.0:
+                slope = secant
+        y, f = y_new, f_new
+        it += 1
+        if abs(step) < 1e-15:
+            break
+    f_y, f_s, x = force(q)
+
+    # Loads: constrained dynamics at v = 0 with the rack held.
+    model = susp.model
+    tau, _ = force_function(susp, data, damper=False)(q, np.zeros(model.nv))
+    tau[susp.joint_q["rack_s"]] += f_s
+    pin.initConstraintDynamics(model, data.pin, susp.constraint_models, data.constraint_datas)
+    acc = pin.constraintDynamics(
+        model, data.pin, q, np.zeros(model.nv), tau, susp.constraint_models, data.constraint_datas
+    )
+    loads0 = constraint_loads(susp, data)
+    names = susp.constraint_names
+    cut0 = {n: loads0[k].copy() for k, n in enumerate(names)}
+    cut_iso = {n: susp.to_world(v) for n, v in cut0.items()}
+    hps = kin.hardpoints(susp, data, q)
+    length = fm.spring_length(q)
+    deflection = fm.tyre_offset - y
+    return Equilibrium(
+        model=susp.name,
+        q=q.copy(),
+        rack=float(rack),
+        travel=float(y),
+        spring_length=float(length),
+        spring_force=float(fm.ks * (fm.l0 - length)),
+        tyre_deflection=float(deflection),
+        tyre_force=float(fm.kt * deflection),
+        rack_force=float(f_s),
+        cut_loads_frame0=cut0,
+        cut_loads_iso=cut_iso,
+        wheel_centre=susp.to_world(hps["wheel_centre"]),
+        contact_point=susp.to_world(hps["p8"]),
+        residual_force=abs(float(f_y)),
+        max_acceleration=float(np.max(np.abs(acc))),
+        iterations=it,
+        report_q=coordinates.report_q(susp, data, q),
+    )
+
+
+# ------------------------------------------------------------------- CLI
+def _mm(v) -> str:
+    return "(" + ", ".join(f"{1e3 * c:.2f}" for c in v) + ")"
+
+
+def _text(eq: Equilibrium, susp) -> str:
+    lines = [
+        f"{eq.model}: static equilibrium, chassis fixed, rack held at s = {eq.rack * 1e3:g} mm",
+        f"  wheel travel y        {eq.travel * 1e3:10.3f} mm  (contact point from its reference, "
+        "bump positive)",
+        f"  wheel centre (ISO)    {_mm(eq.wheel_centre)} mm from o1 (ride height)",
+        f"  tyre point p8 (ISO)   {_mm(eq.contact_point)} mm from o1",
+        f"  spring length         {eq.spring_length * 1e3:10.3f} mm",
+        f"  spring force          {eq.spring_force:10.2f} N   (compression positive)",
+        f"  tyre deflection       {eq.tyre_deflection * 1e3:10.3f} mm  (compression positive)",
+        f"  tyre force            {eq.tyre_force:10.2f} N   (upwards on the wheel)",
+        f"  rack holding force    {eq.rack_force:10.2f} N   (along +s, on the rack)",
+        "  cut-joint loads on the knuckle/leg (N, ISO: x forward, y left, z up):",
+    ]
+    for n, v in eq.cut_loads_iso.items():
+        lines.append(
+            f"    {n:3s} ({v[0]:10.2f}, {v[1]:10.2f}, {v[2]:10.2f})  |F| = {np.linalg.norm(v):.2f}"
+        )
+    lines.append(
+        f"  check: |f(y)| = {eq.residual_force:.3g} N, max |a| = "
+        f"{eq.max_acceleration:.3g} at v = 0 ({eq.iterations} iterations)"
+    )
+    return "\n".join(lines)
+
+
+def _cmd_equilibrium(args) -> int:
+    from .cli import _emit
+    from .model import load
+
+    susp = load(args.model)
+    eq = static_equilibrium(susp, rack=args.rack)
+    payload = eq.as_dict()
+    payload.update(
+        kind=susp.kind,
+        source=susp.source,
+        report_q_names=list(susp.chart.names),
+        cut_load_names=list(susp.constraint_names),
+        units="SI: m, N, rad; loads on the knuckle (MPS p1, p4; DWB p2, p4) or spring leg "
+        "(DWB p7); wheel_centre and contact_point_p8 in the chassis ISO frame, origin o1",
+    )
+    _emit(args, payload, lambda: _text(eq, susp))
+    return 0
+
+
+def add_equilibrium_command(subparsers, common) -> None:
+    """Register ``pinsusp equilibrium MODEL [--rack S] [--json]``.
+
+    Args:
+        subparsers: the ``add_subparsers`` object of the ``pinsusp`` parser.
+        common: adds the positional ``model`` and ``--json`` to a subparser.
+    """
+    from .cli import _finite_float
+
+    sp = subparsers.add_parser(
+        "equilibrium",
+        help="static equilibrium under gravity, spring and tyre with the chassis fixed",
+    )
+    common(sp)
+    sp.add_argument(
+        "--rack",
+        type=_finite_float,
+        default=0.0,
+        metavar="S",
+        help="rack travel s held fixed (m, default 0)",
+    )
+    sp.set_defaults(func=_cmd_equilibrium)
