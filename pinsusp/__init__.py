@@ -23,20 +23,20 @@ from .errors import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "__version__",
-    "load",
-    "create_data",
+    "MODEL_NAMES",
+    "DivergenceError",
+    "InputError",
+    "ModelFileError",
+    "PinsuspError",
+    "SimulationError",
+    "SingularityError",
     "Suspension",
     "SuspensionData",
-    "MODEL_NAMES",
-    "PinsuspError",
-    "InputError",
     "UnknownModelError",
-    "ModelFileError",
     "UnreachableError",
-    "SimulationError",
-    "DivergenceError",
-    "SingularityError",
+    "__version__",
+    "create_data",
+    "load",
 ]
 
 _LAZY = {

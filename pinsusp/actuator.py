@@ -36,7 +36,7 @@ from .kinematics import closure_error, closure_system
 from .kinematics import solve as solve_kinematics
 from .model import Suspension, create_data
 
-__all__ = ["ActuatorTerms", "actuator_terms", "PinocchioActuator", "DEFAULT_MIN_SINGULAR_VALUE"]
+__all__ = ["DEFAULT_MIN_SINGULAR_VALUE", "ActuatorTerms", "PinocchioActuator", "actuator_terms"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

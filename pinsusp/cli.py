@@ -19,13 +19,13 @@ import numpy as np
 
 from .errors import InputError, PinsuspError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["build_parser", "main"]
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors and exit code 2."""
 
-    def error(self, message: str):  # noqa: D102
+    def error(self, message: str):
         raise InputError(f"{self.prog}: {message}")
 
 
@@ -83,7 +83,6 @@ def _emit(args, payload: dict, text: Callable[[], str]) -> None:
 # ------------------------------------------------------------------ info
 def _cmd_info(args) -> int:
     from .describe import describe, describe_text
-
     from .model import load
 
     susp = load(args.model)
@@ -177,7 +176,8 @@ def _cmd_simulate(args) -> int:
                 f"  max |J q'|     = {s['max_velocity_residual']:.3g} m/s",
                 f"  max |dH|       = {s['max_energy_error_percent']:.3g} % of H(0)",
                 f"  max |H+W-H0|   = {s['max_energy_balance_error_percent']:.3g} % of H(0)",
-                f"  final t = {s['final_t']:g} s: s = {s['final_s']:.6f} m, y = {s['final_y']:.6f} m",
+                f"  final t = {s['final_t']:g} s: s = {s['final_s']:.6f} m, "
+                f"y = {s['final_y']:.6f} m",
             ]
         for k in ("csv", "plots"):
             if k in written:
@@ -199,7 +199,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     def common(sp) -> None:
-        sp.add_argument("model", help="macpherson, double_wishbone, or a .toml/.json hardpoint file")
+        sp.add_argument(
+            "model", help="macpherson, double_wishbone, or a .toml/.json hardpoint file"
+        )
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
     sp = sub.add_parser("info", help="bodies, joints, loops, nq, nv, constraint rows, mobility")
@@ -210,7 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
     common(sp)
     sp.add_argument("--rack", type=_float, required=True, metavar="S", help="rack travel s (m)")
     sp.add_argument("--travel", type=_float, required=True, metavar="Y",
-                    help="wheel travel y: vertical displacement of the contact point (m)")  # fmt: skip
+                    help="wheel travel y: vertical motion of the contact point (m)")  # fmt: skip
     sp.set_defaults(func=_cmd_kinematics)
 
     sp = sub.add_parser("simulate", help="free fall with its checks (report Sections 3.3-4.8)")

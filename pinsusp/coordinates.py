@@ -19,13 +19,13 @@ from . import report
 from .geometry import SuspensionGeometry, chain_axes
 
 __all__ = [
-    "report_rates",
     "ReportChart",
-    "make_chart",
-    "report_q",
-    "pin_q",
-    "knuckle_rotation",
     "euler_xyz_angles",
+    "knuckle_rotation",
+    "make_chart",
+    "pin_q",
+    "report_q",
+    "report_rates",
 ]
 
 

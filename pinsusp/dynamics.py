@@ -38,12 +38,12 @@ from .model import Suspension, create_data
 
 __all__ = [
     "STABILISATIONS",
-    "forward_dynamics",
-    "constraint_loads",
-    "project",
     "ChartedState",
     "PinocchioConfiguration",
+    "constraint_loads",
+    "forward_dynamics",
     "is_euclidean",
+    "project",
 ]
 
 STABILISATIONS = ("projection", "baumgarte", "none")
@@ -331,7 +331,9 @@ class PinocchioConfiguration:
         """Move the chart to the step's end and stabilise (projection)."""
         if self.stabilisation != "projection":
             if not math.isfinite(x.sum()):
-                raise DivergenceError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
+                raise DivergenceError(
+                    f"run diverged at t = {t:.6g} s: the state is not finite", t=t
+                )
             return self.state.recentre(x)
         q0, v0 = self.split(x)
         try:

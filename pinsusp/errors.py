@@ -10,14 +10,14 @@ integration) is a :class:`PinsuspError`.  The command line turns
 from __future__ import annotations
 
 __all__ = [
-    "PinsuspError",
-    "InputError",
-    "UnknownModelError",
-    "ModelFileError",
-    "UnreachableError",
-    "SimulationError",
     "DivergenceError",
+    "InputError",
+    "ModelFileError",
+    "PinsuspError",
+    "SimulationError",
     "SingularityError",
+    "UnknownModelError",
+    "UnreachableError",
 ]
 
 

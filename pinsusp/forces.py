@@ -25,11 +25,11 @@ from .geometry import spring_mount_length
 
 __all__ = [
     "ForceModel",
-    "force_model",
+    "energy",
     "force_function",
+    "force_model",
     "generalized_forces",
     "potential_energy",
-    "energy",
 ]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

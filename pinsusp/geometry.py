@@ -22,12 +22,12 @@ from . import report
 from .params import DoubleWishboneParams, MacPhersonParams, SuspensionParams, inertia_diag_in_frame0
 
 __all__ = [
-    "Vec3",
+    "HARDPOINT_NAMES",
     "Body",
     "ForceElements",
     "SuspensionGeometry",
+    "Vec3",
     "from_report",
-    "HARDPOINT_NAMES",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -216,7 +216,9 @@ def from_report(params: SuspensionParams) -> SuspensionGeometry:
         spring_mid = 0.5 * (pts["knuckle_top"] + np.array(params.o2))
         bodies = {
             "lower_arm": Body.diagonal(
-                params.m1, 0.5 * np.array(hp["p1"]), inertia_diag_in_frame0(params.inertia_lower_arm)
+                params.m1,
+                0.5 * np.array(hp["p1"]),
+                inertia_diag_in_frame0(params.inertia_lower_arm),
             ),
             "strut_tube": Body.diagonal(params.m3, spring_mid),
             "knuckle": knuckle,
@@ -273,4 +275,3 @@ def spring_mount_length(geom: SuspensionGeometry) -> float:
     if geom.kind == "macpherson":
         return float(np.linalg.norm(geom.point("o2") - geom.point("p1")))
     return float(np.linalg.norm(geom.point("o3") - geom.point("p7")))
-

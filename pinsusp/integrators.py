@@ -32,13 +32,13 @@ from scipy.linalg.blas import daxpy
 from .errors import DivergenceError, InputError, SimulationError
 
 __all__ = [
-    "Formulation",
     "CHECK_NAMES",
+    "INTEGRATORS",
+    "Formulation",
     "Trajectory",
     "rk4_step",
     "run",
     "validate_times",
-    "INTEGRATORS",
 ]
 
 INTEGRATORS = ("rk4", "adaptive")
@@ -196,7 +196,7 @@ def validate_times(duration: float, dt: float) -> int:
     dt = _positive("dt", dt)
     if dt > duration:
         raise InputError(f"dt={dt!r} s is larger than duration={duration!r} s")
-    n_steps = int(round(duration / dt))
+    n_steps = round(duration / dt)
     if abs(n_steps * dt - duration) > 1e-9 * duration:
         raise InputError(f"duration={duration!r} s is not a whole number of dt={dt!r} s steps")
     return n_steps
@@ -295,8 +295,14 @@ def run(
         wall_time_s=wall,
         checks_time_s=checks_time,
         error=error,
-        meta={"integrator": integrator, "dt": dt, "duration": duration, "rtol": rtol,
-              "atol": atol, "every": every},  # fmt: skip
+        meta={
+            "integrator": integrator,
+            "dt": dt,
+            "duration": duration,
+            "rtol": rtol,
+            "atol": atol,
+            "every": every,
+        },
     )
 
 

@@ -20,17 +20,17 @@ from scipy.linalg.lapack import dgetrf, dgetrs
 from .errors import InputError, UnreachableError
 
 __all__ = [
-    "closure_jacobian",
-    "closure_error",
-    "constraint_residual",
-    "constraint_jacobian",
-    "velocity_residual",
-    "actuators",
-    "closure_system",
-    "follow",
-    "solve",
-    "hardpoints",
     "actuator_jacobian",
+    "actuators",
+    "closure_error",
+    "closure_jacobian",
+    "closure_system",
+    "constraint_jacobian",
+    "constraint_residual",
+    "follow",
+    "hardpoints",
+    "solve",
+    "velocity_residual",
 ]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -54,7 +54,7 @@ def closure_jacobian(susp, data, q: np.ndarray) -> np.ndarray:
     """
     model, pd = susp.model, data.pin
     pin.computeJointJacobians(model, pd, q)
-    for cm, cd in zip(susp.constraint_list, data.constraint_data_list):
+    for cm, cd in zip(susp.constraint_list, data.constraint_data_list, strict=True):
         cm.calc(model, pd, cd)
     return pin.getConstraintsJacobian(model, pd, susp.constraint_models, data.constraint_datas)
 
@@ -91,7 +91,7 @@ def _jacobian_rows(susp, data, fid: int) -> np.ndarray:
 
 
 def constraint_jacobian(susp, data, q: np.ndarray) -> np.ndarray:
-    """d eta / dv: Jacobian of the loop-closure residual ({0} axes, m per unit v).
+    """D eta / dv: Jacobian of the loop-closure residual ({0} axes, m per unit v).
 
     Args:
         susp: the suspension.
@@ -343,7 +343,9 @@ def solve(
     except UnreachableError as exc:
         if exc.s == s and exc.y == y:
             raise
-        raise UnreachableError(f"unreachable (s, y) = ({s:.6g}, {y:.6g}) m: {exc}", s=s, y=y) from None
+        raise UnreachableError(
+            f"unreachable (s, y) = ({s:.6g}, {y:.6g}) m: {exc}", s=s, y=y
+        ) from None
     return q
 
 

@@ -31,14 +31,14 @@ from .params import DoubleWishboneParams, MacPhersonParams
 from .urdf import urdf_xml
 
 __all__ = [
-    "REGISTRY",
-    "MODEL_NAMES",
     "CUTS",
+    "MODEL_NAMES",
+    "REGISTRY",
     "Suspension",
     "SuspensionData",
-    "load",
     "build",
     "create_data",
+    "load",
 ]
 
 #: Registered model names and their parameter classes.

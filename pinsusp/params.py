@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 __all__ = [
     "GRAVITY",
-    "MacPhersonParams",
     "DoubleWishboneParams",
+    "MacPhersonParams",
     "SuspensionParams",
     "inertia_diag_in_frame0",
 ]

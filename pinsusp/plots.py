@@ -15,9 +15,9 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from .simulate import SimulationResult  # noqa: E402
+from .simulate import SimulationResult
 
 __all__ = ["report_figure_numbers", "write_plots"]
 
@@ -61,7 +61,9 @@ def write_plots(result: SimulationResult, folder: str | os.PathLike) -> list[Pat
     tr = result.trajectory
     figs = report_figure_numbers(result.kind, result.space, result.damper)
     tag = f"{result.model}_{result.space}_{'spring_damper' if result.damper else 'spring'}"
-    what = f"{result.model}, {result.space} space, {'spring + damper' if result.damper else 'spring'}"
+    what = (
+        f"{result.model}, {result.space} space, {'spring + damper' if result.damper else 'spring'}"
+    )
     series = [
         ("s", tr.s, "rack travel s (m)", figs[0]),
         ("y", tr.y, "wheel travel y (m)", figs[1]),

@@ -26,23 +26,23 @@ from .errors import UnreachableError
 from .params import DoubleWishboneParams, MacPhersonParams, SuspensionParams
 
 __all__ = [
-    "MPS_NAMES",
     "DWB_NAMES",
+    "EXACT_Q",
+    "MPS_NAMES",
+    "PRINTED_Q",
+    "actuator_indices",
     "coordinate_names",
+    "design_q",
+    "eta",
+    "euler_xyz",
+    "passive_indices",
+    "points",
+    "rodrigues",
+    "rodrigues_from_matrix",
     "rot_x",
     "rot_y",
     "rot_z",
-    "euler_xyz",
-    "rodrigues",
-    "rodrigues_from_matrix",
-    "points",
-    "eta",
-    "actuator_indices",
-    "passive_indices",
     "solve",
-    "design_q",
-    "PRINTED_Q",
-    "EXACT_Q",
 ]
 
 MPS_NAMES = ("theta", "l2", "c1", "c2", "c3", "s", "x", "y", "z", "beta", "gamma")
@@ -101,7 +101,9 @@ def _mat(rows):
 
 
 def _is_symbolic(rows) -> bool:
-    return any(not isinstance(v, (int, float, np.floating, np.integer)) for row in rows for v in row)
+    return any(
+        not isinstance(v, (int, float, np.floating, np.integer)) for row in rows for v in row
+    )
 
 
 def rot_x(a, ops=_NUMPY_OPS):
@@ -271,7 +273,7 @@ def _dwb_points(p: DoubleWishboneParams, q, ops, r2) -> dict:
 
 
 def eta(params: SuspensionParams, q, ops=_NUMPY_OPS, r2=None):
-    """Loop-closure residual eta(q) (m), the report's order.
+    """The loop-closure residual (m), in the report's order.
 
     MPS: [eta1 (A.5), eta3 (A.14), eta4 (3.2)], 9 rows.
     DWB: [eta1 (A.23), eta3 (A.32), eta4 (4.4), eta5 (4.12-4.14)], 12 rows.

@@ -10,6 +10,7 @@ absent.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import os
@@ -23,15 +24,15 @@ from .errors import InputError, ModelFileError, SimulationError
 from .integrators import INTEGRATORS, Trajectory, run
 
 __all__ = [
-    "SPACES",
     "FORMULATIONS",
+    "SPACES",
     "SimulationResult",
+    "atomic_write",
+    "check_writable",
+    "csv_columns",
     "make_formulation",
     "simulate",
     "write_csv",
-    "csv_columns",
-    "check_writable",
-    "atomic_write",
 ]
 
 SPACES = ("configuration", "actuator")
@@ -123,7 +124,8 @@ def make_formulation(
     Args:
         susp: the loaded suspension (:func:`pinsusp.load`).
         damper: include the dampers.
-        s0, y0: initial actuator coordinates (m).
+        s0: initial rack travel (m).
+        y0: initial wheel travel (m).
         space: ``"configuration"`` or ``"actuator"``.
         formulation: ``"pinocchio"`` or ``"lagrange"``.
         stabilisation: ``"projection"``, ``"baumgarte"`` or ``"none"``
@@ -187,9 +189,11 @@ def simulate(
         damper: include the strut/leg and tyre dampers.
         duration: simulated time (s).
         dt: RK4 step, or the adaptive integrator's output interval (s).
-        s0, y0: initial rack and wheel travel (m).
+        s0: initial rack travel (m).
+        y0: initial wheel travel (m).
         integrator: ``"rk4"`` or ``"adaptive"`` (DOP853).
-        rtol, atol: adaptive tolerances.
+        rtol: adaptive relative tolerance.
+        atol: adaptive absolute tolerance.
         stabilisation: ``"projection"`` (default), ``"baumgarte"`` or ``"none"``.
         every: record every N-th step.
         loads: record the cut-joint forces (Pinocchio configuration space).
@@ -279,10 +283,8 @@ def atomic_write(path: str | os.PathLike, write) -> None:
             write(fh)
         os.replace(tmp, p)
     except BaseException:
-        try:
+        with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        except FileNotFoundError:
-            pass
         raise
 
 

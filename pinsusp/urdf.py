@@ -26,7 +26,7 @@ import numpy as np
 
 from .geometry import Body, SuspensionGeometry, spring_mount_length
 
-__all__ = ["urdf_xml", "ISO_R_FRAME0", "JOINT_NAMES", "COLOURS"]
+__all__ = ["COLOURS", "ISO_R_FRAME0", "JOINT_NAMES", "urdf_xml"]
 
 #: Rotation from {0} axes to ISO 8855 chassis axes: columns are X0, Y0, Z0 in ISO.
 ISO_R_FRAME0 = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -126,7 +126,9 @@ class _Joint:
 
 def _segment(name: str, a, b, colour: str, radius: float) -> _Visual:
     a, b = np.asarray(a, float), np.asarray(b, float)
-    return _Visual(name, "cylinder", 0.5 * (a + b), colour, radius, float(np.linalg.norm(b - a)), b - a)
+    return _Visual(
+        name, "cylinder", 0.5 * (a + b), colour, radius, float(np.linalg.norm(b - a)), b - a
+    )
 
 
 def _ball(name: str, c, radius: float = 0.03, colour: str = "ball_joint") -> _Visual:
@@ -230,10 +232,28 @@ def _common(t: _Tree, g: SuspensionGeometry) -> None:
     t.link("chassis", np.zeros(3))
     t.link("frame0", np.zeros(3))
     t.joint("frame0_fixed", "fixed", "chassis", "frame0")
-    t.fixed_point("frame0", "o1", hp["o1"], [_Visual("o1_hinge", "cylinder", hp["o1"], "mount",
-                                                         0.025, 0.12, np.array(g.axes["lower_arm"]))])
-    t.link("lower_arm", hp["o1"], b["lower_arm"], [_segment("lower_arm", hp["o1"], hp["p1"],
-                                                             "lower_arm", 0.018)])
+    t.fixed_point(
+        "frame0",
+        "o1",
+        hp["o1"],
+        [
+            _Visual(
+                "o1_hinge",
+                "cylinder",
+                hp["o1"],
+                "mount",
+                0.025,
+                0.12,
+                np.array(g.axes["lower_arm"]),
+            )
+        ],
+    )
+    t.link(
+        "lower_arm",
+        hp["o1"],
+        b["lower_arm"],
+        [_segment("lower_arm", hp["o1"], hp["p1"], "lower_arm", 0.018)],
+    )
     t.joint("lower_arm_theta", "revolute", "frame0", "lower_arm", g.axes["lower_arm"], _ANGLE)
     t.fixed_point("lower_arm", "lower_arm_p1", hp["p1"], [_ball("p1_ball", hp["p1"])])
     if g.kind == "double_wishbone":
@@ -243,8 +263,9 @@ def _common(t: _Tree, g: SuspensionGeometry) -> None:
 def _rack_and_tie_rod(t: _Tree, g: SuspensionGeometry) -> None:
     hp = {k: np.array(v) for k, v in g.hardpoints.items()}
     axis = np.array(g.rack_axis)
-    t.link("rack", hp["p5"], None, [_segment("rack", hp["p5"] - 0.35 * axis, hp["p5"], "rack",
-                                             0.018)])
+    t.link(
+        "rack", hp["p5"], None, [_segment("rack", hp["p5"] - 0.35 * axis, hp["p5"], "rack", 0.018)]
+    )
     t.joint("rack_s", "prismatic", "frame0", "rack", g.rack_axis, _SLIDE)
     t.fixed_point("rack", "p5", hp["p5"], [_ball("p5_ball", hp["p5"], 0.025)])
     t.chain(
@@ -260,8 +281,22 @@ def _knuckle_frames(t: _Tree, g: SuspensionGeometry, names) -> None:
     for n in names:
         t.fixed_point("knuckle", n, hp[n])
     wc = hp["wheel_centre"]
-    t.link("wheel", wc, g.bodies["wheel"], [_Visual("tyre", "cylinder", wc, "wheel", g.wheel_radius,
-                                                    g.wheel_width, np.array(g.wheel_axis))])
+    t.link(
+        "wheel",
+        wc,
+        g.bodies["wheel"],
+        [
+            _Visual(
+                "tyre",
+                "cylinder",
+                wc,
+                "wheel",
+                g.wheel_radius,
+                g.wheel_width,
+                np.array(g.wheel_axis),
+            )
+        ],
+    )
     t.joint("wheel_fixed", "fixed", "knuckle", "wheel")
     t.fixed_point("knuckle", "wheel_centre", wc)
 
@@ -288,7 +323,7 @@ def _macpherson(t: _Tree, g: SuspensionGeometry) -> None:
         (_ANGLE, _ANGLE, _SPIN), g.bodies["strut_tube"], [tube],
     )  # fmt: skip
     rod = _segment("strut_rod", top, top + 0.6 * spring * x2, "strut_rod", 0.014)
-    t.link("knuckle", hp["p1"], g.bodies["knuckle"], _knuckle_visuals(g, "knuckle_top") + [rod])
+    t.link("knuckle", hp["p1"], g.bodies["knuckle"], [*_knuckle_visuals(g, "knuckle_top"), rod])
     t.joint("strut_l2", "prismatic", "strut_tube", "knuckle", g.axes["strut_slide"], _SLIDE)
     _knuckle_frames(t, g, ("p1", "knuckle_top", "p3", "p4", "p6", "p8"))
     _rack_and_tie_rod(t, g)
@@ -302,10 +337,22 @@ def _double_wishbone(t: _Tree, g: SuspensionGeometry) -> None:
         (_ANGLE, _ANGLE, _SPIN), g.bodies["knuckle"], _knuckle_visuals(g, "p2"),
     )  # fmt: skip
     _knuckle_frames(t, g, ("p1", "p2", "p3", "p4", "p6", "p8"))
-    t.fixed_point("frame0", "o2", hp["o2"], [_Visual("o2_hinge", "cylinder", hp["o2"], "mount",
-                                                         0.02, 0.1, np.array(g.axes["upper_arm"]))])
-    t.link("upper_arm", hp["o2"], g.bodies["upper_arm"], [_segment("upper_arm", hp["o2"], hp["p2"],
-                                                                    "upper_arm", 0.015)])
+    t.fixed_point(
+        "frame0",
+        "o2",
+        hp["o2"],
+        [
+            _Visual(
+                "o2_hinge", "cylinder", hp["o2"], "mount", 0.02, 0.1, np.array(g.axes["upper_arm"])
+            )
+        ],
+    )
+    t.link(
+        "upper_arm",
+        hp["o2"],
+        g.bodies["upper_arm"],
+        [_segment("upper_arm", hp["o2"], hp["p2"], "upper_arm", 0.015)],
+    )
     t.joint("upper_arm_psi", "revolute", "frame0", "upper_arm", g.axes["upper_arm"], _ANGLE)
     t.fixed_point("upper_arm", "upper_arm_p2", hp["p2"], [_ball("p2_ball", hp["p2"], 0.025)])
     o3, p7 = hp["o3"], hp["p7"]
@@ -329,7 +376,7 @@ def _double_wishbone(t: _Tree, g: SuspensionGeometry) -> None:
 
 
 def urdf_xml(geom: SuspensionGeometry, robot_name: str | None = None) -> str:
-    """URDF text of the suspension's open tree (design pose = neutral configuration).
+    r"""URDF text of the suspension's open tree (design pose = neutral configuration).
 
     Args:
         geom: the corner's geometry at the design pose.

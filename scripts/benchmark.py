@@ -32,7 +32,6 @@ import numpy as np
 import pinocchio as pin
 
 import pinsusp
-from pinsusp.actuator import PinocchioActuator
 from pinsusp.dynamics import PinocchioConfiguration
 from pinsusp.integrators import run
 from pinsusp.simulate import simulate
@@ -50,7 +49,7 @@ SECTIONS = ("targets", "order", "speed", "adaptive", "table", "agree", "kc")
 
 
 def bare_constraint_dynamics_time(susp, states, *, repeats: int = 5, calls: int = 2000) -> float:
-    """Median over states of the best-of-``repeats`` mean time of one bare constraintDynamics call."""
+    """One bare constraintDynamics call (s): median over states of the best-of-repeats mean."""
     model = susp.model
     data = pinsusp.create_data(susp)
     cms, cds = susp.constraint_models, data.constraint_datas
@@ -70,6 +69,7 @@ def bare_constraint_dynamics_time(susp, states, *, repeats: int = 5, calls: int 
 
 
 def sec_targets(out: dict) -> list[str]:
+    """Configuration-space residual and energy targets (spring only, 2 s)."""
     lines = ["## Configuration-space targets (spring only, 2 s, RK4 h = 1e-3, projection)", "",
              "| model | max abs eta (m) | max abs J q' (m/s) | max abs dH (%) | targets met |",
              "|---|---|---|---|---|"]  # fmt: skip
@@ -81,14 +81,16 @@ def sec_targets(out: dict) -> list[str]:
         lines.append(f"| {name} | {s['max_constraint_residual']:.2e} | "
                      f"{s['max_velocity_residual']:.2e} | {s['max_energy_error_percent']:.2e} | "
                      f"{'yes' if ok else 'NO'} |")  # fmt: skip
-    return lines + [""]
+    return [*lines, ""]
 
 
 def sec_order(out: dict) -> list[str]:
+    """Convergence order of (s, y) at t = 2 s against a converged run."""
     lines = ["## Convergence order (spring only, error of (s, y) at t = 2 s)", "",
              "Reference: DOP853 rtol 1e-12 without stabilisation (a converged run; its loop",
              "residual stays below 2e-12 m).  RK4's asymptotic ratio is 16; target >= 10.", "",
-             "| model | stabilisation | err h=1e-3 (m) | err h=5e-4 (m) | ratio | err h=2.5e-4 (m) |"
+             "| model | stabilisation | err h=1e-3 (m) | err h=5e-4 (m) | ratio "
+             "| err h=2.5e-4 (m) |"
              " ratio 5e-4/2.5e-4 |", "|---|---|---|---|---|---|---|"]  # fmt: skip
     for name in MODELS:
         susp = pinsusp.load(name)
@@ -101,18 +103,23 @@ def sec_order(out: dict) -> list[str]:
                 tr = run(PinocchioConfiguration(susp, stabilisation=stab), duration=2.0, dt=h,
                          every=10**9)  # fmt: skip
                 errs.append(float(np.linalg.norm(np.array([tr.s[-1], tr.y[-1]]) - ref_sy)))
-            out.setdefault("order", {})[f"{name}/{stab}"] = {"errors": errs,
-                                                              "ratio": errs[0] / errs[1]}
-            lines.append(f"| {name} | {stab} | {errs[0]:.3e} | {errs[1]:.3e} | "
-                         f"{errs[0] / errs[1]:.1f} | {errs[2]:.3e} | {errs[1] / errs[2]:.1f} |")
-    return lines + [""]
+            out.setdefault("order", {})[f"{name}/{stab}"] = {
+                "errors": errs,
+                "ratio": errs[0] / errs[1],
+            }
+            lines.append(
+                f"| {name} | {stab} | {errs[0]:.3e} | {errs[1]:.3e} | "
+                f"{errs[0] / errs[1]:.1f} | {errs[2]:.3e} | {errs[1] / errs[2]:.1f} |"
+            )
+    return [*lines, ""]
 
 
 def sec_speed(out: dict) -> list[str]:
+    """Wall time over rhs evaluations x one bare constraintDynamics call."""
     lines = ["## Speed: wall time / (rhs evaluations x bare constraintDynamics), RK4 h = 1e-3, 2 s",
              "", "Target <= 3.0 (projection included).  t_cd: median over 5 trajectory states of",
-             "the best-of-5 mean of 2000 bare calls.  The checks pass afterwards is not in the wall",
-             "time (shown separately).", "",
+             "the best-of-5 mean of 2000 bare calls.  The checks pass afterwards is not in the",
+             "wall time (shown separately).", "",
              "| model | case | wall (s) | rhs | t_cd (us) | ratio | plain RK4 ratio (no projection)"
              " | checks pass (s) |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for name in MODELS:
@@ -132,10 +139,11 @@ def sec_speed(out: dict) -> list[str]:
             lines.append(f"| {name} | {case} | {tr.wall_time_s:.3f} | {tr.rhs_evaluations} | "
                          f"{tcd * 1e6:.2f} | {ratio:.2f} | {pratio:.2f} | "
                          f"{tr.checks_time_s:.3f} |")  # fmt: skip
-    return lines + [""]
+    return [*lines, ""]
 
 
 def sec_adaptive(out: dict) -> list[str]:
+    """Adaptive DOP853 against fine RK4 over 1 s."""
     lines = ["## Adaptive DOP853 (rtol 1e-10, atol 1e-12) vs RK4 h = 1e-4, spring only, 1 s", "",
              "| model | max abs ds (m) | max abs dy (m) | adaptive steps | target 1e-7 met |",
              "|---|---|---|---|---|"]  # fmt: skip
@@ -147,11 +155,13 @@ def sec_adaptive(out: dict) -> list[str]:
         out.setdefault("adaptive", {})[name] = {"ds": ds, "dy": dy, "steps": ad.trajectory.steps}
         lines.append(f"| {name} | {ds:.2e} | {dy:.2e} | {ad.trajectory.steps} | "
                      f"{'yes' if max(ds, dy) <= 1e-7 else 'NO'} |")  # fmt: skip
-    return lines + [""]
+    return [*lines, ""]
 
 
 def sec_table(out: dict) -> list[str]:
-    lines = ["## Timing table (analogue of Tables 5.1/5.2): 2 s spring-only free fall, RK4 h = 1e-3",
+    """The analogue of Tables 5.1/5.2, with the actuator/configuration ratio."""
+    lines = ["## Timing table (analogue of Tables 5.1/5.2): 2 s spring-only free fall, "
+             "RK4 h = 1e-3",
              "", "Wall time of the integration (s).  MPS actuator space: the run stops at the",
              "steering dead centre (SingularityError at t ~ 0.15 s); its time is for that valid",
              "window and the ratio to the report compares per simulated second.", "",
@@ -174,7 +184,8 @@ def sec_table(out: dict) -> list[str]:
                     "stopped": None if res.error is None else str(res.error)}  # fmt: skip
                 rdim = REPORT_DIM[name] if space == "configuration" else 2
                 lines.append(f"| {name} | {space} | {form} | {res.mass_matrix_dim} | {rdim} | "
-                             f"{sim_t:.3f} | {tr.wall_time_s:.3f} | {rep} | {speedup:.0f} |")  # fmt: skip
+                             f"{sim_t:.3f} | {tr.wall_time_s:.3f} | {rep} | "
+                             f"{speedup:.0f} |")  # fmt: skip
     lines += ["", "Point formulation (report [4], DWB): 5280 s (31x31).", "",
               "Pinocchio actuator / configuration space, same model and window "
               "(target <= 3):", ""]  # fmt: skip
@@ -184,10 +195,11 @@ def sec_table(out: dict) -> list[str]:
         ratio = (wa / ta) / (wc / tc)
         out.setdefault("actuator_over_configuration", {})[name] = ratio
         lines.append(f"- {name}: {ratio:.2f} (per simulated second)")
-    return lines + [""]
+    return [*lines, ""]
 
 
 def sec_agree(out: dict) -> list[str]:
+    """Agreement of the four formulations over the full windows."""
     lines = ["## Agreement of the four formulations, RK4 h = 1e-4 (converged)", "",
              "Windows: DWB 1 s; MPS 0.13 s (the steering dead centre at ~0.156 s ends the",
              "actuator coordinates).  Max deviation from Pinocchio configuration space (m).", "",
@@ -213,10 +225,11 @@ def sec_agree(out: dict) -> list[str]:
                     "ds": ds, "dy": dy, "t_end": float(tr.t[k - 1])}  # fmt: skip
                 lines.append(f"| {name} | {case} | {key[1]} {key[0]} | {ds:.2e} | {dy:.2e} | "
                              f"{'yes' if max(ds, dy) <= 1e-7 else 'NO'} |")  # fmt: skip
-    return lines + [""]
+    return [*lines, ""]
 
 
 def sec_kc(out: dict) -> list[str]:
+    """K&C sweep cost per point (delegates to scripts/benchmark_kc.py)."""
     script = Path(__file__).with_name("benchmark_kc.py")
     if not script.exists():
         return ["## K&C sweep", "", "scripts/benchmark_kc.py not present.", ""]

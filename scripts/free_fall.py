@@ -85,7 +85,8 @@ def table(rows: list[dict], args) -> str:
         "integration loop; the checks are evaluated afterwards on every recorded step).",
         "The report's CPU times (Tables 5.1, 5.2) come from Mathematica on an unknown machine.",
         "",
-        "| model | case | integrator | wall time (s) | report CPU time (s) | dim M | report dim M | "
+        "| model | case | integrator | wall time (s) | report CPU time (s) | dim M "
+        "| report dim M | "
         "max abs eta (m) | max abs J q' (m/s) | max abs dH (%) | max abs H+W-H0 (%) | completed |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]

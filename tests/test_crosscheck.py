@@ -49,8 +49,10 @@ def test_actuator_terms_agree(susp, data, lms, damper):
 
 
 def test_actuator_jacobian_matches_report_projection(susp, data, lms):
-    """J_q_theta from Pinocchio, mapped to report coordinates, equals the report's
-    [I; J_phi_theta] = [I; -J_eta_phi^-1 J_eta_theta] (rtol 1e-8)."""
+    """J_q_theta from Pinocchio, mapped to report coordinates, is the report's [I; J_phi_theta].
+
+    J_phi_theta = -J_eta_phi^-1 J_eta_theta; rtol 1e-8, atol 1e-10.
+    """
     lm = lms[susp.kind]
     for q, _, _ in _states(susp, data, 4, seed=12):
         jqt = kinematics.actuator_jacobian(susp, data, q)
@@ -64,8 +66,10 @@ def test_actuator_jacobian_matches_report_projection(susp, data, lms):
 
 @pytest.mark.parametrize("damper", [False, True])
 def test_configuration_space_accelerations_agree(susp, lms, damper):
-    """Pinocchio's constrained accelerations, mapped exactly to report coordinates, equal the
-    Lagrangian DAE's q'' (rtol 1e-8 of the largest component)."""
+    """Pinocchio's constrained accelerations equal the Lagrangian DAE's q''.
+
+    Mapped exactly to report coordinates; rtol 1e-8, atol 1e-8 of the largest component.
+    """
     lm = lms[susp.kind]
     form = PinocchioConfiguration(susp, damper=damper)
     for q, _, v in _states(susp, form.data, 3, seed=13):
@@ -78,7 +82,7 @@ def test_configuration_space_accelerations_agree(susp, lms, damper):
 
 
 def _sy(susp, lm, space, formulation, damper, horizon, h):
-    res = simulate(susp, damper=damper, duration=horizon, dt=h, every=int(round(2e-3 / h)),
+    res = simulate(susp, damper=damper, duration=horizon, dt=h, every=round(2e-3 / h),
                    space=space, formulation=formulation)  # fmt: skip
     tr = res.trajectory
     assert tr.error is None, tr.error
@@ -87,8 +91,10 @@ def _sy(susp, lm, space, formulation, damper, horizon, h):
 
 @pytest.mark.parametrize("damper", [False, True])
 def test_free_fall_trajectories_agree(susp, lms, damper):
-    """(s, y) of Pinocchio/Lagrange x configuration/actuator agree to 1e-7 m at RK4
-    h = 1e-4 (converged) over the first 0.05 s of the free fall."""
+    """(s, y) of Pinocchio/Lagrange x configuration/actuator agree to 1e-7 m.
+
+    RK4 h = 1e-4 (converged) over the first 0.05 s of the free fall.
+    """
     runs = [
         _sy(susp, lms, space, form, damper, 0.05, 1e-4)
         for space in ("configuration", "actuator")
@@ -102,8 +108,11 @@ def test_free_fall_trajectories_agree(susp, lms, damper):
 
 
 def test_actuator_space_stops_before_the_dead_centre(mps):
-    """The MPS actuator-space run stops with SingularityError (time, s, y, sigma_min in the
-    message) before A becomes singular, and up to there follows configuration space."""
+    """The MPS actuator-space run stops with a SingularityError before A becomes singular.
+
+    The message gives the time, s, y and sigma_min; up to the stop the run follows the
+    configuration space (atol 1e-5 m at h = 1e-3).
+    """
     act = run(PinocchioActuator(mps), duration=0.3, dt=1e-3)
     err = act.error
     assert isinstance(err, SingularityError)
@@ -125,8 +134,10 @@ def test_lagrange_actuator_stops_before_the_dead_centre(mps):
 
 @pytest.mark.parametrize("formulation", ["pinocchio", "lagrange"])
 def test_actuator_space_conserves_energy(dwb, formulation):
-    """Spring only, actuator space, RK4 h = 1e-3 over 0.5 s: |dH| <= 1e-3 % of H(0) and the
-    recovered configurations close the loops (|eta| <= 1e-10 m)."""
+    """Actuator space conserves energy: |dH| <= 1e-3 % of H(0) and |eta| <= 1e-10 m.
+
+    Spring only, RK4 h = 1e-3 over 0.5 s.
+    """
     tr = simulate(dwb, duration=0.5, space="actuator", formulation=formulation).trajectory
     assert tr.error is None
     summ = tr.summary()

@@ -7,7 +7,6 @@ import json
 
 import numpy as np
 import pinocchio as pin
-import pytest
 
 from pinsusp import kinematics
 from pinsusp.cli import main
@@ -32,10 +31,11 @@ def _pendulum_run(h: float, horizon: float, *, naive: bool) -> np.ndarray:
     data = model.createData()
     q0 = pin.integrate(model, pin.neutral(model), np.array([0.4, -0.3, 0.2]))
     v0 = np.array([1.0, -2.0, 3.0])
-    n = int(round(horizon / h))
+    n = round(horizon / h)
     if naive:  # tangent vectors from different base points, added through integrate
         q, v = q0.copy(), v0.copy()
         for _ in range(n):
+
             def acc(qq, vv):
                 return pin.aba(model, data, qq, vv, np.zeros(3))
 
@@ -58,8 +58,11 @@ def _pendulum_run(h: float, horizon: float, *, naive: bool) -> np.ndarray:
 
 
 def test_chart_rk4_is_fourth_order_on_quaternions():
-    """Charted RK4 on a spherical (quaternion) joint: the error falls ~16x when h halves (>= 12);
-    the naive variant (tangent vectors added across base points) is only 2nd order (< 6)."""
+    """Charted RK4 is 4th order on a spherical (quaternion) joint; naive RK4 is 2nd order.
+
+    The charted error falls ~16x when h halves (asserted >= 12); the naive variant (tangent
+    vectors added across base points) falls < 6x.
+    """
     ref = _pendulum_run(1e-3, 0.4, naive=False)
     e1 = np.linalg.norm(_pendulum_run(0.02, 0.4, naive=False) - ref)
     e2 = np.linalg.norm(_pendulum_run(0.01, 0.4, naive=False) - ref)
@@ -78,8 +81,10 @@ def _sy_at(susp, h, horizon, **kw):
 
 
 def test_rk4_order_with_projection(susp):
-    """RK4 with projection: the (s, y) error at t = 0.1 s falls >= 10x when h halves 1e-3 -> 5e-4
-    (reference h = 1.25e-4); RK4's asymptotic ratio is 16."""
+    """RK4 with projection is 4th order: the (s, y) error falls >= 10x when h halves.
+
+    h = 1e-3 -> 5e-4 at t = 0.1 s, reference h = 1.25e-4; RK4's asymptotic ratio is 16.
+    """
     ref = _sy_at(susp, 1.25e-4, 0.1)
     e1 = np.linalg.norm(_sy_at(susp, 1e-3, 0.1) - ref)
     e2 = np.linalg.norm(_sy_at(susp, 5e-4, 0.1) - ref)
@@ -88,8 +93,10 @@ def test_rk4_order_with_projection(susp):
 
 # --------------------------------------------------------------- energy and residuals
 def test_spring_only_conserves_energy_and_closes_loops(susp):
-    """Spring only, RK4 h = 1e-3 with projection, 0.5 s: |dH| <= 1e-3 % of H(0),
-    |eta| <= 1e-10 m and |J q'| <= 1e-10 m/s at every step."""
+    """Spring only: |dH| <= 1e-3 % of H(0), |eta| <= 1e-10 m, |J q'| <= 1e-10 m/s.
+
+    RK4 h = 1e-3 with projection over 0.5 s, at every step.
+    """
     tr = simulate(susp, duration=0.5).trajectory
     assert tr.error is None and len(tr.t) == 501
     summ = tr.summary()
@@ -100,6 +107,7 @@ def test_spring_only_conserves_energy_and_closes_loops(susp):
 
 def test_energy_error_converges_at_fourth_order(susp):
     """The spring-only energy error max |H - H0| over 0.1 s falls >= 8x when h halves."""
+
     def max_de(h):
         tr = run(PinocchioConfiguration(susp), duration=0.1, dt=h)
         return np.max(np.abs(tr.checks[:, 2] - tr.checks[0, 2]))
@@ -108,8 +116,10 @@ def test_energy_error_converges_at_fourth_order(susp):
 
 
 def test_damped_energy_balance_dwb(dwb):
-    """DWB with dampers, RK4 h = 1e-3: H(t) + W_dampers(t) - H(0) stays within 1e-3 % of H(0)
-    while H itself falls (the dampers dissipate)."""
+    """DWB with dampers: H(t) + W_dampers(t) - H(0) stays within 1e-3 % of H(0).
+
+    RK4 h = 1e-3 over 0.5 s, while H itself falls (the dampers dissipate).
+    """
     tr = simulate(dwb, damper=True, duration=0.5).trajectory
     assert tr.error is None
     assert tr.summary()["max_energy_balance_error_percent"] <= 1e-3
@@ -118,8 +128,10 @@ def test_damped_energy_balance_dwb(dwb):
 
 
 def test_damped_energy_balance_mps_adaptive(mps):
-    """MPS with its stiff tyre damper (ct = 8e4 N s/m), adaptive DOP853 rtol 1e-9 over 0.2 s:
-    the energy balance holds within 1e-3 % of H(0)."""
+    """MPS with its stiff tyre damper: the energy balance holds within 1e-3 % of H(0).
+
+    ct = 8e4 N s/m; adaptive DOP853 rtol 1e-9 over 0.2 s.
+    """
     tr = simulate(mps, damper=True, duration=0.2, integrator="adaptive", rtol=1e-9,
                   atol=1e-11).trajectory  # fmt: skip
     assert tr.error is None
@@ -166,8 +178,10 @@ def test_constraint_forces_reproduce_the_dynamics(susp):
 
 # ------------------------------------------------------------------- failure modes
 def test_stiff_damped_mps_diverges_with_a_clear_error(tmp_path, capsys):
-    """RK4 h = 2e-3 on the damped MPS diverges: exit code 1, one error line giving the time,
-    and the CSV holds only the valid (finite) part of the trajectory."""
+    """RK4 h = 2e-3 on the damped MPS diverges with exit code 1 and a valid partial CSV.
+
+    One stderr line gives the time; the CSV holds only the finite part of the trajectory.
+    """
     path = tmp_path / "run.csv"
     code = main(["simulate", "macpherson", "--damper", "--dt", "2e-3", "--duration", "1",
                  "--csv", str(path), "--json"])  # fmt: skip

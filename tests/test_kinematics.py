@@ -28,7 +28,7 @@ def test_printed_configuration_at_005(susp, data):
 
 
 def test_agrees_with_report_equations_at_random_points(susp, data):
-    """report_q from Pinocchio equals an independent solve of Appendix A to 1e-9 at random (s, y)."""
+    """report_q from Pinocchio equals a solve of Appendix A to 1e-9 at random (s, y)."""
     rng = np.random.default_rng(2)
     for s, y in rng.uniform(-0.06, 0.06, size=(6, 2)):
         rq = coordinates.report_q(susp, data, kinematics.solve(susp, data, s, y))
@@ -58,7 +58,7 @@ def _random_manifold_points(susp, data, n, seed):
 
 
 def test_constraint_jacobian_finite_differences(susp, data):
-    """d eta/dv equals central differences of eta along random directions (rtol 1e-6, atol 1e-9)."""
+    """D eta/dv equals central differences of eta along random directions (rtol 1e-6, atol 1e-9)."""
     rng = np.random.default_rng(3)
     h = 1e-6
     for q in _random_manifold_points(susp, data, 4, seed=4):
@@ -144,8 +144,11 @@ def test_chains_stay_away_from_gimbal_lock_on_sweep(susp, data):
 
 
 def test_mps_free_fall_range_and_half_turn(mps):
-    """Along the MPS free fall (1 s) the knuckle turns through ~180 deg, s and y span the
-    report's range, the chain stays far from lock, and kinematics re-solves every state."""
+    """The kinematics and the ball-joint chains work along the MPS free fall (1 s).
+
+    The knuckle turns through ~180 deg, s and y span the report's range, the chain's middle
+    angle stays below 30 deg, and a perturbed warm start re-solves every state (atol 1e-8).
+    """
     from pinsusp.simulate import simulate
 
     res = simulate(mps, duration=1.0, every=10)

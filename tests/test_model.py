@@ -19,7 +19,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _generator():
-    spec = importlib.util.spec_from_file_location("generate_urdf", ROOT / "scripts/generate_urdf.py")
+    spec = importlib.util.spec_from_file_location(
+        "generate_urdf", ROOT / "scripts/generate_urdf.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -76,7 +78,7 @@ def test_mobility_two_and_full_rank_at_design(susp, data):
 
 
 def test_neutral_configuration_is_the_design_pose(susp, data):
-    """pin.neutral(model) closes the loops (to the URDF's 12-digit rounding) and maps to the design q."""
+    """pin.neutral(model) is the design pose: loops closed to the URDF's 12-digit rounding."""
     q0 = pin.neutral(susp.model)
     assert np.linalg.norm(kinematics.constraint_residual(susp, data, q0)) < 1e-11
     qd = report.design_q(susp.params)
@@ -126,7 +128,7 @@ def test_pinocchio_inertias_match_geometry(susp):
 
 
 def test_visuals_primitives(susp):
-    """Visual geometry: cylinders per link, spheres for ball joints, a 0.35 m radius wheel cylinder."""
+    """Visuals: cylinders per link, spheres for ball joints, a 0.35 m radius wheel cylinder."""
     objs = susp.visual_model.geometryObjects
     kinds = [type(o.geometry).__name__ for o in objs]
     assert kinds.count("Cylinder") >= 6 and kinds.count("Sphere") >= 3

@@ -32,7 +32,15 @@ def test_table_values_spot_check():
     assert (m.m1, m.m2, m.m3, m.m4, m.m5) == (4.6, 12.1, 4.0, 1.0, 25.0)
     assert (m.ks, m.cs, m.kt, m.ct, m.wheel_radius) == (4.22e4, 2.7e3, 2.0e5, 8.0e4, 0.35)
     assert m.o2 == (0.136, 0.497, 0.011) and m.p8 == (0.434, -0.333, -0.019)
-    assert (d.l1, d.l2, d.l3, d.l5, d.ls, d.r, d.rho) == (0.42, 0.163, 0.26, 0.519, 0.32, 0.473, 0.312)
+    assert (d.l1, d.l2, d.l3, d.l5, d.ls, d.r, d.rho) == (
+        0.42,
+        0.163,
+        0.26,
+        0.519,
+        0.32,
+        0.473,
+        0.312,
+    )
     assert (d.m1, d.m2, d.m3, d.m4, d.m5, d.m6) == (1.0, 8.0, 4.0, 1.0, 22.0, 2.0)
     assert (d.ks, d.cs, d.kt, d.ct) == (5.11e4, 1.44e4, 3.0e5, 1.0e3)
     assert d.inertia_wheel == (2.0, 1.35, 2.0) and d.inertia_arm == (0.028, 0.02, 0.03)
