@@ -863,13 +863,9 @@ def write_plots(result: KCResult, folder) -> list:
     Files: ``<model>_kc_travel_<metric>.png`` (against wheel travel from the
     start pose) and ``<model>_kc_rack_<metric>.png`` (against rack travel).
     """
-    import os
     from pathlib import Path
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .plots import plt, save_figure
 
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
@@ -903,13 +899,7 @@ def write_plots(result: KCResult, folder) -> list:
             ax.grid(True, alpha=0.3)
             fig.tight_layout()
             path = out / f"{result.model}_kc_{sw.name}_{name}.png"
-            tmp = path.with_name(f".{path.name}.tmp")
-            try:
-                fig.savefig(tmp, format="png", dpi=100)
-                os.replace(tmp, path)
-            finally:
-                if tmp.exists():
-                    tmp.unlink()
+            save_figure(fig, path, dpi=100)
             paths.append(path)
     plt.close(fig)
     return paths

@@ -150,16 +150,7 @@ def rodrigues_derivatives(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
         ``dR[k] = dR/dc_k`` and ``d2R[k, l] = d2R/(dc_k dc_l)``.
     """
     c = np.asarray(c, dtype=float)
-    cc = float(c @ c)
-    u = 1.0 / (1.0 + cc)
-    cx = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
-    n = (1.0 - cc) * _EYE3 + 2.0 * np.outer(c, c) + 2.0 * cx
-    # dN/dc_k = -2 c_k I + 2 (e_k c^T + c e_k^T) + 2 [e_k]x, with [e_k]x = -eps[k]
-    dn = (
-        -2.0 * c[:, None, None] * _EYE3
-        + 2.0 * (_EYE3[:, :, None] * c[None, None, :] + c[None, :, None] * _EYE3[:, None, :])
-        - 2.0 * _EPS
-    )
+    u, n, dn = _rodrigues_parts(c)
     du = -2.0 * c * u * u
     d2u = -2.0 * u * u * _EYE3 + 8.0 * u**3 * np.outer(c, c)
     r = u * n
@@ -173,17 +164,24 @@ def rodrigues_derivatives(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     return r, dr, d2r
 
 
-def _rodrigues_first(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """R(c) and dR/dc (the first two outputs of :func:`rodrigues_derivatives`)."""
+def _rodrigues_parts(c: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """The factor 1 / (1 + c.c), N(c) and dN/dc_k (shared by the Rodrigues derivatives)."""
     cc = float(c @ c)
     u = 1.0 / (1.0 + cc)
     cx = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
     n = (1.0 - cc) * _EYE3 + 2.0 * np.outer(c, c) + 2.0 * cx
+    # dN/dc_k = -2 c_k I + 2 (e_k c^T + c e_k^T) + 2 [e_k]x, with [e_k]x = -eps[k]
     dn = (
         -2.0 * c[:, None, None] * _EYE3
         + 2.0 * (_EYE3[:, :, None] * c[None, None, :] + c[None, :, None] * _EYE3[:, None, :])
         - 2.0 * _EPS
     )
+    return u, n, dn
+
+
+def _rodrigues_first(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """R(c) and dR/dc (the first two outputs of :func:`rodrigues_derivatives`)."""
+    u, n, dn = _rodrigues_parts(c)
     return u * n, u * dn + (-2.0 * u * u) * c[:, None, None] * n
 
 

@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt
 
 from .simulate import SimulationResult
 
-__all__ = ["report_figure_numbers", "write_plots"]
+__all__ = ["report_figure_numbers", "save_figure", "write_plots"]
 
 #: (kind, space, damper) -> the report's figure numbers for s, y, |eta|, |J q'|, dH%.
 _FIGURES = {
@@ -39,11 +39,11 @@ def report_figure_numbers(kind: str, space: str, damper: bool) -> tuple:
     return _FIGURES.get((kind, space, damper), (None,) * 5)
 
 
-def _save(fig, path: Path) -> None:
-    """Save a figure atomically (temporary file, then rename)."""
+def save_figure(fig, path: Path, *, dpi: int = 110) -> None:
+    """Save a matplotlib figure as PNG atomically (temporary file, then rename)."""
     tmp = path.with_name(f".{path.name}.tmp")
     try:
-        fig.savefig(tmp, format="png", dpi=110)
+        fig.savefig(tmp, format="png", dpi=dpi)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
@@ -88,7 +88,7 @@ def write_plots(result: SimulationResult, folder: str | os.PathLike) -> list[Pat
         ax.grid(True, alpha=0.3)
         fig.tight_layout()
         path = out / f"{tag}_{key}.png"
-        _save(fig, path)
+        save_figure(fig, path)
         plt.close(fig)
         paths.append(path)
     return paths
