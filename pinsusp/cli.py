@@ -245,8 +245,9 @@ def _add_extra_commands() -> list[Callable]:
     """Subcommands provided by other modules (they import Pinocchio lazily)."""
     from .equilibrium import add_equilibrium_command
     from .kc import add_kc_command
+    from .viz import add_view_command
 
-    return [add_equilibrium_command, add_kc_command]
+    return [add_equilibrium_command, add_kc_command, add_view_command]
 
 
 #: Hooks that add further subcommands.

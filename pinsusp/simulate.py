@@ -275,10 +275,17 @@ def check_writable(path: str | os.PathLike, *, directory: bool = False) -> Path:
 
 
 def atomic_write(path: str | os.PathLike, write) -> None:
-    """Write a file atomically: ``write(fh)`` into a temporary file, then rename."""
+    """Write a text file atomically: ``write(fh)`` into a temporary file, then rename.
+
+    The file gets the mode ``open()`` would give it (0666 minus the umask), not
+    the temporary file's 0600.
+    """
     p = Path(path)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         with os.fdopen(fd, "w", newline="") as fh:
             write(fh)
         os.replace(tmp, p)

@@ -23,10 +23,12 @@ import json
 import sys
 from pathlib import Path
 
+import pinsusp
 from pinsusp.errors import PinsuspError
 from pinsusp.model import MODEL_NAMES
 from pinsusp.plots import write_plots
 from pinsusp.simulate import simulate, write_csv
+from pinsusp.viz import export_html, keyframes_from_result
 
 #: The report's CPU times (s) and mass-matrix dimensions, Tables 5.1 and 5.2.
 REPORT = {
@@ -53,8 +55,15 @@ def run_model(name: str, out: Path, args) -> list[dict]:
         summary = res.summary()
         summary["csv"] = str(write_csv(res, folder / f"{tag}.csv"))
         summary["plots"] = [str(p) for p in write_plots(res, folder)]
-        if not damper and not args.no_html:
-            summary["html"] = _animation(res, folder / "animation.html")
+        if (
+            not damper
+            and not args.no_html
+            and res.space == "configuration"
+            and (res.formulation == "pinocchio")
+        ):
+            susp = pinsusp.load(name)
+            summary["html"] = str(export_html(susp, keyframes_from_result(res, susp),
+                                              folder / "animation.html")["html"])  # fmt: skip
         rows.append(summary)
         state = "completed" if res.error is None else f"stopped: {res.error}"
         print(f"{name:16s} {tag:14s} {summary['wall_time_s']:7.3f} s  {state}", flush=True)
@@ -66,14 +75,6 @@ def run_model(name: str, out: Path, args) -> list[dict]:
             rows.append(ref)
             print(f"{name:16s} {tag + ' (adaptive)':14s} {ref['wall_time_s']:7.3f} s", flush=True)
     return rows
-
-
-def _animation(res, path: Path) -> str | None:
-    try:
-        from pinsusp.viz import export_html
-    except ImportError:  # pragma: no cover - the viewer is optional for this script
-        return None
-    return str(export_html(res, path))
 
 
 def table(rows: list[dict], args) -> str:
