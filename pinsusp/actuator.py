@@ -40,10 +40,13 @@ __all__ = ["DEFAULT_MIN_SINGULAR_VALUE", "ActuatorTerms", "PinocchioActuator", "
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
-#: Default stop threshold on the smallest singular value of A (see the README):
-#: the MPS spring-only free fall crosses it at t = 0.15 s, just before the dead
-#: centre; the DWB stays far above it for the whole run.
-DEFAULT_MIN_SINGULAR_VALUE = 2e-3
+#: Default stop threshold on the smallest singular value of A (see the README).
+#: The MPS spring-only free fall crosses it at t = 0.152 s (damped: 0.099 s), just
+#: before the steering dead centre, where the energy error is still 1.9e-4 % (at
+#: 2e-3 the run goes on to 0.155 s and its energy error grows to 5.2e-3 %); the
+#: DWB stays far above it for the whole run.  The Lagrangian formulation uses the
+#: same value in its coordinates.
+DEFAULT_MIN_SINGULAR_VALUE = 5e-3
 
 
 @dataclass(frozen=True)

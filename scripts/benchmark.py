@@ -185,7 +185,7 @@ def sec_table(out: dict) -> list[str]:
                 rdim = REPORT_DIM[name] if space == "configuration" else 2
                 lines.append(f"| {name} | {space} | {form} | {res.mass_matrix_dim} | {rdim} | "
                              f"{sim_t:.3f} | {tr.wall_time_s:.3f} | {rep} | "
-                             f"{speedup:.0f} |")  # fmt: skip
+                             f"{speedup:.3g} |")  # fmt: skip
     lines += ["", "Point formulation (report [4], DWB): 5280 s (31x31).", "",
               "Pinocchio actuator / configuration space, same model and window "
               "(target <= 3):", ""]  # fmt: skip
@@ -203,8 +203,8 @@ def sec_agree(out: dict) -> list[str]:
     lines = ["## Agreement of the four formulations, RK4 h = 1e-4 (converged)", "",
              "Windows: DWB 1 s; MPS 0.13 s (the steering dead centre at ~0.156 s ends the",
              "actuator coordinates).  Max deviation from Pinocchio configuration space (m).", "",
-             "| model | case | formulation | max abs ds | max abs dy | target 1e-7 met |",
-             "|---|---|---|---|---|---|"]  # fmt: skip
+             "| model | case | formulation | compared up to t (s) | max abs ds | max abs dy | "
+             "target 1e-7 met |", "|---|---|---|---|---|---|---|"]  # fmt: skip
     for name, horizon in (("double_wishbone", 1.0), ("macpherson", 0.13)):
         for damper in (False, True):
             runs = {}
@@ -223,7 +223,8 @@ def sec_agree(out: dict) -> list[str]:
                 case = "spring + damper" if damper else "spring"
                 out.setdefault("agree", {})[f"{name}/{case}/{key[0]}/{key[1]}"] = {
                     "ds": ds, "dy": dy, "t_end": float(tr.t[k - 1])}  # fmt: skip
-                lines.append(f"| {name} | {case} | {key[1]} {key[0]} | {ds:.2e} | {dy:.2e} | "
+                lines.append(f"| {name} | {case} | {key[1]} {key[0]} | {tr.t[k - 1]:.3f} | "
+                             f"{ds:.2e} | {dy:.2e} | "
                              f"{'yes' if max(ds, dy) <= 1e-7 else 'NO'} |")  # fmt: skip
     return [*lines, ""]
 
