@@ -194,8 +194,9 @@ def pin_q(susp, q_report, q_ref: np.ndarray | None = None) -> np.ndarray:
         q[susp.joint_q[jname]] = vals[rname] - design
     r2 = report.rodrigues((vals["c1"], vals["c2"], vals["c3"]))
     r_link = r2 @ ch.r2_design.T
-    if ch.kind == "double_wishbone":
-        r_link = report.rot_z(q[susp.joint_q["lower_arm_theta"]]).T @ r_link
+    if ch.kind == "double_wishbone":  # the chain hangs from the lower arm: undo its rotation
+        axis = np.asarray(susp.geometry.axes["lower_arm"], dtype=float)
+        r_link = pin.exp3(axis * q[susp.joint_q["lower_arm_theta"]]).T @ r_link
     b = ch.chain_basis
     angles = euler_xyz_angles(b.T @ r_link @ b)
     i_spin = susp.joint_q[ch.chain_joints[2]]

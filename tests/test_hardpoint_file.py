@@ -297,3 +297,22 @@ def test_static_camber_and_toe_set_the_spin_axis():
     wc, p8 = np.array(geom.hardpoints["wheel_centre"]), np.array(geom.hardpoints["p8"])
     np.testing.assert_allclose(np.linalg.norm(wc - p8), geom.wheel_radius, rtol=1e-15, atol=0)
     np.testing.assert_allclose((wc - p8) @ a0, 0.0, rtol=0, atol=1e-15)
+
+
+def test_tilted_hinge_report_coordinates_round_trip(tmp_path):
+    """Report coordinates round-trip for a DWB whose lower-arm hinge is tilted 5 degrees.
+
+    pin_q(report_q(q)) == q (atol 1e-12) with the hinge off Z0 (anti-dive geometry).
+    """
+    from pinsusp import coordinates, kinematics
+
+    doc = _doc("double_wishbone")
+    del doc["report_model"]
+    a = np.radians(5.0)
+    doc["axes"]["lower_arm_hinge"] = [float(np.cos(a)), 0.0, float(np.sin(a))]
+    susp = load_hardpoint_file(_write(tmp_path, doc))
+    data = pinsusp.create_data(susp)
+    for s, y in ((0.0, 0.0), (0.02, -0.03), (-0.01, 0.04)):
+        q = kinematics.solve(susp, data, s, y)
+        rq = coordinates.report_q(susp, data, q)
+        np.testing.assert_allclose(coordinates.pin_q(susp, rq, q), q, rtol=0, atol=1e-12)
