@@ -115,8 +115,10 @@ class SuspensionGeometry:
         p8_reference: the contact point from which x, y, z are measured (m).
         rack_axis: unit rack direction 0_3R e1.
         upper_arm_frame: DWB only, 0_1R (rows), the frame in which psi is measured.
-        wheel_axis: wheel spin axis in {0} (visual only).
+        wheel_axis: wheel spin axis in {0} at the design pose.
         wheel_width: wheel width (m, visual only).
+        wheel_radius: wheel radius R (m).
+        extras: further data from a hardpoint file (e.g. ``half_track`` in m).
     """
 
     kind: str
