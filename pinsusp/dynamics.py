@@ -314,6 +314,7 @@ class PinocchioConfiguration:
             tau, power = forces(q, v)
             return dynamics(model, pd, q, v, tau, cms, cds), power
 
+        self._acceleration = acceleration
         #: dx/dt in the current chart (the Formulation protocol's ``rhs``).
         self.rhs = self.state.make_rhs(acceleration)
 
@@ -362,8 +363,5 @@ class PinocchioConfiguration:
 
     def loads(self, t: float, x: np.ndarray) -> np.ndarray:
         """Cut-joint forces on the side-1 body, {0} axes (N), n_cuts x 3."""
-        q, v = self.split(x)
-        forward_dynamics(
-            self.susp, self.data, q, v, damper=self.damper, constraint_models=self.cmodels
-        )
+        self._acceleration(*self.split(x))
         return constraint_loads(self.susp, self.data)
