@@ -18,6 +18,9 @@ kinematics solved at every Runge-Kutta stage (the report's Method 2), warm
 started from the last step, and stops with a
 :class:`~pinsusp.errors.SingularityError` when the smallest singular value of A
 drops below a threshold (the MPS steering linkage's dead centre, MODEL.md).
+Fixed-step RK4 runs go through the same loop in C++
+(:attr:`PinocchioActuator.native_rk4`, :mod:`pinsusp.native`) unless
+``PINSUSP_NATIVE=0``.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgetrf, dgetrs
 
-from . import coordinates
+from . import coordinates, native
 from .errors import InputError, SimulationError, SingularityError
 from .forces import energy, force_function, force_model
 from .kinematics import closure_error, closure_system
@@ -233,6 +236,39 @@ class PinocchioActuator:
         self._ider = slice(i + nq + 4 + 3 * nv, i + nq + 7 + 3 * nv)
         self.q0 = solve_kinematics(susp, self.data, s0, y0)
         self.theta0 = np.array([s0, y0], dtype=float)
+        self._kernel = native.kernel(susp, damper=self.damper)
+
+    @property
+    def native_rk4(self):
+        """The C++ RK4 loop (:mod:`pinsusp.native`), or None to use the Python loop."""
+        return None if self._kernel is None else self._run_native
+
+    def _run_native(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+        states, ks, done, code, t, msg = self._kernel.run_actuator(
+            x0, n_steps, dt, every, self.tol, self.min_singular_value
+        )
+        return list(states), ks, done, native.status_error(code, t, msg)
+
+    def batch_records(self, states: np.ndarray):
+        """Checks and outputs of recorded states in one kernel call, or None without it.
+
+        A recorded state's anchor is its own configuration (end_step solved it at
+        the state's (s, y)), so q is the anchor and v = J_q_theta theta'.
+
+        Returns:
+            (checks, outputs) as :meth:`pinsusp.dynamics.PinocchioConfiguration.batch_records`.
+        """
+        if self._kernel is None:
+            return None
+        n, nv = states.shape[0], self.nv
+        qs = states[:, self._iq]
+        vs = np.einsum("kij,kj->ki", states[:, self._ij].reshape(n, nv, 2), states[:, 2:4])
+        checks, rows = native.records(self._kernel, self.susp, qs, vs, states[:, 4])
+
+        def outputs(m: int):
+            return states[:m, 0].copy(), states[:m, 1].copy(), rows(m)
+
+        return checks, outputs
 
     # -- helpers ----------------------------------------------------------------
     def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray) -> np.ndarray:

@@ -25,6 +25,7 @@ __all__ = [
     "make_chart",
     "pin_q",
     "report_q",
+    "report_q_from_placements",
     "report_rates",
 ]
 
@@ -161,18 +162,42 @@ def report_q(susp, data, q: np.ndarray) -> np.ndarray:
     Returns:
         Report coordinates in the report's order (MPS 11, DWB 14).
     """
-    ch = susp.chart
     model = susp.model
     pin.forwardKinematics(model, data.pin, q)
-    fid = susp.frames["p8"]
-    pin.updateFramePlacement(model, data.pin, fid)
-    p8 = susp.to_frame0(data.pin.oMf[fid].translation)
-    c = report.rodrigues_from_matrix(knuckle_rotation(susp, data, q, kinematics_done=True))
-    xyz = p8 - ch.p8_reference
-    vals = {"c1": c[0], "c2": c[1], "c3": c[2], "x": xyz[0], "y": xyz[1], "z": xyz[2]}
+    p8 = pin.updateFramePlacement(model, data.pin, susp.frames["p8"]).translation
+    jid = model.getJointId(susp.chart.knuckle_joint)
+    return report_q_from_placements(susp, q, p8, data.pin.oMi[jid].rotation)
+
+
+def report_q_from_placements(
+    susp, q: np.ndarray, p8_in_world: np.ndarray, oR_knuckle: np.ndarray
+) -> np.ndarray:
+    """The report's coordinates from q and the placements they depend on.
+
+    One state (q of size nq, p8 of size 3, a 3 x 3 rotation) or a stack of n
+    states (n x nq, n x 3, n x 3 x 3).
+
+    Args:
+        susp: the suspension.
+        q: Pinocchio configuration(s).
+        p8_in_world: the contact point p8 in the world (m).
+        oR_knuckle: world rotation of the knuckle joint (``oMi[knuckle].rotation``).
+
+    Returns:
+        Report coordinates in the report's order, as :func:`report_q` (one row per state
+        for a stack).
+    """
+    ch = susp.chart
+    qs = np.atleast_2d(q)
+    xyz = np.atleast_2d(p8_in_world) @ susp.iso_R_frame0 - ch.p8_reference  # {0} axes
+    rot = np.asarray(oR_knuckle, dtype=float).reshape(-1, 3, 3)
+    c = report.rodrigues_from_matrices(susp.iso_R_frame0.T @ rot @ ch.r2_design)
+    cols = {"c1": c[:, 0], "c2": c[:, 1], "c3": c[:, 2],
+            "x": xyz[:, 0], "y": xyz[:, 1], "z": xyz[:, 2]}  # fmt: skip
     for rname, (jname, design) in ch.offsets.items():
-        vals[rname] = design + q[susp.joint_q[jname]]
-    return np.array([vals[n] for n in ch.names])
+        cols[rname] = design + qs[:, susp.joint_q[jname]]
+    out = np.column_stack([cols[n] for n in ch.names])
+    return out[0] if np.ndim(q) == 1 else out
 
 
 def pin_q(susp, q_report, q_ref: np.ndarray | None = None) -> np.ndarray:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from . import native
 from .kinematics import constraint_jacobian
 
 __all__ = ["describe", "describe_text"]
@@ -66,6 +67,8 @@ def describe(susp) -> dict:
         "smallest_singular_value": float(sv[-1]),
         "frames": list(susp.frames),
         "report_q_names": list(susp.chart.names),
+        "native_loops": native.enabled(),
+        "native_unavailable_reason": native.unavailable_reason() or None,
     }
 
 
@@ -90,4 +93,9 @@ def describe_text(info: dict) -> str:
         lines.append(f"  {lp['name']:4s} {lp['type']} between {lp['frames'][0]} and "
                      f"{lp['frames'][1]}")  # fmt: skip
     lines.append("hardpoint frames: " + ", ".join(info["frames"]))
+    if info["native_loops"]:
+        lines.append("RK4 loops: C++ (pinsusp._native)")
+    else:
+        reason = info["native_unavailable_reason"] or "disabled by PINSUSP_NATIVE=0"
+        lines.append(f"RK4 loops: Python ({reason})")
     return "\n".join(lines)

@@ -19,6 +19,10 @@ Stabilisation after each step (:meth:`~PinocchioConfiguration.end_step`):
   |J v| > ``velocity_tol``;
 - ``"baumgarte"``: Baumgarte terms (Kp, Kd) in the constraint acceleration;
 - ``"none"``.
+
+Fixed-step RK4 runs of a vector-space model go through the same loop in C++
+(:attr:`PinocchioConfiguration.native_rk4`, :mod:`pinsusp.native`) unless
+``PINSUSP_NATIVE=0``; the Python methods here are its tested reference.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dpotrf, dpotrs
 
-from . import coordinates
+from . import coordinates, native
 from .errors import DivergenceError, InputError
 from .forces import energy, force_function, force_model
 from .kinematics import closure_error, closure_jacobian
@@ -317,6 +321,43 @@ class PinocchioConfiguration:
         self._acceleration = acceleration
         #: dx/dt in the current chart (the Formulation protocol's ``rhs``).
         self.rhs = self.state.make_rhs(acceleration)
+        gains = baumgarte if stabilisation == "baumgarte" else (0.0, 0.0)
+        self._kernel = (
+            native.kernel(susp, damper=self.damper, baumgarte=gains)
+            if self.state.euclidean
+            else None
+        )
+
+    @property
+    def native_rk4(self):
+        """The C++ RK4 loop (:mod:`pinsusp.native`), or None to use the Python loop."""
+        return None if self._kernel is None else self._run_native
+
+    def _run_native(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+        states, ks, done, code, t, msg = self._kernel.run_configuration(
+            x0, n_steps, dt, every, self.stabilisation, self.position_tol, self.velocity_tol
+        )
+        return list(states), ks, done, native.status_error(code, t, msg)
+
+    def batch_records(self, states: np.ndarray):
+        """Checks and outputs of recorded states in one kernel call, or None without it.
+
+        Returns:
+            (checks, outputs): checks as :meth:`checks` per row; ``outputs(n)``
+            gives (s, y, report q) of the first n rows as :meth:`outputs` does.
+        """
+        if self._kernel is None:
+            return None
+        nq, nv = self.nq, self.nv
+        checks, rows = native.records(
+            self._kernel, self.susp, states[:, :nq], states[:, nq : nq + nv], states[:, -1]
+        )
+
+        def outputs(n: int):
+            rq = rows(n)
+            return rq[:, 5], rq[:, 7], rq
+
+        return checks, outputs
 
     # -- state layout -------------------------------------------------------------
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

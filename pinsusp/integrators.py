@@ -91,6 +91,12 @@ class Formulation(Protocol):
     def loads(self, t: float, x: np.ndarray) -> np.ndarray:
         """Cut-joint forces (n_cuts x 3, N, {0} axes) at state x."""
 
+    # Optional: ``native_rk4`` -- None, or a callable (x0, n_steps, dt, every) ->
+    # (recorded states, their step numbers, steps done, error or None) that runs
+    # the whole fixed-step RK4 loop (with end_step) in compiled code (pinsusp.native);
+    # ``batch_records(states)`` -- None, or (checks of every state, outputs(n) giving
+    # (s, y, report q) of the first n), the same values as checks/outputs per state.
+
 
 @dataclass
 class Trajectory:
@@ -107,7 +113,8 @@ class Trajectory:
         wall_time_s: wall time of the integration (s).
         checks_time_s: wall time of the checks and output conversion (s).
         error: the error that stopped the run early, or None.
-        meta: settings of the run.
+        meta: settings of the run (``loop`` is ``"native"`` when the RK4 loop
+            ran in C++, :mod:`pinsusp.native`, else ``"python"``).
     """
 
     t: np.ndarray
@@ -252,6 +259,8 @@ def run(
         raise InputError(f"every must be a positive integer, got {every!r}")
     rtol = _positive("rtol", rtol)
     atol = _positive("atol", atol)
+    native_run = getattr(form, "native_rk4", None) if integrator == "rk4" else None
+    loop = "python" if native_run is None else "native"
     times = [0.0]
     states = [form.initial_state()]
     error = None
@@ -268,16 +277,27 @@ def run(
     wall = time.perf_counter() - t0
     steps = progress.steps
     n_rhs = 4 * steps if integrator == "rk4" else counter.n
+    meta = {
+        "integrator": integrator,
+        "dt": dt,
+        "duration": duration,
+        "rtol": rtol,
+        "atol": atol,
+        "every": every,
+        "loop": loop,
+    }
     t1 = time.perf_counter()
+    batch = getattr(form, "batch_records", None)
+    batch = None if batch is None or with_loads else batch(np.array(states))
+    if batch is not None:
+        return _batch_trajectory(batch, times, states, error, max_residual, steps, n_rhs, wall,
+                                 t1, meta)  # fmt: skip
     rows = []
     for t, x in zip(times, states, strict=True):
         chk = form.checks(t, x)
-        if not np.all(np.isfinite(chk)) or chk[0] > max_residual:
-            if error is None:
-                what = "the state is not finite" if not np.all(np.isfinite(chk)) else (
-                    f"constraint residual {chk[0]:.3g} m exceeds {max_residual:g} m"
-                )  # fmt: skip
-                error = DivergenceError(f"run diverged at t = {t:.6g} s: {what}", t=t)
+        bad = _divergence(t, chk, max_residual)
+        if bad is not None:
+            error = error or bad
             break
         s, y, rq = form.outputs(t, x)
         rows.append((t, s, y, rq, chk, form.loads(t, x) if with_loads else None, x))
@@ -295,15 +315,40 @@ def run(
         wall_time_s=wall,
         checks_time_s=checks_time,
         error=error,
-        meta={
-            "integrator": integrator,
-            "dt": dt,
-            "duration": duration,
-            "rtol": rtol,
-            "atol": atol,
-            "every": every,
-        },
+        meta=meta,
     )
+
+
+def _divergence(t: float, chk: np.ndarray, max_residual: float) -> DivergenceError | None:
+    """The error of a recorded state whose checks are not finite or whose residual explodes."""
+    if not np.all(np.isfinite(chk)):
+        return DivergenceError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
+    if chk[0] > max_residual:
+        return DivergenceError(
+            f"run diverged at t = {t:.6g} s: constraint residual {chk[0]:.3g} m exceeds "
+            f"{max_residual:g} m",
+            t=t,
+        )
+    return None
+
+
+def _batch_trajectory(batch, times, states, error, max_residual, steps, n_rhs, wall, t1, meta):
+    """The trajectory from a formulation's batch checks (same rows as the per-state loop)."""
+    checks, outputs = batch
+    n = len(times)
+    for k in range(n):
+        bad = _divergence(times[k], checks[k], max_residual)
+        if bad is not None:
+            error = error or bad
+            n = k
+            break
+    s, y, rq = outputs(n)
+    return Trajectory(
+        t=np.array(times[:n]), s=np.asarray(s), y=np.asarray(y), report_q=np.asarray(rq),
+        checks=checks[:n], loads=None,
+        states=np.array(states[:n]), steps=steps, rhs_evaluations=n_rhs, wall_time_s=wall,
+        checks_time_s=time.perf_counter() - t1, error=error, meta=meta,
+    )  # fmt: skip
 
 
 class _Progress:
@@ -313,6 +358,15 @@ class _Progress:
 
 
 def _rk4(form, states, times, n_steps, dt, every, progress) -> None:
+    native_run = getattr(form, "native_rk4", None)
+    if native_run is not None:  # the same loop in C++ (pinsusp.native)
+        recorded, ks, done, error = native_run(states[0], n_steps, dt, every)
+        times.extend(k * dt for k in ks)
+        states.extend(recorded)
+        progress.steps = done
+        if error is not None:
+            raise error
+        return
     f = form.rhs
     end = form.end_step
     x = states[0]

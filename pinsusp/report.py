@@ -16,7 +16,6 @@ same equations multiplied by ``c_Delta = 1 + c.c``.
 
 from __future__ import annotations
 
-import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -38,6 +37,7 @@ __all__ = [
     "passive_indices",
     "points",
     "rodrigues",
+    "rodrigues_from_matrices",
     "rodrigues_from_matrix",
     "rot_x",
     "rot_y",
@@ -156,28 +156,43 @@ def rodrigues_from_matrix(rotation: np.ndarray) -> np.ndarray:
     Args:
         rotation: 3x3 rotation matrix.
     """
-    r = np.asarray(rotation, dtype=float)
-    # Shepperd's method for the quaternion (w, v); c = v / w.
-    tr = np.trace(r)
-    cand = np.array([tr, r[0, 0], r[1, 1], r[2, 2]])
-    k = int(np.argmax(cand))
-    if k == 0:
-        w = 0.5 * math.sqrt(max(1.0 + tr, 0.0))
-        v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (4.0 * w)
-    else:
-        i = k - 1
+    return rodrigues_from_matrices(np.asarray(rotation, dtype=float)[None])[0]
+
+
+def rodrigues_from_matrices(rotations: np.ndarray) -> np.ndarray:
+    """:func:`rodrigues_from_matrix` of a stack of rotation matrices (n x 3 x 3 -> n x 3)."""
+    r = np.asarray(rotations, dtype=float).reshape(-1, 3, 3)
+    n = r.shape[0]
+    # Shepperd's method for the quaternion (w, v), branch by branch; c = v / w.
+    tr = np.trace(r, axis1=1, axis2=2)
+    k = np.argmax(np.column_stack((tr, r[:, 0, 0], r[:, 1, 1], r[:, 2, 2])), axis=1)
+    w = np.empty(n)
+    v = np.empty((n, 3))
+    sel = k == 0
+    if sel.any():
+        rs = r[sel]
+        w[sel] = 0.5 * np.sqrt(np.maximum(1.0 + tr[sel], 0.0))
+        v[sel] = np.column_stack((rs[:, 2, 1] - rs[:, 1, 2], rs[:, 0, 2] - rs[:, 2, 0],
+                                  rs[:, 1, 0] - rs[:, 0, 1])) / (4.0 * w[sel, None])  # fmt: skip
+    for i in range(3):
+        sel = k == i + 1
+        if not sel.any():
+            continue
+        rs = r[sel]
         j, m = (i + 1) % 3, (i + 2) % 3
-        vi = 0.5 * math.sqrt(max(1.0 + 2.0 * r[i, i] - tr, 0.0))
-        v = np.empty(3)
-        v[i] = vi
-        v[j] = (r[j, i] + r[i, j]) / (4.0 * vi)
-        v[m] = (r[m, i] + r[i, m]) / (4.0 * vi)
-        w = (r[m, j] - r[j, m]) / (4.0 * vi)
-    if w < 0.0:
-        w, v = -w, -v
-    if w == 0.0:
-        return np.where(v == 0.0, 0.0, np.copysign(np.inf, v))
-    return v / w
+        vi = 0.5 * np.sqrt(np.maximum(1.0 + 2.0 * rs[:, i, i] - tr[sel], 0.0))
+        v[sel, i] = vi
+        v[sel, j] = (rs[:, j, i] + rs[:, i, j]) / (4.0 * vi)
+        v[sel, m] = (rs[:, m, i] + rs[:, i, m]) / (4.0 * vi)
+        w[sel] = (rs[:, m, j] - rs[:, j, m]) / (4.0 * vi)
+    flip = w < 0.0
+    w[flip] = -w[flip]
+    v[flip] = -v[flip]
+    out = np.empty((n, 3))
+    zero = w == 0.0
+    out[zero] = np.where(v[zero] == 0.0, 0.0, np.copysign(np.inf, v[zero]))
+    out[~zero] = v[~zero] / w[~zero, None]
+    return out
 
 
 # ---------------------------------------------------------------- geometry

@@ -89,6 +89,7 @@ class SimulationResult:
             "steps": tr.steps,
             "rhs_evaluations": tr.rhs_evaluations,
             "wall_time_s": tr.wall_time_s,
+            "loop": meta["loop"],
             "checks_time_s": tr.checks_time_s,
             "mass_matrix_dim": self.mass_matrix_dim,
             "recorded_rows": len(tr.t),

@@ -21,7 +21,9 @@ machine's load: run it on an idle machine.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -84,61 +86,91 @@ def sec_targets(out: dict) -> list[str]:
     return [*lines, ""]
 
 
+ORDER_STEPS = (1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5)
+
+
 def sec_order(out: dict) -> list[str]:
     """Convergence order of (s, y) at t = 2 s against a converged run."""
+    head = " | ".join(f"err h={h:g} (m)" for h in ORDER_STEPS)
+    ratios = " | ".join(f"{a:g}/{b:g}" for a, b in itertools.pairwise(ORDER_STEPS))
     lines = ["## Convergence order (spring only, error of (s, y) at t = 2 s)", "",
-             "Reference: DOP853 rtol 1e-12 without stabilisation (a converged run; its loop",
-             "residual stays below 2e-12 m).  RK4's asymptotic ratio is 16; target >= 10.", "",
-             "| model | stabilisation | err h=1e-3 (m) | err h=5e-4 (m) | ratio "
-             "| err h=2.5e-4 (m) |"
-             " ratio 5e-4/2.5e-4 |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+             "Reference: DOP853 rtol 1e-13, atol 1e-15 without stabilisation (a converged run;",
+             "its loop residual stays below 2e-12 m).  RK4's asymptotic ratio is 16; the target",
+             "is >= 10 for h = 1e-3 -> 5e-4.  Ratios: error at h over error at h/2.", "",
+             f"| model | stabilisation | {head} | {ratios} |",
+             "|---|---|" + "---|" * (2 * len(ORDER_STEPS) - 1)]  # fmt: skip
     for name in MODELS:
         susp = pinsusp.load(name)
         ref = run(PinocchioConfiguration(susp, stabilisation="none"), duration=2.0, dt=1e-3,
-                  integrator="adaptive", rtol=1e-12, atol=1e-14, every=2000)  # fmt: skip
+                  integrator="adaptive", rtol=1e-13, atol=1e-15, every=2000)  # fmt: skip
         ref_sy = np.array([ref.s[-1], ref.y[-1]])
         for stab in ("none", "projection"):
             errs = []
-            for h in (1e-3, 5e-4, 2.5e-4):
+            for h in ORDER_STEPS:
                 tr = run(PinocchioConfiguration(susp, stabilisation=stab), duration=2.0, dt=h,
                          every=10**9)  # fmt: skip
                 errs.append(float(np.linalg.norm(np.array([tr.s[-1], tr.y[-1]]) - ref_sy)))
+            rat = [a / b for a, b in itertools.pairwise(errs)]
             out.setdefault("order", {})[f"{name}/{stab}"] = {
-                "errors": errs,
-                "ratio": errs[0] / errs[1],
-            }
-            lines.append(
-                f"| {name} | {stab} | {errs[0]:.3e} | {errs[1]:.3e} | "
-                f"{errs[0] / errs[1]:.1f} | {errs[2]:.3e} | {errs[1] / errs[2]:.1f} |"
-            )
+                "steps": ORDER_STEPS, "errors": errs, "ratios": rat}  # fmt: skip
+            lines.append(f"| {name} | {stab} | " + " | ".join(f"{e:.3e}" for e in errs) + " | "
+                         + " | ".join(f"{r:.1f}" for r in rat) + " |")  # fmt: skip
     return [*lines, ""]
+
+
+def _with_loop(loop: str, make, **kw):
+    """Run a formulation with the native (C++) or the Python RK4 loop (PINSUSP_NATIVE)."""
+    old = os.environ.get("PINSUSP_NATIVE")
+    os.environ["PINSUSP_NATIVE"] = "1" if loop == "native" else "0"
+    try:
+        tr = run(make(), **kw)
+    finally:
+        if old is None:
+            del os.environ["PINSUSP_NATIVE"]
+        else:
+            os.environ["PINSUSP_NATIVE"] = old
+    if tr.meta["loop"] != loop:
+        raise RuntimeError(f"asked for the {loop} loop, ran {tr.meta['loop']}")
+    return tr
 
 
 def sec_speed(out: dict) -> list[str]:
     """Wall time over rhs evaluations x one bare constraintDynamics call."""
     lines = ["## Speed: wall time / (rhs evaluations x bare constraintDynamics), RK4 h = 1e-3, 2 s",
              "", "Target <= 3.0 (projection included).  t_cd: median over 5 trajectory states of",
-             "the best-of-5 mean of 2000 bare calls.  The checks pass afterwards is not in the",
-             "wall time (shown separately).", "",
-             "| model | case | wall (s) | rhs | t_cd (us) | ratio | plain RK4 ratio (no projection)"
-             " | checks pass (s) |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "the best-of-5 mean of 2000 bare calls from Python.  The checks pass afterwards is",
+             "not in the wall time (shown separately).  `native` is the default C++ loop",
+             "(pinsusp._native); `python` is the same loop in Python (PINSUSP_NATIVE=0).", "",
+             "| model | case | loop | wall (s) | rhs | t_cd (us) | ratio | plain RK4 ratio "
+             "(no projection) | checks pass (s) |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for name in MODELS:
         susp = pinsusp.load(name)
         for damper in (False, True):
-            tr = run(PinocchioConfiguration(susp, damper=damper), duration=2.0, dt=1e-3)
-            plain = run(PinocchioConfiguration(susp, damper=damper, stabilisation="none"),
-                        duration=2.0, dt=1e-3)  # fmt: skip
-            idx = np.linspace(0, len(tr.states) - 1, 5).astype(int)
-            tcd = bare_constraint_dynamics_time(susp, tr.states[idx])
-            ratio = tr.wall_time_s / (tr.rhs_evaluations * tcd)
-            pratio = plain.wall_time_s / (plain.rhs_evaluations * tcd)
-            case = "spring + damper" if damper else "spring"
-            out.setdefault("speed", {})[f"{name}/{case}"] = {
-                "wall_s": tr.wall_time_s, "rhs": tr.rhs_evaluations, "t_cd_s": tcd,
-                "ratio": ratio, "plain_ratio": pratio, "checks_s": tr.checks_time_s}  # fmt: skip
-            lines.append(f"| {name} | {case} | {tr.wall_time_s:.3f} | {tr.rhs_evaluations} | "
-                         f"{tcd * 1e6:.2f} | {ratio:.2f} | {pratio:.2f} | "
-                         f"{tr.checks_time_s:.3f} |")  # fmt: skip
+            tcd = None
+            for loop in ("native", "python"):
+                tr = _with_loop(loop, lambda s=susp, d=damper: PinocchioConfiguration(s, damper=d),
+                                duration=2.0, dt=1e-3)  # fmt: skip
+                plain = _with_loop(
+                    loop,
+                    lambda s=susp, d=damper: PinocchioConfiguration(
+                        s, damper=d, stabilisation="none"
+                    ),
+                    duration=2.0, dt=1e-3,
+                )  # fmt: skip
+                if tcd is None:
+                    idx = np.linspace(0, len(tr.states) - 1, 5).astype(int)
+                    tcd = bare_constraint_dynamics_time(susp, tr.states[idx])
+                ratio = tr.wall_time_s / (tr.rhs_evaluations * tcd)
+                pratio = plain.wall_time_s / (plain.rhs_evaluations * tcd)
+                case = "spring + damper" if damper else "spring"
+                out.setdefault("speed", {})[f"{name}/{case}/{loop}"] = {
+                    "wall_s": tr.wall_time_s, "rhs": tr.rhs_evaluations, "t_cd_s": tcd,
+                    "ratio": ratio, "plain_ratio": pratio,
+                    "checks_s": tr.checks_time_s}  # fmt: skip
+                lines.append(f"| {name} | {case} | {loop} | {tr.wall_time_s:.3f} | "
+                             f"{tr.rhs_evaluations} | {tcd * 1e6:.2f} | {ratio:.2f} | "
+                             f"{pratio:.2f} | {tr.checks_time_s:.3f} |")  # fmt: skip
     return [*lines, ""]
 
 
@@ -165,9 +197,9 @@ def sec_table(out: dict) -> list[str]:
              "", "Wall time of the integration (s).  MPS actuator space: the run stops at the",
              "steering dead centre (SingularityError at t ~ 0.15 s); its time is for that valid",
              "window and the ratio to the report compares per simulated second.", "",
-             "| model | space | formulation | dim M | report dim M | simulated (s) | wall (s) | "
-             "report CPU (s) | report / ours (per simulated s) |",
-             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "| model | space | formulation | loop | dim M | report dim M | simulated (s) | "
+             "wall (s) | report CPU (s) | report / ours (per simulated s) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     walls = {}
     for name in MODELS:
         for space in ("configuration", "actuator"):
@@ -183,18 +215,25 @@ def sec_table(out: dict) -> list[str]:
                     "report_s": rep, "speedup_vs_report": speedup,
                     "stopped": None if res.error is None else str(res.error)}  # fmt: skip
                 rdim = REPORT_DIM[name] if space == "configuration" else 2
-                lines.append(f"| {name} | {space} | {form} | {res.mass_matrix_dim} | {rdim} | "
+                lines.append(f"| {name} | {space} | {form} | {tr.meta['loop']} | "
+                             f"{res.mass_matrix_dim} | {rdim} | "
                              f"{sim_t:.3f} | {tr.wall_time_s:.3f} | {rep} | "
                              f"{speedup:.3g} |")  # fmt: skip
     lines += ["", "Point formulation (report [4], DWB): 5280 s (31x31).", "",
-              "Pinocchio actuator / configuration space, same model and window "
-              "(target <= 3):", ""]  # fmt: skip
+              "Pinocchio actuator / configuration space, same model, same window "
+              "(target <= 3; the configuration run is repeated over the actuator run's "
+              "window, best of 3 each):", ""]  # fmt: skip
     for name in MODELS:
-        wa, ta = walls[(name, "actuator", "pinocchio")]
-        wc, tc = walls[(name, "configuration", "pinocchio")]
-        ratio = (wa / ta) / (wc / tc)
-        out.setdefault("actuator_over_configuration", {})[name] = ratio
-        lines.append(f"- {name}: {ratio:.2f} (per simulated second)")
+        _, ta = walls[(name, "actuator", "pinocchio")]
+        window = round(ta / 1e-3) * 1e-3
+        wa = min(simulate(name, space="actuator", duration=2.0).trajectory.wall_time_s
+                 for _ in range(3))  # fmt: skip
+        wc = min(simulate(name, duration=window).trajectory.wall_time_s for _ in range(3))
+        ratio = wa / wc
+        out.setdefault("actuator_over_configuration", {})[name] = {
+            "window_s": window, "actuator_s": wa, "configuration_s": wc,
+            "ratio": ratio}  # fmt: skip
+        lines.append(f"- {name}: {wa:.4f} s / {wc:.4f} s over {window:.3f} s = {ratio:.2f}")
     return [*lines, ""]
 
 

@@ -1,0 +1,153 @@
+"""The C++ step loops of the Pinocchio formulations (``pinsusp._native``).
+
+The fixed-step RK4 runs of :class:`~pinsusp.dynamics.PinocchioConfiguration`
+and :class:`~pinsusp.actuator.PinocchioActuator` spend most of their time in
+Python between Pinocchio calls (1-2 us per call against 6-10 us for a whole
+``constraintDynamics``).  ``pinsusp._native`` runs the same loops in C++: the
+same right-hand sides, the same projection, the same actuator-space
+kinematics and reduction, and the same state layout, so the Python checks and
+outputs read its states unchanged.  It is compiled at install time against the
+Pinocchio headers of the ``pin`` wheel (see ``setup.py``); the model is rebuilt
+inside it joint by joint from the Python ``pin.Model`` (:func:`kernel`), and
+tests compare both sides at random states.
+
+Set ``PINSUSP_NATIVE=0`` to run the pure-Python loops instead (the reference
+the native loops are tested against).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .errors import DivergenceError, SimulationError, SingularityError
+
+__all__ = ["available", "enabled", "kernel", "records", "status_error", "unavailable_reason"]
+
+try:  # compiled at install time; absent if the build was skipped
+    from . import _native
+except ImportError as exc:  # pragma: no cover - exercised only without a compiler
+    _native = None
+    _IMPORT_ERROR = str(exc)
+else:
+    _IMPORT_ERROR = ""
+
+_SUPPORTED = frozenset({
+    "JointModelRX", "JointModelRY", "JointModelRZ", "JointModelPX", "JointModelPY",
+    "JointModelPZ", "JointModelRevoluteUnaligned", "JointModelPrismaticUnaligned",
+})  # fmt: skip
+
+
+def available() -> bool:
+    """True when the compiled extension imports."""
+    return _native is not None
+
+
+def unavailable_reason() -> str:
+    """Why the extension is not available ("" when it is)."""
+    return _IMPORT_ERROR
+
+
+def enabled() -> bool:
+    """True when the native loops are used (available and not disabled by PINSUSP_NATIVE=0)."""
+    return available() and os.environ.get("PINSUSP_NATIVE", "1") != "0"
+
+
+def _se3_parts(m) -> tuple[np.ndarray, np.ndarray]:
+    return np.array(m.rotation), np.array(m.translation)
+
+
+def kernel(susp, *, damper: bool, baumgarte: tuple[float, float] = (0.0, 0.0)):
+    """The C++ kernel of a suspension, or None if the native loops are off or unsupported.
+
+    Args:
+        susp: the suspension (a 2-DOF linkage of 1-DOF joints).
+        damper: include the strut/leg and tyre dampers.
+        baumgarte: (Kp, Kd) Baumgarte gains on every cut (1/s^2, 1/s); (0, 0) for none.
+    """
+    if not enabled():
+        return None
+    # imported here: forces imports pinocchio, and this module is imported by both formulations
+    from .forces import force_model
+
+    model = susp.model
+    joints = []
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        kind = jm.shortname()
+        if kind not in _SUPPORTED:
+            return None
+        ext = jm.extract()
+        axis = np.array(ext.axis) if hasattr(ext, "axis") else np.zeros(3)
+        inertia = model.inertias[j]
+        joints.append((
+            int(model.parents[j]), kind, axis, *_se3_parts(model.jointPlacements[j]),
+            float(inertia.mass), np.array(inertia.lever), np.array(inertia.inertia),
+            model.names[j],
+        ))  # fmt: skip
+    cuts = []
+    for cm in susp.constraint_list:
+        cuts.append((
+            int(cm.joint1_id), *_se3_parts(cm.joint1_placement),
+            int(cm.joint2_id), *_se3_parts(cm.joint2_placement),
+        ))  # fmt: skip
+    p8 = model.frames[susp.frames["p8"]]
+    fm = force_model(susp)
+    forces = {
+        "slide_index": fm.slide_index,
+        "spring_rest_q": fm.spring_rest_q,
+        "ks": fm.ks,
+        "cs": fm.cs,
+        "kt": fm.kt,
+        "ct": fm.ct,
+        "y_free": fm.tyre_offset + fm.p8y_reference,
+        "rack_index": susp.joint_q["rack_s"],
+        "p8_reference_z": float(susp.chart.p8_reference[1]),
+    }
+    return _native.Kernel(
+        joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),
+        np.array(model.gravity.linear), forces, bool(damper),
+        float(baumgarte[0]), float(baumgarte[1]),
+    )  # fmt: skip
+
+
+def records(kern, susp, qs: np.ndarray, vs: np.ndarray, work: np.ndarray):
+    """Checks and report coordinates of many states through the kernel.
+
+    Args:
+        kern: the suspension's kernel (:func:`kernel`).
+        susp: the suspension.
+        qs: configurations, one row per state.
+        vs: joint velocities (m/s, rad/s), one row per state.
+        work: the work dissipated by the dampers per state (J).
+
+    Returns:
+        (checks, rows): ``checks`` has the columns of
+        :data:`pinsusp.integrators.CHECK_NAMES` per state; ``rows(n)`` gives the
+        report coordinates of the first n states (n x len(report names)).
+    """
+    from .coordinates import report_q_from_placements
+
+    jid = susp.model.getJointId(susp.chart.knuckle_joint)
+    rec = kern.records(np.ascontiguousarray(qs), np.ascontiguousarray(vs), jid)
+    checks = np.column_stack((rec[:, 0], rec[:, 1], rec[:, 2], work, rec[:, 3]))
+
+    def rows(n: int) -> np.ndarray:
+        return report_q_from_placements(susp, qs[:n], rec[:n, 4:7], rec[:n, 7:16])
+
+    return checks, rows
+
+
+def status_error(code: int, t: float, message: str) -> SimulationError | None:
+    """The exception a native run's status stands for (None for OK).
+
+    The classes and messages are those the Python loops raise.
+    """
+    if code == _native.OK:
+        return None
+    if code == _native.DIVERGED:
+        return DivergenceError(message, t=t)
+    if code == _native.SINGULAR:
+        return SingularityError(message, t=t)
+    return SimulationError(message, t=t)

@@ -1,0 +1,214 @@
+"""The C++ RK4 loops (pinsusp._native) against the Python formulations they replace."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from pinsusp import kinematics, native
+from pinsusp.actuator import PinocchioActuator, actuator_terms
+from pinsusp.dynamics import PinocchioConfiguration
+from pinsusp.errors import DivergenceError, SingularityError
+from pinsusp.integrators import run
+from pinsusp.simulate import simulate
+
+
+@pytest.fixture(autouse=True)
+def _need_native():
+    """Skip without the compiled extension; with CI=true its absence is a failure."""
+    if not native.available():
+        msg = f"pinsusp._native not built ({native.unavailable_reason()})"
+        if os.environ.get("CI") == "true":
+            pytest.fail(msg + " and CI=true")
+        pytest.skip(msg)
+
+
+def _random_states(susp, data, rng, n: int):
+    """Seeded states on the manifold (n of them): random (s, y), velocities in null(J)."""
+    out = []
+    for _ in range(n):
+        s, y = rng.uniform(-0.04, 0.04), rng.uniform(-0.05, 0.05)
+        q = kinematics.solve(susp, data, s, y)
+        jqt = kinematics.actuator_jacobian(susp, data, q)
+        out.append((q, jqt @ rng.normal(scale=0.5, size=2)))
+    return out
+
+
+@pytest.mark.parametrize("damper", [False, True])
+def test_kernel_accelerations_equal_python(susp, data, damper):
+    """The rebuilt C++ model gives Pinocchio's q'', lambda and damper power (rtol 1e-12).
+
+    Property: the kernel's model (rebuilt joint by joint from the Python model)
+    and force elements are the same system as the Python formulation's.
+    """
+    form = PinocchioConfiguration(susp, damper=damper)
+    kern = native.kernel(susp, damper=damper)
+    for q, v in _random_states(susp, data, np.random.default_rng(7), 4):
+        a_py, p_py = form._acceleration(q, v)
+        lam_py = form.data.pin.lambda_c.copy()
+        a_c, p_c, lam_c = kern.acceleration(q, v)
+        np.testing.assert_allclose(a_c, a_py, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(lam_c, lam_py, rtol=1e-12, atol=1e-7)
+        np.testing.assert_allclose(p_c, p_py, rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("damper", [False, True])
+def test_kernel_actuator_terms_equal_python(susp, data, damper):
+    """The kernel's actuator reduction equals pinsusp.actuator (rtol 1e-10).
+
+    Property: M_theta, the velocity term, G_theta, tau_theta, J_qtheta and
+    theta'' of the C++ reduction are those of the Python one.
+    """
+    kern = native.kernel(susp, damper=damper)
+    rng = np.random.default_rng(11)
+    for q, _ in _random_states(susp, data, rng, 3):
+        thetad = rng.normal(scale=0.5, size=2)
+        ref = actuator_terms(susp, data, q, thetad, damper=damper)
+        got = kern.terms(q, thetad)
+        for key in ("J_qtheta", "Jdot_thetadot", "M_theta", "velocity_term", "G_theta",
+                    "tau_theta", "theta_dd"):  # fmt: skip
+            want = getattr(ref, key)
+            scale = max(1.0, float(np.max(np.abs(want))))
+            np.testing.assert_allclose(got[key], want, rtol=1e-10, atol=1e-10 * scale,
+                                       err_msg=key)  # fmt: skip
+
+
+def _both(monkeypatch, make, **run_kw):
+    """Run a formulation with the native loop, then with PINSUSP_NATIVE=0."""
+    out = []
+    for flag in ("1", "0"):
+        monkeypatch.setenv("PINSUSP_NATIVE", flag)
+        out.append(run(make(), **run_kw))
+    assert out[0].meta["loop"] == "native" and out[1].meta["loop"] == "python"
+    return out
+
+
+@pytest.mark.parametrize(
+    ("stabilisation", "damper"),
+    [("projection", False), ("projection", True), ("baumgarte", False), ("none", False)],
+)
+def test_native_configuration_loop_equals_python(susp, monkeypatch, stabilisation, damper):
+    """Native and Python configuration-space RK4 record the same states (atol 1e-12).
+
+    Property: the C++ loop is the same method (RK4 in R^n, the same
+    stabilisation after each step), step for step, over 0.05 s at h = 1e-3.
+    """
+    a, b = _both(
+        monkeypatch,
+        lambda: PinocchioConfiguration(susp, damper=damper, stabilisation=stabilisation),
+        duration=0.05, dt=1e-3, every=5,
+    )  # fmt: skip
+    np.testing.assert_array_equal(a.t, b.t)
+    assert a.steps == b.steps == 50 and a.rhs_evaluations == b.rhs_evaluations == 200
+    np.testing.assert_allclose(a.states, b.states, rtol=0, atol=1e-12)
+    _same_records(a, b)
+
+
+def _same_records(a, b):
+    """The batch checks/outputs (native) equal the per-state ones (Python)."""
+    np.testing.assert_allclose(a.checks[:, :2], b.checks[:, :2], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(a.checks[:, 2:], b.checks[:, 2:], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(a.report_q, b.report_q, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("damper", [False, True])
+def test_native_actuator_loop_equals_python(susp, monkeypatch, damper):
+    """Native and Python actuator-space RK4 record the same (s, y) and anchors.
+
+    Tolerances: (s, y) atol 1e-13 m; the anchor's terms rtol 1e-12, atol 1e-11.
+
+    Property: the C++ loop solves the same kinematics at every stage and
+    applies the same reduction, over 0.03 s at h = 1e-3.
+    """
+    a, b = _both(monkeypatch, lambda: PinocchioActuator(susp, damper=damper),
+                 duration=0.03, dt=1e-3, every=3)  # fmt: skip
+    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(a.states, b.states, rtol=1e-12, atol=1e-11)
+    _same_records(a, b)
+
+
+def test_batch_records_stop_at_the_same_row(susp, monkeypatch):
+    """Batch and per-state checks flag the same first bad row with the same message.
+
+    Property: with max_residual = 1e-9 m an unstabilised run (whose loop
+    residual drifts past it) keeps the same valid rows in both paths.
+    """
+    out = []
+    for flag in ("1", "0"):
+        monkeypatch.setenv("PINSUSP_NATIVE", flag)
+        out.append(run(PinocchioConfiguration(susp, stabilisation="none"), duration=0.5,
+                       dt=2e-3, max_residual=1e-9))  # fmt: skip
+    a, b = out
+    assert a.error is not None and str(a.error) == str(b.error)
+    assert len(a.t) == len(b.t) < 251
+    _same_records(a, b)
+
+
+def test_native_singularity_stop_equals_python(mps, monkeypatch):
+    """Both loops stop the MPS actuator run at the same step with the same message.
+
+    Property: the conditioning monitor (smallest singular value of A below
+    5e-3) acts identically in C++ and Python, and the valid part is kept.
+    """
+    errors, rows = [], []
+    for flag in ("1", "0"):
+        monkeypatch.setenv("PINSUSP_NATIVE", flag)
+        res = simulate(mps, space="actuator", duration=0.2, every=10)
+        assert isinstance(res.error, SingularityError)
+        errors.append(str(res.error))
+        rows.append(res.trajectory)
+    assert errors[0] == errors[1]
+    assert "t = 0.152 s" in errors[0]
+    np.testing.assert_allclose(rows[0].s, rows[1].s, rtol=0, atol=1e-12)
+
+
+def test_native_divergence_keeps_valid_part(mps, monkeypatch):
+    """The native loop reports a diverging run with its time and keeps the finite rows.
+
+    Property: RK4 h = 2e-3 on the damped MPS (stiff tyre damper) stops with a
+    DivergenceError naming the time, as the Python loop does, and every
+    recorded state is finite.
+    """
+    monkeypatch.setenv("PINSUSP_NATIVE", "1")
+    res = simulate(mps, damper=True, dt=2e-3, duration=1.0)
+    assert res.trajectory.meta["loop"] == "native"
+    assert isinstance(res.error, DivergenceError)
+    assert "run diverged at t = " in str(res.error)
+    assert np.all(np.isfinite(res.trajectory.states))
+    assert 0 < res.trajectory.t[-1] < 1.0
+
+
+def test_native_can_be_disabled(mps, monkeypatch):
+    """PINSUSP_NATIVE=0 selects the Python loop, and the summary says which loop ran.
+
+    Property: the switch is honoured at formulation construction time.
+    """
+    monkeypatch.setenv("PINSUSP_NATIVE", "0")
+    assert not native.enabled()
+    assert simulate(mps, duration=0.01).summary()["loop"] == "python"
+    monkeypatch.setenv("PINSUSP_NATIVE", "1")
+    assert simulate(mps, duration=0.01).summary()["loop"] == "native"
+    assert simulate(mps, duration=0.01, integrator="adaptive").summary()["loop"] == "python"
+
+
+def test_batch_rodrigues_equals_single():
+    """rodrigues_from_matrices equals rodrigues_from_matrix row by row (rtol 1e-14).
+
+    Property: the batch Shepperd branches, including a 180-degree rotation
+    (infinite parameters with the axis's signs), give the single-matrix result.
+    """
+    from pinsusp import report
+
+    rng = np.random.default_rng(3)
+    mats = [report.rodrigues(rng.normal(size=3)) for _ in range(40)]
+    mats.append(np.diag([1.0, -1.0, -1.0]))  # half turn about x: c = (inf, 0, 0)
+    got = report.rodrigues_from_matrices(np.array(mats))
+    want = np.array([report.rodrigues_from_matrix(m) for m in mats])
+    np.testing.assert_allclose(got, want, rtol=1e-14, atol=0)
+    assert got[-1][0] == np.inf and got[-1][1] == 0.0 and got[-1][2] == 0.0
