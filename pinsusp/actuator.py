@@ -106,8 +106,11 @@ class _Reduction:
         self.unit[-2:] = np.eye(2)
         self.zero = np.zeros(self.nv)
 
-    def drift(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def drift(self, q: np.ndarray, v: np.ndarray, *, p8_row: bool = True) -> np.ndarray:
         """[a_eta; 0; a_y]: accelerations of the closure rows at zero joint acceleration.
+
+        With ``p8_row=False`` the last two rows are joint coordinates (the
+        coordinate partitioning of :mod:`pinsusp.partition`), whose drift is zero.
 
         The eta rows are those of :func:`pinsusp.kinematics.closure_system` (the
         cut errors in each cut's side-1 frame, R1^T (p1 - p2)).  On the manifold
@@ -123,11 +126,17 @@ class _Reduction:
             rot = pin.updateFramePlacement(model, pd, fa).rotation
             acc = classical(model, pd, fa, _LWA).linear - classical(model, pd, fb, _LWA).linear
             out[3 * k : 3 * k + 3] = rot.T @ acc
-        out[self.nc + 1] = classical(model, pd, self.p8, _LWA).linear[2]
+        if p8_row:
+            out[self.nc + 1] = classical(model, pd, self.p8, _LWA).linear[2]
         return out
 
-    def terms(self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray) -> ActuatorTerms:
+    def terms(
+        self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray, *, p8_row: bool = True
+    ) -> ActuatorTerms:
         """Actuator-space terms at q (on the manifold) with closure matrix A = a.
+
+        ``p8_row=False``: the last two rows of A select joint coordinates (see
+        :meth:`drift`).
 
         M J is two inverse-dynamics calls (rnea(q, 0, J e_k) - g), so the full
         joint-space mass matrix is never formed; theta'' is a closed-form 2 x 2
@@ -138,7 +147,7 @@ class _Reduction:
             raise np.linalg.LinAlgError("closure matrix A is singular")
         jqt = _solve_columns(lu, piv, self.unit)
         v = jqt @ thetad
-        jdot = -dgetrs(lu, piv, self.drift(q, v))[0]
+        jdot = -dgetrs(lu, piv, self.drift(q, v, p8_row=p8_row))[0]
         model, pd, zero = self.model, self.pd, self.zero
         rnea = pin.rnea
         grav = pin.computeGeneralizedGravity(model, pd, q).copy()
@@ -271,11 +280,20 @@ class PinocchioActuator:
         return checks, outputs
 
     # -- helpers ----------------------------------------------------------------
-    def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray) -> np.ndarray:
-        """The state [head | anchor at (q, A)] with the anchor's terms evaluated."""
-        terms = self.red.terms(q, a, head[2:4])
+    def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray, tail=()) -> np.ndarray:
+        """The state [head | anchor at (q, A) | tail] with the anchor's terms evaluated."""
+        terms = self._terms(q, a, head[2:4], tail)
         return np.concatenate((head, q, head[:4], terms.J_qtheta.reshape(-1),
-                               terms.Jdot_thetadot, terms.theta_dd, (terms.power,)))  # fmt: skip
+                               terms.Jdot_thetadot, terms.theta_dd, (terms.power,),
+                               tail))  # fmt: skip
+
+    def _system(self, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual and matrix A of the closure system for the state's coordinates."""
+        return closure_system(self.susp, self.data, q, x[0], x[1])
+
+    def _terms(self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray, tail) -> ActuatorTerms:
+        """The reduction for the state's coordinates (``tail``: the state after the anchor)."""
+        return self.red.terms(q, a, thetad)
 
     def configuration(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, A) on the manifold at the state's (s, y), warm-started from its anchor.
@@ -283,7 +301,6 @@ class PinocchioActuator:
         Raises:
             SimulationError: the kinematics do not converge (time, s, y in the message).
         """
-        s, y = x[0], x[1]
         dth = x[:2] - x[self._ith]
         q = x[self._iq] + x[self._ij].reshape(self.nv, 2) @ dth
         thd = x[self._ithd]
@@ -292,7 +309,7 @@ class PinocchioActuator:
             tau = (dth @ thd) / speed2
             q += (0.5 * tau * tau) * x[self._ijd]
         for _ in range(10):
-            r, a = closure_system(self.susp, self.data, q, s, y)
+            r, a = self._system(q, x)
             err = math.sqrt(r @ r)
             if err < self.tol:
                 return q, a
@@ -302,10 +319,12 @@ class PinocchioActuator:
             if info != 0:
                 break
             q = q - dgetrs(lu, piv, r)[0]
-        raise SimulationError(
-            f"actuator-space kinematics failed at t = {t:.6g} s, (s, y) = ({s:.6g}, {y:.6g}) m",
-            t=t,
-        )
+        raise SimulationError(f"{self.space}-space kinematics failed at t = {t:.6g} s, "
+                              f"{self._where(x)}", t=t)  # fmt: skip
+
+    def _where(self, x: np.ndarray) -> str:
+        """The state's coordinates, for messages."""
+        return f"(s, y) = ({x[0]:.6g}, {x[1]:.6g}) m"
 
     # -- Formulation protocol ---------------------------------------------------
     def initial_state(self) -> np.ndarray:
@@ -322,7 +341,7 @@ class PinocchioActuator:
             out[2:5] = x[self._ider]  # the anchor's own state (first stage): reuse
             return out
         q, a = self.configuration(t, x)
-        terms = self.red.terms(q, a, x[2:4])
+        terms = self._terms(q, a, x[2:4], x[self._ider.stop :])
         out[2:4] = terms.theta_dd
         out[4] = terms.power
         return out

@@ -232,7 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--loads", action="store_true", help="record cut-joint forces (N, {0})")
     sp.add_argument("--csv", metavar="FILE", help="write the trajectory as CSV")
     sp.add_argument("--plots", metavar="DIR", help="write the report's figures as PNG")
-    sp.add_argument("--space", default="configuration", help="configuration (default) or actuator")
+    sp.add_argument("--space", default="configuration",
+                    help="configuration (default), actuator or partitioned")  # fmt: skip
     sp.add_argument("--formulation", default="pinocchio", help="pinocchio (default) or lagrange")
     sp.set_defaults(func=_cmd_simulate)
 

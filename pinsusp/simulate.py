@@ -1,7 +1,8 @@
 """Run a free fall: choose a formulation, integrate, summarise, write outputs.
 
 :func:`simulate` is what ``pinsusp simulate`` calls.  It builds the requested
-formulation (Pinocchio or Lagrangian, configuration or actuator space),
+formulation (Pinocchio or Lagrangian, configuration or actuator space, or
+the Pinocchio coordinate-partitioned reduction of :mod:`pinsusp.partition`),
 integrates it with :func:`pinsusp.integrators.run` and returns a
 :class:`SimulationResult`.  :func:`write_csv` writes a trajectory atomically
 (a temporary file renamed into place), so an output file is either complete or
@@ -35,7 +36,7 @@ __all__ = [
     "write_csv",
 ]
 
-SPACES = ("configuration", "actuator")
+SPACES = ("configuration", "actuator", "partitioned")
 FORMULATIONS = ("pinocchio", "lagrange")
 
 
@@ -127,7 +128,9 @@ def make_formulation(
         damper: include the dampers.
         s0: initial rack travel (m).
         y0: initial wheel travel (m).
-        space: ``"configuration"`` or ``"actuator"``.
+        space: ``"configuration"``, ``"actuator"`` or ``"partitioned"``
+            (2-DOF in two joint coordinates re-chosen as the linkage moves;
+            Pinocchio only).
         formulation: ``"pinocchio"`` or ``"lagrange"``.
         stabilisation: ``"projection"``, ``"baumgarte"`` or ``"none"``
             (configuration space).
@@ -139,6 +142,10 @@ def make_formulation(
     for name, val in (("s0", s0), ("y0", y0)):
         if not math.isfinite(val):
             raise InputError(f"{name} must be a finite number of metres, got {val!r}")
+    if space == "partitioned" and formulation != "pinocchio":
+        raise InputError(
+            f"the partitioned space is built on the Pinocchio model only, not {formulation!r}"
+        )
     if formulation == "lagrange":
         from . import lagrange
 
@@ -158,6 +165,10 @@ def make_formulation(
         return PinocchioConfiguration(
             susp, damper=damper, s0=s0, y0=y0, stabilisation=stabilisation
         )
+    if space == "partitioned":
+        from .partition import PinocchioPartitioned
+
+        return PinocchioPartitioned(susp, damper=damper, s0=s0, y0=y0)
     from .actuator import PinocchioActuator
 
     return PinocchioActuator(susp, damper=damper, s0=s0, y0=y0)
@@ -198,7 +209,7 @@ def simulate(
         stabilisation: ``"projection"`` (default), ``"baumgarte"`` or ``"none"``.
         every: record every N-th step.
         loads: record the cut-joint forces (Pinocchio configuration space).
-        space: ``"configuration"`` or ``"actuator"``.
+        space: ``"configuration"``, ``"actuator"`` or ``"partitioned"``.
         formulation: ``"pinocchio"`` or ``"lagrange"``.
 
     Raises:

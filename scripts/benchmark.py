@@ -9,6 +9,7 @@ Sections (all measured in this process, on this machine):
   table     the analogue of the report's Tables 5.1/5.2 (2 s free fall, RK4 h = 1e-3):
             Pinocchio and Lagrange, configuration and actuator space, with the report's times
   agree     (s, y) of the four formulations at RK4 h = 1e-4: DWB over 1 s, MPS over 0.13 s
+  partitioned  the coordinate-partitioned reduction against configuration space over 1 s
   kc        K&C sweep cost per point (scripts/benchmark_kc.py, if present)
 
 Usage:
@@ -47,7 +48,7 @@ REPORT_TIME = {
     ("double_wishbone", "actuator"): 2.34,
 }
 REPORT_DIM = {"macpherson": 11, "double_wishbone": 14}
-SECTIONS = ("targets", "order", "speed", "adaptive", "table", "agree", "kc")
+SECTIONS = ("targets", "order", "speed", "adaptive", "table", "agree", "partitioned", "kc")
 
 
 def bare_constraint_dynamics_time(susp, states, *, repeats: int = 5, calls: int = 2000) -> float:
@@ -142,8 +143,8 @@ def sec_speed(out: dict) -> list[str]:
              "not in the wall time (shown separately).  `native` is the default C++ loop",
              "(pinsusp._native); `python` is the same loop in Python (PINSUSP_NATIVE=0).", "",
              "| model | case | loop | wall (s) | rhs | t_cd (us) | ratio | plain RK4 ratio "
-             "(no projection) | checks pass (s) |",
-             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "(no projection) | checks pass (s) | ratio with the checks pass |",
+             "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for name in MODELS:
         susp = pinsusp.load(name)
         for damper in (False, True):
@@ -163,14 +164,16 @@ def sec_speed(out: dict) -> list[str]:
                     tcd = bare_constraint_dynamics_time(susp, tr.states[idx])
                 ratio = tr.wall_time_s / (tr.rhs_evaluations * tcd)
                 pratio = plain.wall_time_s / (plain.rhs_evaluations * tcd)
+                full = (tr.wall_time_s + tr.checks_time_s) / (tr.rhs_evaluations * tcd)
                 case = "spring + damper" if damper else "spring"
                 out.setdefault("speed", {})[f"{name}/{case}/{loop}"] = {
                     "wall_s": tr.wall_time_s, "rhs": tr.rhs_evaluations, "t_cd_s": tcd,
-                    "ratio": ratio, "plain_ratio": pratio,
+                    "ratio": ratio, "plain_ratio": pratio, "ratio_with_checks": full,
                     "checks_s": tr.checks_time_s}  # fmt: skip
                 lines.append(f"| {name} | {case} | {loop} | {tr.wall_time_s:.3f} | "
                              f"{tr.rhs_evaluations} | {tcd * 1e6:.2f} | {ratio:.2f} | "
-                             f"{pratio:.2f} | {tr.checks_time_s:.3f} |")  # fmt: skip
+                             f"{pratio:.2f} | {tr.checks_time_s:.3f} | "
+                             f"{full:.2f} |")  # fmt: skip
     return [*lines, ""]
 
 
@@ -265,6 +268,49 @@ def sec_agree(out: dict) -> list[str]:
                 lines.append(f"| {name} | {case} | {key[1]} {key[0]} | {tr.t[k - 1]:.3f} | "
                              f"{ds:.2e} | {dy:.2e} | "
                              f"{'yes' if max(ds, dy) <= 1e-7 else 'NO'} |")  # fmt: skip
+    return [*lines, ""]
+
+
+def sec_partitioned(out: dict) -> list[str]:
+    """Coordinate partitioning against configuration space over 1 s, and its 2 s cost."""
+    from pinsusp.partition import PinocchioPartitioned
+
+    lines = ["## Coordinate partitioning (Wehage-Haug) against configuration space", "",
+             "(s, y) of `--space partitioned` against Pinocchio configuration space, RK4",
+             "h = 1e-4 over 1 s (through the MPS steering dead centre at ~0.156 s); then the",
+             "2 s free fall at h = 1e-3 (Python loop).  Joint pairs: the independent coordinates",
+             "used, in order.", "",
+             "| model | case | switch ratio | max abs ds (m) | max abs dy (m) | joint pairs | "
+             "2 s wall (s) | 2 s max abs dH (%) or balance |",
+             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for name in MODELS:
+        susp = pinsusp.load(name)
+        names = susp.model.names[1:]
+        for damper, ratio in ((False, 0.5), (False, 0.9), (True, 0.5)):
+            part = run(PinocchioPartitioned(susp, damper=damper, switch_ratio=ratio),
+                       duration=1.0, dt=1e-4, every=10)  # fmt: skip
+            conf = run(PinocchioConfiguration(susp, damper=damper), duration=1.0, dt=1e-4,
+                       every=10)  # fmt: skip
+            ds = float(np.max(np.abs(part.s - conf.s)))
+            dy = float(np.max(np.abs(part.y - conf.y)))
+            pairs = []
+            for x in part.states:
+                pair = f"{names[int(x[-3])]}+{names[int(x[-2])]}"
+                if not pairs or pairs[-1] != pair:
+                    pairs.append(pair)
+            full = run(PinocchioPartitioned(susp, damper=damper, switch_ratio=ratio),
+                       duration=2.0, dt=1e-3)  # fmt: skip
+            summ = full.summary()
+            energy = summ["max_energy_balance_error_percent" if damper else
+                          "max_energy_error_percent"]  # fmt: skip
+            case = "spring + damper" if damper else "spring"
+            out.setdefault("partitioned", {})[f"{name}/{case}/{ratio}"] = {
+                "ds": ds, "dy": dy, "pairs": pairs, "wall_2s": full.wall_time_s,
+                "energy_percent": energy, "error": None if full.error is None else str(full.error),
+            }  # fmt: skip
+            route = " -> ".join(pairs)
+            lines.append(f"| {name} | {case} | {ratio} | {ds:.2e} | {dy:.2e} | {route} | "
+                         f"{full.wall_time_s:.2f} | {energy:.2e} |")  # fmt: skip
     return [*lines, ""]
 
 

@@ -1,0 +1,194 @@
+"""Generalized coordinate partitioning (Wehage and Haug): a 2-DOF reduction without a dead centre.
+
+The actuator coordinates (s, y) stop being coordinates where the MPS steering
+linkage reaches its dead centre (MODEL.md), and :class:`~pinsusp.actuator.PinocchioActuator`
+stops there.  Here the two independent coordinates are two joint coordinates
+theta = (q_i, q_j), chosen where the square matrix
+
+    A = [J_eta; e_i^T; e_j^T]
+
+is best conditioned (the largest smallest singular value over all pairs of
+joints), and chosen again between steps when sigma_min(A) falls below
+``switch_ratio`` times its value at the last choice.  Everything else is the
+actuator-space method: the closed-loop kinematics solved at every Runge-Kutta
+stage from the step's anchor (Newton on [eta; q_i - theta_1; q_j - theta_2]),
+J_q_theta = A^-1 [0; I2], the drift term (zero for the two coordinate rows),
+M_theta, C_theta theta', G_theta, tau_theta and theta''.  A new partition is a
+change of coordinates of the same state between two steps: theta = q[(i, j)],
+theta' = v[(i, j)].  The partition in use is part of the state (its last three
+entries: i, j and sigma_min at the choice), so nothing is kept between calls.
+
+SI units: theta in m or rad according to the joint (prismatic or revolute).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+from scipy.linalg.lapack import dgetrf
+
+from .actuator import PinocchioActuator, _solve_columns
+from .errors import InputError, SimulationError, SingularityError
+from .kinematics import closure_error
+from .model import Suspension
+
+__all__ = ["PinocchioPartitioned", "best_partition", "partition_system"]
+
+
+def partition_system(
+    susp: Suspension, data, q: np.ndarray, pair: tuple[int, int], theta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Residual and Jacobian of [eta; q_i - theta_1; q_j - theta_2].
+
+    The eta rows are those of :func:`pinsusp.kinematics.closure_system` (cut
+    errors in the cuts' local frames, sign flipped so that A = d r / dv).
+
+    Args:
+        susp: the suspension (q in R^nv).
+        data: its workspace.
+        q: configuration.
+        pair: the indices (i, j) in q and v of the independent coordinates.
+        theta: their target values.
+
+    Returns:
+        (r, A): r of size nv and A = d r / dv (nv x nv).
+    """
+    e, jac = closure_error(susp, data, q)
+    nv, nc = susp.model.nv, susp.n_constraints
+    a = np.zeros((nv, nv))
+    a[:nc] = jac
+    r = np.empty(nv)
+    r[:nc] = -e
+    for row, (k, target) in enumerate(zip(pair, theta, strict=True)):
+        a[nc + row, k] = 1.0
+        r[nc + row] = q[k] - target
+    return r, a
+
+
+def best_partition(
+    susp: Suspension, data, q: np.ndarray
+) -> tuple[tuple[int, int], float, np.ndarray]:
+    """The pair of joint coordinates that makes A best conditioned at q.
+
+    Returns:
+        ((i, j), sigma_min of A, A).
+    """
+    _, a = partition_system(susp, data, q, (0, 1), np.zeros(2))
+    nc = susp.n_constraints
+    best = ((0, 1), -1.0, a)
+    for pair in itertools.combinations(range(susp.model.nv), 2):
+        cand = a.copy()
+        cand[nc:] = 0.0
+        cand[nc, pair[0]] = cand[nc + 1, pair[1]] = 1.0
+        sigma = float(np.linalg.svd(cand, compute_uv=False)[-1])
+        if sigma > best[1]:
+            best = (pair, sigma, cand)
+    return best
+
+
+class PinocchioPartitioned(PinocchioActuator):
+    """Pinocchio, 2-DOF reduction in two joint coordinates re-chosen as the linkage moves.
+
+    The state is the actuator-space state [theta, theta', W | anchor] followed by
+    (i, j, sigma_min at the choice).  Runs with the Python loop (no native kernel).
+
+    Args:
+        susp: the suspension.
+        damper: include the dampers.
+        s0, y0: initial (s, y) (m); zero initial velocity.
+        switch_ratio: choose the coordinates again when sigma_min(A) falls below
+            this fraction of its value at the last choice (0 < ratio < 1).
+        min_singular_value: stop (SingularityError) if even the best pair gives
+            sigma_min below this (the loop-closure Jacobian itself losing rank).
+        tol: kinematics residual tolerance (m).
+    """
+
+    space = "partitioned"
+
+    def __init__(
+        self,
+        susp: Suspension,
+        *,
+        damper: bool = False,
+        s0: float = 0.05,
+        y0: float = 0.05,
+        switch_ratio: float = 0.5,
+        min_singular_value: float = 1e-6,
+        tol: float = 1e-12,
+    ) -> None:
+        if not (math.isfinite(switch_ratio) and 0.0 < switch_ratio < 1.0):
+            raise InputError(f"switch_ratio must be in (0, 1), got {switch_ratio!r}")
+        super().__init__(susp, damper=damper, s0=s0, y0=y0,
+                         min_singular_value=min_singular_value, tol=tol)  # fmt: skip
+        self.switch_ratio = float(switch_ratio)
+        self.joint_names = tuple(susp.model.names[1:])
+
+    @property
+    def native_rk4(self):
+        """None: the partitioned reduction runs with the Python loop."""
+        return None
+
+    # -- hooks of PinocchioActuator ---------------------------------------------------
+    def _system(self, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return partition_system(self.susp, self.data, q, self.partition(x), x[:2])
+
+    def _terms(self, q, a, thetad, tail):
+        return self.red.terms(q, a, thetad, p8_row=False)
+
+    def _where(self, x: np.ndarray) -> str:
+        i, j = self.partition(x)
+        return (f"(q[{self.joint_names[i]}], q[{self.joint_names[j]}]) = "
+                f"({x[0]:.6g}, {x[1]:.6g})")  # fmt: skip
+
+    @staticmethod
+    def partition(x: np.ndarray) -> tuple[int, int]:
+        """The indices (i, j) in q of the state's independent coordinates."""
+        return int(x[-3]), int(x[-2])
+
+    # -- Formulation protocol ---------------------------------------------------
+    def initial_state(self) -> np.ndarray:
+        """The state at t = 0 (zero velocity) in the best partition at q0."""
+        (i, j), sigma, a = best_partition(self.susp, self.data, self.q0)
+        head = np.array([self.q0[i], self.q0[j], 0.0, 0.0, 0.0])
+        return self._anchor(self.q0, a, head, (float(i), float(j), sigma))
+
+    def end_step(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Refresh the anchor; choose the coordinates again when A's conditioning drops."""
+        if not math.isfinite(x[:5].sum()):
+            raise SimulationError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
+        q, a = self.configuration(t, x)
+        sigma = float(np.linalg.svd(a, compute_uv=False)[-1])
+        tail = x[-3:]
+        if sigma >= self.switch_ratio * tail[2]:
+            return self._anchor(q, a, x[:5].copy(), tail.copy())
+        lu, piv, _ = dgetrf(a)
+        v = _solve_columns(lu, piv, self.red.unit) @ x[2:4]
+        (i, j), sigma, a = best_partition(self.susp, self.data, q)
+        if sigma < self.min_singular_value:
+            raise SingularityError(
+                f"no pair of joint coordinates is independent at t = {t:.6g} s: best smallest "
+                f"singular value {sigma:.3g} < {self.min_singular_value:g}",
+                t=t,
+            )
+        head = np.array([q[i], q[j], v[i], v[j], x[4]])
+        return self._anchor(q, a, head, (float(i), float(j), sigma))
+
+    def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """(s, y, report q) at the state."""
+        _, _, rq = super().outputs(t, x)
+        return float(rq[5]), float(rq[7]), rq
+
+    def batch_records(self, states: np.ndarray):
+        """As :meth:`PinocchioActuator.batch_records`, with (s, y) from the report coordinates."""
+        batch = super().batch_records(states)
+        if batch is None:
+            return None
+        checks, outputs = batch
+
+        def report_outputs(m: int):
+            rq = outputs(m)[2]
+            return rq[:, 5], rq[:, 7], rq
+
+        return checks, report_outputs
