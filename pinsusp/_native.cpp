@@ -411,7 +411,7 @@ namespace
     }
 
     // [a_eta; 0; a_y] at q'' = 0 (pinsusp.actuator._Reduction.drift).
-    void drift(const VectorXd & q, const VectorXd & v, VectorXd & out)
+    void drift(const VectorXd & q, const VectorXd & v, VectorXd & out, bool p8_row)
     {
       pin::forwardKinematics(model_, data_, q, v, zero_);
       out.setZero(nv_);
@@ -425,8 +425,10 @@ namespace
               .linear();
         out.segment<3>(3 * static_cast<Eigen::Index>(k)) = rot.transpose() * acc;
       }
-      out[nc_ + 1] =
-        pin::getFrameClassicalAcceleration(model_, data_, p8_, pin::LOCAL_WORLD_ALIGNED).linear()[2];
+      if (p8_row)
+        out[nc_ + 1] =
+          pin::getFrameClassicalAcceleration(model_, data_, p8_, pin::LOCAL_WORLD_ALIGNED)
+            .linear()[2];
     }
 
     struct Terms
@@ -441,7 +443,10 @@ namespace
     };
 
     // pinsusp.actuator._Reduction.terms.
-    void terms(const VectorXd & q, const MatrixXd & a, const Eigen::Vector2d & thetad, Terms & out)
+    // p8_row = false: the last two rows of A select joint coordinates (pinsusp.partition).
+    void terms(
+      const VectorXd & q, const MatrixXd & a, const Eigen::Vector2d & thetad, Terms & out,
+      bool p8_row = true)
     {
       lu_.compute(a);
       out.jqt.resize(nv_, 2);
@@ -452,7 +457,7 @@ namespace
       unit[nv_ - 1] = 1.0;
       out.jqt.col(1) = lu_.solve(unit);
       out.v = out.jqt * thetad;
-      drift(q, out.v, drift_);
+      drift(q, out.v, drift_, p8_row);
       out.jdot = -lu_.solve(drift_);
       const VectorXd grav = pin::computeGeneralizedGravity(model_, data_, q);
       const VectorXd mj0 = pin::rnea(model_, data_, q, zero_, out.jqt.col(0)) - grav;
@@ -507,7 +512,59 @@ namespace
       MatrixXd jqt;                // nv x 2
       VectorXd jdot;
       Eigen::Vector3d der;         // s'', y'', P at the anchor
+      int i = -1, j = -1;          // partitioned: theta = (q_i, q_j); -1: theta = (s, y)
+      double sigma_ref = 0.0;      // partitioned: sigma_min(A) when (i, j) was chosen
     };
+
+    // [eta; q_i - theta_1; q_j - theta_2] and its A (pinsusp.partition.partition_system).
+    void partition_system(
+      const VectorXd & q, int i, int j, const Eigen::Vector2d & theta, VectorXd & r, MatrixXd & a)
+    {
+      closure_error(q, e_, jc_);
+      a.setZero(nv_, nv_);
+      a.topRows(nc_) = jc_;
+      a(nc_, i) = 1.0;
+      a(nc_ + 1, j) = 1.0;
+      r.resize(nv_);
+      r.head(nc_) = -e_;
+      r[nc_] = q[i] - theta[0];
+      r[nc_ + 1] = q[j] - theta[1];
+    }
+
+    // The pair (i, j) with the largest sigma_min(A) at q (pinsusp.partition.best_partition).
+    double best_partition(const VectorXd & q, int & best_i, int & best_j, MatrixXd & best_a)
+    {
+      VectorXd r;
+      MatrixXd a;
+      partition_system(q, 0, 1, Eigen::Vector2d::Zero(), r, a);
+      double best = -1.0;
+      for (int i = 0; i < nv_; ++i)
+        for (int j = i + 1; j < nv_; ++j)
+        {
+          a.bottomRows(2).setZero();
+          a(nc_, i) = 1.0;
+          a(nc_ + 1, j) = 1.0;
+          const double sigma = a.jacobiSvd().singularValues().minCoeff();
+          if (sigma > best)
+          {
+            best = sigma;
+            best_i = i;
+            best_j = j;
+            best_a = a;
+          }
+        }
+      return best;
+    }
+
+    void stage_system(
+      const VectorXd & q, const Anchor & an, const Eigen::Vector2d & theta, VectorXd & r,
+      MatrixXd & a)
+    {
+      if (an.i < 0)
+        closure_system(q, theta[0], theta[1], r, a);
+      else
+        partition_system(q, an.i, an.j, theta, r, a);
+    }
 
     // pinsusp.actuator.PinocchioActuator.configuration: q and A at (s, y).
     bool configuration(
@@ -526,7 +583,7 @@ namespace
       VectorXd r;
       for (int it = 0; it < 10; ++it)
       {
-        closure_system(q, head[0], head[1], r, a);
+        stage_system(q, an, head.head<2>(), r, a);
         const double err = r.norm();
         if (err < tol)
           return true;
@@ -545,7 +602,7 @@ namespace
       Anchor & an)
     {
       Terms t;
-      terms(q, a, head.segment<2>(2), t);
+      terms(q, a, head.segment<2>(2), t, an.i < 0);
       an.q = q;
       an.theta = head.head<2>();
       an.thetad = head.segment<2>(2);
@@ -555,9 +612,15 @@ namespace
     }
 
     // The Python state layout [head | q_a, theta_a, thetad_a, J (row-major), Jdot, der].
+    // Partitioned states end with (i, j, sigma_ref).
+    Eigen::Index state_size(bool partitioned) const
+    {
+      return 5 + nv_ + 4 + 3 * nv_ + 3 + (partitioned ? 3 : 0);
+    }
+
     VectorXd pack(const Eigen::Matrix<double, 5, 1> & head, const Anchor & an) const
     {
-      VectorXd x(5 + nv_ + 4 + 3 * nv_ + 3);
+      VectorXd x(state_size(an.i >= 0));
       x.head<5>() = head;
       x.segment(5, nv_) = an.q;
       x.segment<2>(5 + nv_) = an.theta;
@@ -569,6 +632,8 @@ namespace
       }
       x.segment(9 + 3 * nv_, nv_) = an.jdot;
       x.segment<3>(9 + 4 * nv_) = an.der;
+      if (an.i >= 0)
+        x.tail<3>() << an.i, an.j, an.sigma_ref;
       return x;
     }
 
@@ -586,19 +651,37 @@ namespace
       }
       an.jdot = x.segment(9 + 3 * nv_, nv_);
       an.der = x.segment<3>(9 + 4 * nv_);
+      if (x.size() == state_size(true))
+      {
+        an.i = static_cast<int>(x[x.size() - 3]);
+        an.j = static_cast<int>(x[x.size() - 2]);
+        an.sigma_ref = x[x.size() - 1];
+      }
     }
 
-    // RK4 on (s, y, s', y', W), kinematics solved at every stage.
+    // RK4 on (theta, theta', W), kinematics solved at every stage.  switch_ratio = 0:
+    // theta = (s, y), stop when sigma_min(A) < min_singular_value (pinsusp.actuator);
+    // switch_ratio > 0: theta = two joint coordinates, chosen again when sigma_min(A) falls
+    // below switch_ratio times its value at the last choice (pinsusp.partition).
     py::tuple run_actuator(
       const VectorXd & x0, int n_steps, double dt, int every, double tol,
-      double min_singular_value)
+      double min_singular_value, double switch_ratio)
     {
       using Head = Eigen::Matrix<double, 5, 1>;
-      if (x0.size() != 5 + nv_ + 4 + 3 * nv_ + 3)
+      const bool partitioned = switch_ratio > 0.0;
+      if (x0.size() != state_size(partitioned))
         throw std::invalid_argument("state has the wrong size");
+      const std::string space = partitioned ? "partitioned" : "actuator";
       Head head, k1, k2, k3, k4, hs;
       Anchor an;
       unpack(x0, head, an);
+      auto where = [&](const Head & h) {
+        if (!partitioned)
+          return "(s, y) = (" + fmt(h[0], 6) + ", " + fmt(h[1], 6) + ") m";
+        return "(q[" + model_.names[static_cast<size_t>(an.i + 1)] + "], q["
+               + model_.names[static_cast<size_t>(an.j + 1)] + "]) = (" + fmt(h[0], 6) + ", "
+               + fmt(h[1], 6) + ")";
+      };
       std::vector<VectorXd> rec;
       std::vector<int> rec_k;
       int code = OK, done = 0;
@@ -625,11 +708,10 @@ namespace
         {
           fail(
             KINEMATICS_FAILED, t,
-            "actuator-space kinematics failed at t = " + fmt(t, 6) + " s, (s, y) = ("
-              + fmt(s[0], 6) + ", " + fmt(s[1], 6) + ") m");
+            space + "-space kinematics failed at t = " + fmt(t, 6) + " s, " + where(s));
           return false;
         }
-        terms(q, a, s.segment<2>(2), tm);
+        terms(q, a, s.segment<2>(2), tm, !partitioned);
         out.segment<2>(2) = tm.theta_dd;
         out[4] = tm.power;
         return true;
@@ -663,12 +745,38 @@ namespace
           {
             fail(
               KINEMATICS_FAILED, t,
-              "actuator-space kinematics failed at t = " + fmt(t, 6) + " s, (s, y) = ("
-                + fmt(head[0], 6) + ", " + fmt(head[1], 6) + ") m");
+              space + "-space kinematics failed at t = " + fmt(t, 6) + " s, " + where(head));
             break;
           }
-          const double sigma = a.jacobiSvd().singularValues().minCoeff();
-          if (sigma < min_singular_value)
+          double sigma = a.jacobiSvd().singularValues().minCoeff();
+          next.i = an.i;
+          next.j = an.j;
+          next.sigma_ref = an.sigma_ref;
+          if (partitioned && sigma < switch_ratio * an.sigma_ref)
+          {
+            // the same state in the best-conditioned pair of joint coordinates
+            lu_.compute(a);
+            VectorXd unit = VectorXd::Zero(nv_);
+            unit[nv_ - 2] = 1.0;
+            VectorXd v = lu_.solve(unit) * head[2];
+            unit[nv_ - 2] = 0.0;
+            unit[nv_ - 1] = 1.0;
+            v += lu_.solve(unit) * head[3];
+            sigma = best_partition(q, next.i, next.j, a);
+            if (sigma < min_singular_value)
+            {
+              std::ostringstream os;
+              os << min_singular_value;
+              fail(
+                SINGULAR, t,
+                "no pair of joint coordinates is independent at t = " + fmt(t, 6)
+                  + " s: best smallest singular value " + fmt(sigma, 3) + " < " + os.str());
+              break;
+            }
+            next.sigma_ref = sigma;
+            head << q[next.i], q[next.j], v[next.i], v[next.j], head[4];
+          }
+          else if (!partitioned && sigma < min_singular_value)
           {
             std::ostringstream os;
             os << min_singular_value;
@@ -741,5 +849,6 @@ PYBIND11_MODULE(_native, m)
     .def("records", &Kernel::records, py::arg("qs"), py::arg("vs"), py::arg("knuckle_joint"))
     .def(
       "run_actuator", &Kernel::run_actuator, py::arg("x0"), py::arg("n_steps"), py::arg("dt"),
-      py::arg("every"), py::arg("tol"), py::arg("min_singular_value"));
+      py::arg("every"), py::arg("tol"), py::arg("min_singular_value"),
+      py::arg("switch_ratio") = 0.0);
 }

@@ -212,6 +212,8 @@ class PinocchioActuator:
     formulation = "pinocchio"
     load_names: tuple[str, ...] = ()
     mass_matrix_dim = 2
+    #: 0 for theta = (s, y); the switch ratio of :mod:`pinsusp.partition` otherwise.
+    _native_switch_ratio = 0.0
 
     def __init__(
         self,
@@ -254,7 +256,7 @@ class PinocchioActuator:
 
     def _run_native(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
         states, ks, done, code, t, msg = self._kernel.run_actuator(
-            x0, n_steps, dt, every, self.tol, self.min_singular_value
+            x0, n_steps, dt, every, self.tol, self.min_singular_value, self._native_switch_ratio
         )
         return list(states), ks, done, native.status_error(code, t, msg)
 

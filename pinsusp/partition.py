@@ -92,7 +92,8 @@ class PinocchioPartitioned(PinocchioActuator):
     """Pinocchio, 2-DOF reduction in two joint coordinates re-chosen as the linkage moves.
 
     The state is the actuator-space state [theta, theta', W | anchor] followed by
-    (i, j, sigma_min at the choice).  Runs with the Python loop (no native kernel).
+    (i, j, sigma_min at the choice).  Fixed-step RK4 runs use the C++ loop
+    (:mod:`pinsusp.native`) unless ``PINSUSP_NATIVE=0``.
 
     Args:
         susp: the suspension.
@@ -123,12 +124,8 @@ class PinocchioPartitioned(PinocchioActuator):
         super().__init__(susp, damper=damper, s0=s0, y0=y0,
                          min_singular_value=min_singular_value, tol=tol)  # fmt: skip
         self.switch_ratio = float(switch_ratio)
+        self._native_switch_ratio = self.switch_ratio
         self.joint_names = tuple(susp.model.names[1:])
-
-    @property
-    def native_rk4(self):
-        """None: the partitioned reduction runs with the Python loop."""
-        return None
 
     # -- hooks of PinocchioActuator ---------------------------------------------------
     def _system(self, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

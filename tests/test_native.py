@@ -212,3 +212,22 @@ def test_batch_rodrigues_equals_single():
     want = np.array([report.rodrigues_from_matrix(m) for m in mats])
     np.testing.assert_allclose(got, want, rtol=1e-14, atol=0)
     assert got[-1][0] == np.inf and got[-1][1] == 0.0 and got[-1][2] == 0.0
+
+
+def test_native_partitioned_loop_equals_python(mps, monkeypatch):
+    """Native and Python coordinate-partitioned RK4 agree, across a change of coordinates.
+
+    Property: the C++ loop chooses the same pairs at the same steps (switch
+    ratio 0.9 makes it switch near the dead centre) and records the same
+    states: rtol 1e-12, atol 1e-9 on the anchors' terms, (s, y) atol 1e-12 m.
+    """
+    from pinsusp.partition import PinocchioPartitioned
+
+    a, b = _both(monkeypatch, lambda: PinocchioPartitioned(mps, switch_ratio=0.9),
+                 duration=0.2, dt=1e-3, every=2)  # fmt: skip
+    pairs = {(int(x[-3]), int(x[-2])) for x in a.states}
+    assert len(pairs) >= 2
+    np.testing.assert_array_equal(a.states[:, -3:-1], b.states[:, -3:-1])
+    np.testing.assert_allclose(a.states, b.states, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-12)
