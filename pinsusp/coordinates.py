@@ -190,8 +190,11 @@ def report_q_from_placements(
     ch = susp.chart
     qs = np.atleast_2d(q)
     xyz = np.atleast_2d(p8_in_world) @ susp.iso_R_frame0 - ch.p8_reference  # {0} axes
-    rot = np.asarray(oR_knuckle, dtype=float).reshape(-1, 3, 3)
-    c = report.rodrigues_from_matrices(susp.iso_R_frame0.T @ rot @ ch.r2_design)
+    rot = susp.iso_R_frame0.T @ np.asarray(oR_knuckle, dtype=float).reshape(-1, 3, 3) @ ch.r2_design
+    if np.ndim(q) == 1:  # one state: the scalar branch is several times faster
+        c = report.rodrigues_from_matrix(rot[0])[None]
+    else:
+        c = report.rodrigues_from_matrices(rot)
     cols = {"c1": c[:, 0], "c2": c[:, 1], "c3": c[:, 2],
             "x": xyz[:, 0], "y": xyz[:, 1], "z": xyz[:, 2]}  # fmt: skip
     for rname, (jname, design) in ch.offsets.items():

@@ -177,6 +177,19 @@ class PinocchioPartitioned(PinocchioActuator):
         _, _, rq = super().outputs(t, x)
         return float(rq[5]), float(rq[7]), rq
 
+    def coordinate_history(self, times: np.ndarray, states: np.ndarray) -> list[dict]:
+        """The independent coordinates in use: one entry per change, with its first time (s).
+
+        Returns:
+            ``[{"t": t, "joints": [name_i, name_j]}, ...]`` over the recorded states.
+        """
+        out: list[dict] = []
+        for t, x in zip(times, states, strict=True):
+            joints = [self.joint_names[k] for k in self.partition(x)]
+            if not out or out[-1]["joints"] != joints:
+                out.append({"t": float(t), "joints": joints})
+        return out
+
     def batch_records(self, states: np.ndarray):
         """As :meth:`PinocchioActuator.batch_records`, with (s, y) from the report coordinates."""
         batch = super().batch_records(states)

@@ -16,6 +16,7 @@ same equations multiplied by ``c_Delta = 1 + c.c``.
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -156,11 +157,35 @@ def rodrigues_from_matrix(rotation: np.ndarray) -> np.ndarray:
     Args:
         rotation: 3x3 rotation matrix.
     """
-    return rodrigues_from_matrices(np.asarray(rotation, dtype=float)[None])[0]
+    r = np.asarray(rotation, dtype=float)
+    # Shepperd's method for the quaternion (w, v); c = v / w.
+    tr = np.trace(r)
+    cand = np.array([tr, r[0, 0], r[1, 1], r[2, 2]])
+    k = int(np.argmax(cand))
+    if k == 0:
+        w = 0.5 * math.sqrt(max(1.0 + tr, 0.0))
+        v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (4.0 * w)
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        vi = 0.5 * math.sqrt(max(1.0 + 2.0 * r[i, i] - tr, 0.0))
+        v = np.empty(3)
+        v[i] = vi
+        v[j] = (r[j, i] + r[i, j]) / (4.0 * vi)
+        v[m] = (r[m, i] + r[i, m]) / (4.0 * vi)
+        w = (r[m, j] - r[j, m]) / (4.0 * vi)
+    if w < 0.0:
+        w, v = -w, -v
+    if w == 0.0:
+        return np.where(v == 0.0, 0.0, np.copysign(np.inf, v))
+    return v / w
 
 
 def rodrigues_from_matrices(rotations: np.ndarray) -> np.ndarray:
-    """:func:`rodrigues_from_matrix` of a stack of rotation matrices (n x 3 x 3 -> n x 3)."""
+    """:func:`rodrigues_from_matrix` of a stack of rotation matrices (n x 3 x 3 -> n x 3).
+
+    The same branches, vectorised (for recorded trajectories); tests check both agree.
+    """
     r = np.asarray(rotations, dtype=float).reshape(-1, 3, 3)
     n = r.shape[0]
     # Shepperd's method for the quaternion (w, v), branch by branch; c = v / w.

@@ -102,6 +102,8 @@ class SimulationResult:
             "report_q_names": list(self.report_names),
             "final_report_q": [_json_float(v) for v in tr.report_q[-1]] if len(tr.t) else None,
         }
+        if "independent_coordinates" in meta:
+            out["independent_coordinates"] = meta["independent_coordinates"]
         if len(tr.t):
             out.update(tr.summary())
             if not self.damper:
@@ -235,6 +237,8 @@ def simulate(
         form, duration=duration, dt=dt, integrator=integrator, rtol=rtol, atol=atol,
         every=every, with_loads=loads,
     )  # fmt: skip
+    if hasattr(form, "coordinate_history"):  # the partitioned reduction
+        traj.meta["independent_coordinates"] = form.coordinate_history(traj.t, traj.states)
     return SimulationResult(
         model=susp.name,
         kind=susp.kind,

@@ -278,7 +278,7 @@ def sec_partitioned(out: dict) -> list[str]:
     lines = ["## Coordinate partitioning (Wehage-Haug) against configuration space", "",
              "(s, y) of `--space partitioned` against Pinocchio configuration space, RK4",
              "h = 1e-4 over 1 s (through the MPS steering dead centre at ~0.156 s); then the",
-             "2 s free fall at h = 1e-3 (Python loop).  Joint pairs: the independent coordinates",
+             "2 s free fall at h = 1e-3 (C++ loop).  Joint pairs: the independent coordinates",
              "used, in order.", "",
              "| model | case | switch ratio | max abs ds (m) | max abs dy (m) | joint pairs | "
              "2 s wall (s) | 2 s max abs dH (%) or balance |",

@@ -120,6 +120,8 @@ def test_cli_partitioned_space(capsys):
                  "--json"]) == 0  # fmt: skip
     out = json.loads(capsys.readouterr().out)
     assert out["space"] == "partitioned" and out["completed"] and out["mass_matrix_dim"] == 2
+    first = out["independent_coordinates"][0]
+    assert first["t"] == 0.0 and len(first["joints"]) == 2
     code = main(["simulate", "macpherson", "--space", "partitioned", "--formulation", "lagrange"])
     err = capsys.readouterr().err
     assert code == 2 and "partitioned" in err and len(err.strip().splitlines()) == 1
