@@ -19,7 +19,7 @@ started from the last step, and stops with a
 :class:`~pinsusp.errors.SingularityError` when the smallest singular value of A
 drops below a threshold (the MPS steering linkage's dead centre, MODEL.md).
 Fixed-step RK4 runs go through the same loop in C++
-(:attr:`PinocchioActuator.native_rk4`, :mod:`pinsusp.native`) unless
+(``PinocchioActuator.native_rk4``, :mod:`pinsusp.native`) unless
 ``PINSUSP_NATIVE=0``.
 """
 
@@ -187,7 +187,7 @@ def actuator_terms(
     return _Reduction(susp, data, damper=damper).terms(q, a, np.asarray(thetad, dtype=float))
 
 
-class PinocchioActuator:
+class PinocchioActuator(native.NativeLoop):
     """Pinocchio, actuator space: (s, y) integrated, kinematics solved at every stage.
 
     State x = [s, y, s', y', W | anchor], the anchor being the configuration at
@@ -249,16 +249,11 @@ class PinocchioActuator:
         self.theta0 = np.array([s0, y0], dtype=float)
         self._kernel = native.kernel(susp, damper=self.damper)
 
-    @property
-    def native_rk4(self):
-        """The C++ RK4 loop (:mod:`pinsusp.native`), or None to use the Python loop."""
-        return None if self._kernel is None else self._run_native
-
-    def _run_native(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
-        states, ks, done, code, t, msg = self._kernel.run_actuator(
+    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+        """The C++ RK4 loop's raw result (:class:`pinsusp.native.NativeLoop`)."""
+        return self._kernel.run_actuator(
             x0, n_steps, dt, every, self.tol, self.min_singular_value, self._native_switch_ratio
         )
-        return list(states), ks, done, native.status_error(code, t, msg)
 
     def batch_records(self, states: np.ndarray):
         """Checks and outputs of recorded states in one kernel call, or None without it.

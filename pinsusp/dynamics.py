@@ -21,7 +21,7 @@ Stabilisation after each step (:meth:`~PinocchioConfiguration.end_step`):
 - ``"none"``.
 
 Fixed-step RK4 runs of a vector-space model go through the same loop in C++
-(:attr:`PinocchioConfiguration.native_rk4`, :mod:`pinsusp.native`) unless
+(``PinocchioConfiguration.native_rk4``, :mod:`pinsusp.native`) unless
 ``PINSUSP_NATIVE=0``; the Python methods here are its tested reference.
 """
 
@@ -246,7 +246,7 @@ class ChartedState:
         return rhs_chart
 
 
-class PinocchioConfiguration:
+class PinocchioConfiguration(native.NativeLoop):
     """Pinocchio, configuration space: ``pin.constraintDynamics`` on the loop closures.
 
     Args:
@@ -328,16 +328,11 @@ class PinocchioConfiguration:
             else None
         )
 
-    @property
-    def native_rk4(self):
-        """The C++ RK4 loop (:mod:`pinsusp.native`), or None to use the Python loop."""
-        return None if self._kernel is None else self._run_native
-
-    def _run_native(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
-        states, ks, done, code, t, msg = self._kernel.run_configuration(
+    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+        """The C++ RK4 loop's raw result (:class:`pinsusp.native.NativeLoop`)."""
+        return self._kernel.run_configuration(
             x0, n_steps, dt, every, self.stabilisation, self.position_tol, self.velocity_tol
         )
-        return list(states), ks, done, native.status_error(code, t, msg)
 
     def batch_records(self, states: np.ndarray):
         """Checks and outputs of recorded states in one kernel call, or None without it.

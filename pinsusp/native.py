@@ -23,7 +23,15 @@ import numpy as np
 
 from .errors import DivergenceError, SimulationError, SingularityError
 
-__all__ = ["available", "enabled", "kernel", "records", "status_error", "unavailable_reason"]
+__all__ = [
+    "NativeLoop",
+    "available",
+    "enabled",
+    "kernel",
+    "records",
+    "status_error",
+    "unavailable_reason",
+]
 
 try:  # compiled at install time; absent if the build was skipped
     from . import _native
@@ -151,3 +159,23 @@ def status_error(code: int, t: float, message: str) -> SimulationError | None:
     if code == _native.SINGULAR:
         return SingularityError(message, t=t)
     return SimulationError(message, t=t)
+
+
+class NativeLoop:
+    """Mixin of the Pinocchio formulations: ``native_rk4`` through their kernel.
+
+    A class sets ``self._kernel`` (:func:`kernel`, or None) and implements
+    ``_native_call(x0, n_steps, dt, every)`` returning the kernel's tuple
+    (states, step numbers, steps done, status, t, message).
+    """
+
+    _kernel = None
+
+    @property
+    def native_rk4(self):
+        """The C++ RK4 loop, or None to use the Python loop (:mod:`pinsusp.integrators`)."""
+        return None if self._kernel is None else self._native_loop
+
+    def _native_loop(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+        states, ks, done, code, t, msg = self._native_call(x0, n_steps, dt, every)
+        return list(states), ks, done, status_error(code, t, msg)
