@@ -22,6 +22,7 @@ import os
 import numpy as np
 
 from .errors import DivergenceError, SimulationError, SingularityError
+from .forces import force_model
 
 __all__ = [
     "NativeLoop",
@@ -76,10 +77,9 @@ def kernel(susp, *, damper: bool, baumgarte: tuple[float, float] = (0.0, 0.0)):
     """
     if not enabled():
         return None
-    # imported here: forces imports pinocchio, and this module is imported by both formulations
-    from .forces import force_model
-
     model = susp.model
+    if np.any(np.asarray(model.armature) != 0.0):  # not rebuilt in the kernel
+        return None
     joints = []
     for j in range(1, model.njoints):
         jm = model.joints[j]
@@ -113,11 +113,14 @@ def kernel(susp, *, damper: bool, baumgarte: tuple[float, float] = (0.0, 0.0)):
         "rack_index": susp.joint_q["rack_s"],
         "p8_reference_z": float(susp.chart.p8_reference[1]),
     }
-    return _native.Kernel(
-        joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),
-        np.array(model.gravity.linear), forces, bool(damper),
-        float(baumgarte[0]), float(baumgarte[1]),
-    )  # fmt: skip
+    try:
+        return _native.Kernel(
+            joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),
+            np.array(model.gravity.linear), forces, bool(damper),
+            float(baumgarte[0]), float(baumgarte[1]),
+        )  # fmt: skip
+    except ValueError:  # not a 2-DOF linkage of 1-DOF joints: the Python loops serve it
+        return None
 
 
 def records(kern, susp, qs: np.ndarray, vs: np.ndarray, work: np.ndarray):

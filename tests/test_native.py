@@ -231,3 +231,20 @@ def test_native_partitioned_loop_equals_python(mps, monkeypatch):
     np.testing.assert_allclose(a.states, b.states, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-12)
     np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-12)
+
+
+def test_kernel_declines_what_it_does_not_rebuild(mps):
+    """A model with rotor armature gets no kernel (the Python loops serve it).
+
+    Property: the kernel never silently simulates a different system than
+    the Python model describes.
+    """
+    import dataclasses
+
+    import pinocchio as pin
+
+    model = pin.Model(mps.model)
+    model.armature = np.full(model.nv, 1e-3)
+    other = dataclasses.replace(mps, model=model)
+    assert native.kernel(other, damper=False) is None
+    assert native.kernel(mps, damper=False) is not None
