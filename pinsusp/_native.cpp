@@ -234,8 +234,10 @@ namespace
     // pinsusp.dynamics.project; returns false with a message on failure.
     bool project(
       VectorXd & q, VectorXd & v, double position_tol, double velocity_tol, int max_iter,
-      std::string & message)
+      std::string & message, bool * changed = nullptr)
     {
+      if (changed)
+        *changed = false;
       closure_error(q, e_, jc_);
       double err = e_.norm();
       bool have_chol = false;
@@ -255,6 +257,8 @@ namespace
         }
         have_chol = true;
         q += jc_.transpose() * gram_.solve(e_);
+        if (changed)
+          *changed = true;
         ++it;
         if (err < QUADRATIC_ZONE)
         {
@@ -277,8 +281,40 @@ namespace
           }
         }
         v -= jc_.transpose() * gram_.solve(jv);
+        if (changed)
+          *changed = true;
       }
       return true;
+    }
+
+    // dx/dt of x = [q, v, W] (the Python ChartedState layout of a vector-space model), for
+    // the adaptive integrator: [v, q'', P].
+    VectorXd rhs_py(double /*t*/, const VectorXd & x)
+    {
+      if (x.size() != 2 * nv_ + 1)
+        throw std::invalid_argument("state has the wrong size");
+      VectorXd out(2 * nv_ + 1), a(nv_);
+      const VectorXd q = x.head(nv_), v = x.segment(nv_, nv_);
+      const double power = acceleration(q, v, a);
+      out.head(nv_) = v;
+      out.segment(nv_, nv_) = a;
+      out[2 * nv_] = power;
+      return out;
+    }
+
+    // pinsusp.dynamics.project on x = [q, v, W]: (x, changed, ok, message).
+    py::tuple project_py(const VectorXd & x, double position_tol, double velocity_tol)
+    {
+      if (x.size() != 2 * nv_ + 1)
+        throw std::invalid_argument("state has the wrong size");
+      VectorXd q = x.head(nv_), v = x.segment(nv_, nv_);
+      std::string message;
+      bool changed = false;
+      const bool ok = project(q, v, position_tol, velocity_tol, 10, message, &changed);
+      VectorXd out = x;
+      out.head(nv_) = q;
+      out.segment(nv_, nv_) = v;
+      return py::make_tuple(out, changed, ok, message);
     }
 
     // RK4 on x = [q, v, W] with stabilisation after each step.
@@ -842,6 +878,10 @@ PYBIND11_MODULE(_native, m)
     .def_property_readonly("nv", &Kernel::nv)
     .def("acceleration", &Kernel::acceleration_py, py::arg("q"), py::arg("v"))
     .def("terms", &Kernel::terms_py, py::arg("q"), py::arg("thetad"))
+    .def("rhs", &Kernel::rhs_py, py::arg("t"), py::arg("x"))
+    .def(
+      "project", &Kernel::project_py, py::arg("x"), py::arg("position_tol"),
+      py::arg("velocity_tol"))
     .def(
       "run_configuration", &Kernel::run_configuration, py::arg("x0"), py::arg("n_steps"),
       py::arg("dt"), py::arg("every"), py::arg("stabilisation"), py::arg("position_tol"),

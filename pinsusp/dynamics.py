@@ -327,6 +327,8 @@ class PinocchioConfiguration(native.NativeLoop):
             if self.state.euclidean
             else None
         )
+        if self._kernel is not None:  # the same dx/dt in one C++ call (the adaptive integrator)
+            self.rhs = self._kernel.rhs
 
     def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
         """The C++ RK4 loop's raw result (:class:`pinsusp.native.NativeLoop`)."""
@@ -372,6 +374,11 @@ class PinocchioConfiguration(native.NativeLoop):
                     f"run diverged at t = {t:.6g} s: the state is not finite", t=t
                 )
             return self.state.recentre(x)
+        if self._kernel is not None:  # the same projection in one C++ call
+            xn, changed, ok, why = self._kernel.project(x, self.position_tol, self.velocity_tol)
+            if not ok:
+                raise DivergenceError(f"run diverged at t = {t:.6g} s: {why}", t=t)
+            return xn if changed else x
         q0, v0 = self.split(x)
         try:
             q, v, _ = project(

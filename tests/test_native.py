@@ -248,3 +248,24 @@ def test_kernel_declines_what_it_does_not_rebuild(mps):
     other = dataclasses.replace(mps, model=model)
     assert native.kernel(other, damper=False) is None
     assert native.kernel(mps, damper=False) is not None
+
+
+@pytest.mark.parametrize("damper", [False, True])
+def test_native_rhs_and_projection_in_the_adaptive_integrator(susp, monkeypatch, damper):
+    """DOP853 with the kernel's dx/dt and projection equals the Python one (atol 1e-11 m).
+
+    Property: the one-call C++ right-hand side and projection used between
+    scipy's steps give the same accepted steps and the same (s, y) over 0.2 s.
+    """
+    out = []
+    for flag in ("1", "0"):
+        monkeypatch.setenv("PINSUSP_NATIVE", flag)
+        form = PinocchioConfiguration(susp, damper=damper)
+        assert (form._kernel is not None) == (flag == "1")
+        out.append(run(form, duration=0.2, dt=1e-3, integrator="adaptive", rtol=1e-9,
+                       atol=1e-12, every=10))  # fmt: skip
+    a, b = out
+    assert a.steps == b.steps
+    np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(a.checks[:, 0], b.checks[:, 0], rtol=0, atol=1e-14)
