@@ -8,7 +8,11 @@
 //     with minimum-norm steps, then v onto the null space of J);
 //   - actuator space: RK4 on (s, y, s', y', W) with the closed-loop kinematics
 //     solved at every stage from the step's anchor (second-order predictor,
-//     Newton on [eta; s - s*; y - y*]) and the reduction of pinsusp.actuator.
+//     Newton on [eta; s - s*; y - y*]) and the reduction of pinsusp.actuator;
+//   - the same with two joint coordinates instead of (s, y), chosen again when
+//     the conditioning drops (pinsusp.partition);
+//   - one-call right-hand side and projection for scipy's adaptive integrator,
+//     and the checks of recorded states (residuals, energy, placements).
 // The model is rebuilt here joint by joint (same order, so the same idx_q) from
 // the arrays that pinsusp.native extracts from the Python pin.Model; only
 // 1-DOF revolute and prismatic joints occur, so q lives in R^nq.
