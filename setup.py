@@ -3,6 +3,7 @@
 The headers come from the ``pin`` wheel (its ``cmeel.prefix/include``) and
 Eigen's from ``cmeel-eigen``; both are build requirements in pyproject.toml.
 Nothing is linked: the Pinocchio algorithms used are header-only templates.
+The extension is optional: where it cannot be built, pinsusp runs its Python loops.
 """
 
 import sys
@@ -21,10 +22,10 @@ def _cmeel_include() -> list[str]:
             found.append(str(inc))
     heads = [d for d in found if (Path(d) / "pinocchio").is_dir()]
     eigen = [str(Path(d) / "eigen3") for d in found if (Path(d) / "eigen3" / "Eigen").is_dir()]
-    if not heads or not eigen:
-        raise RuntimeError(
-            f"Pinocchio or Eigen headers not found under cmeel.prefix/include on {sys.path}"
-        )
+    if not heads or not eigen:  # the optional build below then fails and is skipped
+        print("pinsusp: Pinocchio or Eigen headers not found under cmeel.prefix/include; "
+              "the C++ step loops will not be built", file=sys.stderr)  # fmt: skip
+        return found
     return [heads[0], *found, eigen[0]]
 
 
@@ -44,6 +45,9 @@ setup(
                 ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
             ],
             extra_compile_args=["-O2", "-g0", "-Wno-deprecated-declarations"],
+            # without a compiler the install still succeeds and the Python loops run
+            # (pinsusp info says so; with CI=true the tests fail instead)
+            optional=True,
         )
     ],
     cmdclass={"build_ext": build_ext},
