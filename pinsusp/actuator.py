@@ -279,7 +279,7 @@ class PinocchioActuator(native.NativeLoop):
     # -- helpers ----------------------------------------------------------------
     def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray, tail=()) -> np.ndarray:
         """The state [head | anchor at (q, A) | tail] with the anchor's terms evaluated."""
-        terms = self._terms(q, a, head[2:4], tail)
+        terms = self._terms(q, a, head[2:4])
         return np.concatenate((head, q, head[:4], terms.J_qtheta.reshape(-1),
                                terms.Jdot_thetadot, terms.theta_dd, (terms.power,),
                                tail))  # fmt: skip
@@ -288,8 +288,8 @@ class PinocchioActuator(native.NativeLoop):
         """Residual and matrix A of the closure system for the state's coordinates."""
         return closure_system(self.susp, self.data, q, x[0], x[1])
 
-    def _terms(self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray, tail) -> ActuatorTerms:
-        """The reduction for the state's coordinates (``tail``: the state after the anchor)."""
+    def _terms(self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray) -> ActuatorTerms:
+        """The reduction for the state's coordinates."""
         return self.red.terms(q, a, thetad)
 
     def configuration(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -338,7 +338,7 @@ class PinocchioActuator(native.NativeLoop):
             out[2:5] = x[self._ider]  # the anchor's own state (first stage): reuse
             return out
         q, a = self.configuration(t, x)
-        terms = self._terms(q, a, x[2:4], x[self._ider.stop :])
+        terms = self._terms(q, a, x[2:4])
         out[2:4] = terms.theta_dd
         out[4] = terms.power
         return out

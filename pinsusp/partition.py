@@ -131,7 +131,7 @@ class PinocchioPartitioned(PinocchioActuator):
     def _system(self, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return partition_system(self.susp, self.data, q, self.partition(x), x[:2])
 
-    def _terms(self, q, a, thetad, tail):
+    def _terms(self, q, a, thetad):
         return self.red.terms(q, a, thetad, p8_row=False)
 
     def _where(self, x: np.ndarray) -> str:
