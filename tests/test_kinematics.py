@@ -171,3 +171,26 @@ def test_mps_free_fall_range_and_half_turn(mps):
         np.testing.assert_allclose(q2, q, rtol=0, atol=1e-8)
     assert max(angles) > 150.0
     assert max(c_norms) > 50.0
+
+
+def test_report_design_pose_is_the_root_scipy_finds(susp):
+    """report.design_q (chord Newton, reused difference Jacobians) is a root of Appendix A to
+    rounding (|eta| < 1e-14 m) and the root scipy.optimize.root (MINPACK hybrd, its own
+    Jacobian) finds from the same start, to 1e-12 in every coordinate."""
+    from scipy.optimize import root
+
+    p = susp.params
+    qd = report.design_q(p)
+    assert np.linalg.norm(report.eta(p, qd)) < 1e-14
+    ip = list(report.passive_indices(susp.kind))
+    start = qd.copy()
+    start[ip] += 1e-3  # 1 mm / 1 mrad off the design pose, the actuators held at 0
+
+    def residual(x):
+        q = start.copy()
+        q[ip] = x
+        return report.eta(p, q)
+
+    sol = root(residual, start[ip], method="hybr", options={"xtol": 1e-13})
+    assert np.linalg.norm(residual(sol.x)) < 1e-13, sol.message
+    np.testing.assert_allclose(sol.x, qd[ip], rtol=0, atol=1e-12)

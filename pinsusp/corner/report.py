@@ -97,13 +97,9 @@ def passive_indices(kind: str) -> tuple[int, ...]:
 
 # ---------------------------------------------------------------- rotations
 def _mat(rows):
-    return np.array(rows, dtype=object if _is_symbolic(rows) else float)
-
-
-def _is_symbolic(rows) -> bool:
-    return any(
-        not isinstance(v, (int, float, np.floating, np.integer)) for row in rows for v in row
-    )
+    """A float array of numbers, an object array when any entry is a sympy expression."""
+    arr = np.array(rows)
+    return arr if arr.dtype == object else arr.astype(float, copy=False)
 
 
 def rot_x(a, ops=_NUMPY_OPS):
@@ -221,7 +217,7 @@ def rodrigues_from_matrices(rotations: np.ndarray) -> np.ndarray:
 
 # ---------------------------------------------------------------- geometry
 def _vec(a):
-    return np.array(a, dtype=object if _is_symbolic([a]) else float)
+    return _mat(a)
 
 
 def points(params: SuspensionParams, q, ops=_NUMPY_OPS, r2=None) -> dict:
@@ -249,19 +245,58 @@ def points(params: SuspensionParams, q, ops=_NUMPY_OPS, r2=None) -> dict:
     raise TypeError(f"unknown parameter type {type(params).__name__}")
 
 
+def _fixed(p: SuspensionParams) -> SimpleNamespace:
+    """The parameters' constant vectors and rotations, formed once per parameter object.
+
+    Read-only float arrays: ``o1, o2, l4, l6, p5``, the rack axis, and for the DWB
+    ``o3``, the upper arm's fixed rotation and its length vector (l3, 0, 0).  Kept
+    by identity (hashing a parameter set costs more than one residual); the cache
+    holds the last few objects, so an id is never reused while its entry lives.
+    """
+    hit = _FIXED.get(id(p))
+    if hit is not None and hit[0] is p:
+        return hit[1]
+    consts = _fixed_of(p)
+    if len(_FIXED) >= 16:
+        _FIXED.pop(next(iter(_FIXED)))
+    _FIXED[id(p)] = (p, consts)
+    return consts
+
+
+_FIXED: dict[int, tuple[SuspensionParams, SimpleNamespace]] = {}
+
+
+def _fixed_of(p: SuspensionParams) -> SimpleNamespace:
+    out = {
+        "o1": _vec(p.o1),
+        "o2": _vec(p.o2),
+        "l4": _vec(p.l4),
+        "l6": _vec(p.l6),
+        "p5": _vec(p.p5),
+        "rack_axis": euler_xyz(p.rack_euler)[:, 0],
+    }
+    if isinstance(p, DoubleWishboneParams):
+        out["o3"] = _vec(p.o3)
+        out["upper_arm"] = euler_xyz(p.upper_arm_euler)
+        out["l3"] = _vec((p.l3, 0, 0))
+    for arr in out.values():
+        arr.flags.writeable = False
+    return SimpleNamespace(**out)
+
+
 def _mps_points(p: MacPhersonParams, q, ops, r2) -> dict:
     theta, l2, _c1, _c2, _c3, s, _x, _y, _z, beta, gamma = q
+    c = _fixed(p)
     x2 = r2[:, 0]
-    p1 = _vec((p.l1 * ops.cos(theta), p.l1 * ops.sin(theta), 0)) + _vec(p.o1)
+    p1 = _vec((p.l1 * ops.cos(theta), p.l1 * ops.sin(theta), 0)) + c.o1
     p3 = p1 + p.r * x2
-    p4 = p3 + r2 @ _vec(p.l4)
+    p4 = p3 + r2 @ c.l4
     p6 = p1 + p.rho * x2
-    p8 = p6 + r2 @ _vec(p.l6)
-    rack_axis = euler_xyz(p.rack_euler)[:, 0]
-    p5 = _vec(p.p5) + s * rack_axis
+    p8 = p6 + r2 @ c.l6
+    p5 = c.p5 + s * c.rack_axis
     r4 = rot_y(beta, ops) @ rot_z(gamma, ops)
     return {
-        "o2": _vec(p.o2),
+        "o2": c.o2.copy(),
         "p1": p1,
         "knuckle_top": p1 + p.l7 * x2,
         "strut_top_from_l2": p1 + l2 * x2,
@@ -277,23 +312,23 @@ def _mps_points(p: MacPhersonParams, q, ops, r2) -> dict:
 
 def _dwb_points(p: DoubleWishboneParams, q, ops, r2) -> dict:
     theta, psi, _c1, _c2, _c3, s, _x, _y, _z, beta, gamma, l8, d1, d2 = q
+    c = _fixed(p)
     x2 = r2[:, 0]
     ez = _vec((ops.cos(theta), ops.sin(theta), 0))
-    p1 = _vec(p.o1) + p.l1 * ez
-    r_upper = euler_xyz(p.upper_arm_euler) @ rot_z(psi, ops)
-    p2 = _vec(p.o2) + r_upper @ _vec((p.l3, 0, 0))
+    p1 = c.o1 + p.l1 * ez
+    r_upper = c.upper_arm @ rot_z(psi, ops)
+    p2 = c.o2 + r_upper @ c.l3
     p3 = p1 + (p.r * p.l2) * x2
-    p4 = p3 + r2 @ _vec(p.l4)
+    p4 = p3 + r2 @ c.l4
     p6 = p1 + (p.rho * p.l2) * x2
-    p8 = p6 + r2 @ _vec(p.l6)
-    rack_axis = euler_xyz(p.rack_euler)[:, 0]
-    p5 = _vec(p.p5) + s * rack_axis
+    p8 = p6 + r2 @ c.l6
+    p5 = c.p5 + s * c.rack_axis
     r4 = rot_y(beta, ops) @ rot_z(gamma, ops)
     r_leg = rot_x(d1, ops) @ rot_z(d2, ops)
-    p7 = _vec(p.o1) + p.ls * ez
+    p7 = c.o1 + p.ls * ez
     return {
-        "o2": _vec(p.o2),
-        "o3": _vec(p.o3),
+        "o2": c.o2.copy(),
+        "o3": c.o3.copy(),
         "p1": p1,
         "p2": p2,
         "p2_from_knuckle": p1 + p.l2 * x2,
@@ -332,34 +367,57 @@ def eta(params: SuspensionParams, q, ops=_NUMPY_OPS, r2=None):
     return np.concatenate(parts)
 
 
-def _newton(params: SuspensionParams, q: np.ndarray, ip: list[int]) -> np.ndarray:
+#: |eta| (m) at which a stalled chord iteration is taken as converged: the report's
+#: lengths are O(1 m), so eta's rounding level is ~1e-16 m.
+_ROUNDING = 1e-14
+
+
+def _newton(
+    params: SuspensionParams, q: np.ndarray, ip: list[int], jac: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
     """Newton on eta(q) = 0 for the passive coordinates q[ip] (the actuators held).
 
-    The Jacobian is a forward difference (step 1e-8 x max(1, |q_i|)); the
+    The Jacobian is a forward difference (step 1e-8 x max(1, |q_i|)), formed
+    again only when an iteration reduces |eta| by less than a factor 10 (a
+    chord iteration in between: near the solution each step still gains
+    digits, and a difference Jacobian costs one eta per coordinate).  ``jac``
+    is a Jacobian to start from (that of a previous continuation step).  The
     iteration stops when |eta| no longer decreases (or at 50 iterations) and
-    returns the best iterate, so it ends at the rounding level of eta.
+    returns the best iterate, so it ends at the rounding level of eta, with
+    the last Jacobian formed.
     """
     q = q.copy()
     best, q_best = math.inf, q[ip].copy()
+    fresh = False
     for _ in range(50):
         e = np.asarray(eta(params, q), dtype=float)
         err = float(np.linalg.norm(e))
         if not err < best:
+            if jac is None or fresh or best < _ROUNDING:
+                break
+            jac = None  # a stale Jacobian stalled above rounding: form it again
+            q[ip] = q_best
+            e = np.asarray(eta(params, q), dtype=float)
+        elif err == 0.0:
+            q_best = q[ip].copy()
             break
-        best, q_best = err, q[ip].copy()
-        if err == 0.0:
-            break
-        jac = np.empty((e.shape[0], len(ip)))
-        for j, i in enumerate(ip):
-            h = 1e-8 * max(1.0, abs(q[i]))
-            qh = q.copy()
-            qh[i] += h
-            jac[:, j] = (np.asarray(eta(params, qh), dtype=float) - e) / h
+        else:
+            if err > 0.1 * best and not fresh:
+                jac = None
+            best, q_best = err, q[ip].copy()
+        fresh = jac is None
+        if fresh:
+            jac = np.empty((e.shape[0], len(ip)))
+            for j, i in enumerate(ip):
+                h = 1e-8 * max(1.0, abs(q[i]))
+                qh = q.copy()
+                qh[i] += h
+                jac[:, j] = (np.asarray(eta(params, qh), dtype=float) - e) / h
         try:
             q[ip] = q[ip] - np.linalg.solve(jac, e)
         except np.linalg.LinAlgError:
             break
-    return q_best
+    return q_best, jac
 
 
 def solve(
@@ -395,10 +453,11 @@ def solve(
     ip = list(passive_indices(kind))
     q = np.array(q_start, dtype=float)
     s0, y0 = q[ia[0]], q[ia[1]]
+    jac = None
     for k in range(1, steps + 1):
         q[ia[0]] = s0 + (s - s0) * k / steps
         q[ia[1]] = y0 + (y - y0) * k / steps
-        q[ip] = _newton(params, q, ip)
+        q[ip], jac = _newton(params, q, ip, jac)
     res = float(np.linalg.norm(eta(params, q)))
     if not np.isfinite(res) or res > tol:
         raise UnreachableError(
