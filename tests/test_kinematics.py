@@ -174,9 +174,12 @@ def test_mps_free_fall_range_and_half_turn(mps):
 
 
 def test_report_design_pose_is_the_root_scipy_finds(susp):
-    """report.design_q (chord Newton, reused difference Jacobians) is a root of Appendix A to
-    rounding (|eta| < 1e-14 m) and the root scipy.optimize.root (MINPACK hybrd, its own
-    Jacobian) finds from the same start, to 1e-12 in every coordinate."""
+    """The report's design pose is the root of Appendix A that scipy finds.
+
+    report.design_q (chord Newton, reused difference Jacobians) closes the loops to
+    rounding (|eta| < 1e-14 m) and equals, to 1e-12 in every coordinate, the root
+    scipy.optimize.root (MINPACK hybrd, its own Jacobian) finds from 1e-3 off it.
+    """
     from scipy.optimize import root
 
     p = susp.params

@@ -402,8 +402,8 @@ def _newton(
             q_best = q[ip].copy()
             break
         else:
-            if err > 0.1 * best and not fresh:
-                jac = None
+            if err > 0.1 * best and err > _ROUNDING and not fresh:
+                jac = None  # slow contraction: a fresh Jacobian (not at rounding level)
             best, q_best = err, q[ip].copy()
         fresh = jac is None
         if fresh:
@@ -432,7 +432,8 @@ def solve(
     """Solve eta(q) = 0 for the passive coordinates at given (s, y).
 
     Used for the design pose and as the Pinocchio-free reference solve.
-    Continues in ``steps`` equal steps from the (s, y) of ``q_start``.
+    Continues in ``steps`` equal steps from the (s, y) of ``q_start``, each
+    started from the secant through the two previous points.
 
     Args:
         params: suspension parameters.
@@ -453,11 +454,15 @@ def solve(
     ip = list(passive_indices(kind))
     q = np.array(q_start, dtype=float)
     s0, y0 = q[ia[0]], q[ia[1]]
-    jac = None
+    jac, prev = None, None
     for k in range(1, steps + 1):
         q[ia[0]] = s0 + (s - s0) * k / steps
         q[ia[1]] = y0 + (y - y0) * k / steps
+        here = q[ip].copy()
+        if prev is not None:  # secant predictor along the equal continuation steps
+            q[ip] = 2.0 * here - prev
         q[ip], jac = _newton(params, q, ip, jac)
+        prev = here
     res = float(np.linalg.norm(eta(params, q)))
     if not np.isfinite(res) or res > tol:
         raise UnreachableError(
