@@ -38,10 +38,7 @@ def display(column: str) -> tuple[float, str]:
 def histograms(table, outputs, path: Path, title: str) -> Path:
     """One histogram per output of the successful samples (display units)."""
     ok = np.array([s == "ok" for s in table.column("status").to_pylist()])
-    n = len(outputs)
-    cols = min(n, 4)
-    rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.6 * rows), squeeze=False)
+    fig, axes = _panels(len(outputs), 4, 3.4, 2.6)
     for ax, name in zip(axes.ravel(), outputs, strict=False):
         scale, unit = display(name)
         y = np.asarray(table.column(name).to_numpy(), dtype=float)[ok] * scale
@@ -54,8 +51,21 @@ def histograms(table, outputs, path: Path, title: str) -> Path:
             ax.set_title(f"{name}\nmedian {p50:.4g}, 90% [{p5:.4g}, {p95:.4g}]", fontsize=8)
         ax.set_xlabel(unit, fontsize=8)
         ax.tick_params(labelsize=7)
+    return _finish(fig, title, path)
+
+
+def _panels(n: int, per_row: int, width: float, height: float):
+    """A figure of n panels, at most ``per_row`` a row, each ``width`` x ``height`` inches."""
+    cols = min(n, per_row)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows), squeeze=False)
     for ax in axes.ravel()[n:]:
         ax.axis("off")
+    return fig, axes
+
+
+def _finish(fig, title: str, path: Path) -> Path:
+    """Title, lay out, write (atomically) and close a figure; returns ``path``."""
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
@@ -98,11 +108,7 @@ def bands(table, curves, abscissae: dict, path: Path, title: str) -> Path:
             ax.grid(True, alpha=0.3)
             if len(y):  # no successful sample: no bands, no legend (matplotlib would warn)
                 ax.legend(fontsize=7)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    save_figure(fig, path)
-    plt.close(fig)
-    return path
+    return _finish(fig, title, path)
 
 
 def gsa_bars(result: dict, path: Path, title: str) -> Path | None:
@@ -112,10 +118,7 @@ def gsa_bars(result: dict, path: Path, title: str) -> Path | None:
         return None
     method = result["method"]
     outputs = list(idx)
-    n = len(outputs)
-    cols = min(n, 3)
-    rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.0 * rows), squeeze=False)
+    fig, axes = _panels(len(outputs), 3, 4.6, 3.0)
     for ax, name in zip(axes.ravel(), outputs, strict=False):
         d = idx[name]
         names = result["names"]
@@ -137,13 +140,7 @@ def gsa_bars(result: dict, path: Path, title: str) -> Path | None:
         ax.set_title(name, fontsize=8)
         ax.grid(True, axis="y", alpha=0.3)
         ax.legend(fontsize=6)
-    for ax in axes.ravel()[n:]:
-        ax.axis("off")
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    save_figure(fig, path)
-    plt.close(fig)
-    return path
+    return _finish(fig, title, path)
 
 
 def heatmap(matrix: np.ndarray, rows, cols, path: Path, title: str, units) -> Path:
@@ -189,11 +186,7 @@ def before_after(curves: list, path: Path, title: str) -> Path:
         ax.set_ylabel(f"{label} ({unit})")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    save_figure(fig, path)
-    plt.close(fig)
-    return path
+    return _finish(fig, title, path)
 
 
 def curve_sensitivity(res, path: Path, title: str, *, top: int = 4) -> Path:
@@ -217,8 +210,4 @@ def curve_sensitivity(res, path: Path, title: str, *, top: int = 4) -> Path:
         ax.set_title(m.replace("_", " "), fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    save_figure(fig, path)
-    plt.close(fig)
-    return path
+    return _finish(fig, title, path)
