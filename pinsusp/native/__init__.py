@@ -40,6 +40,8 @@ __all__ = [
     "records",
     "ride_kernel",
     "status_error",
+    "sweep",
+    "sweep_kernel",
     "unavailable_reason",
 ]
 
@@ -124,6 +126,84 @@ def _linkage(susp):
     return joints, cuts
 
 
+def _force_spec(susp) -> dict:
+    """The kernel's legacy force description (ForceSpec) of a suspension."""
+    fm = force_model(susp)
+    return {
+        "slide_index": fm.slide_index,
+        "spring_rest_q": fm.spring_rest_q,
+        "ks": fm.ks,
+        "cs": fm.cs,
+        "kt": fm.kt,
+        "ct": fm.ct,
+        "y_free": fm.tyre_offset + fm.p8y_reference,
+        "rack_index": susp.joint_q["rack_s"],
+        "p8_reference_z": float(susp.chart.p8_reference[1]),
+    }
+
+
+def sweep_kernel(susp):
+    """The C++ kernel of a suspension's K&C sweeps, or None (native loops off or unsupported).
+
+    The sweep reads the linkage, the chart (rack index, p8 reference), gravity and the slide
+    spring (rate and rest length) only, so bushings in the file do not matter here.
+    Built from the arrays of the Python ``pin.Model`` (about 0.15 ms for the MPS), so it
+    matches a variant updated in place (:mod:`pinsusp.model.variant`) when built after it.
+    """
+    if not enabled():
+        return None
+    parts = _linkage(susp)
+    if parts is None:
+        return None
+    joints, cuts = parts
+    model = susp.model
+    p8 = model.frames[susp.frames["p8"]]
+    forces = _force_spec(susp)
+    try:
+        kern = _native.Kernel(
+            joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),
+            np.array(model.gravity.linear), forces, False, 0.0, 0.0,
+        )  # fmt: skip
+    except ValueError:  # not a 2-DOF linkage of 1-DOF joints: the Python loop serves it
+        return None
+    return kern if kern.two_dof and hasattr(kern, "sweep") else None
+
+
+_SWEEP_STATUS = {0: "done", 1: "robust", 2: "singular"}
+
+
+def sweep(kern, targets, k0: int, q_start, sign0: int, *, joint_id: int, mass_g: float,
+          tol: float, max_step: float, rows) -> tuple[str, int, int]:  # fmt: skip
+    """Continue a K&C sweep in the kernel (``Kernel.sweep``, ``native/sweep.cpp``).
+
+    Records target ``k0`` at ``q_start`` (on the manifold there) and continues along
+    ``targets`` as :meth:`pinsusp.analysis.sweeper.Sweeper.run` does, writing into ``rows``.
+
+    Args:
+        kern: :func:`sweep_kernel` of the suspension.
+        targets: N x 2 (s, y) (m).
+        k0: the first target to record.
+        q_start: the configuration at target ``k0``.
+        sign0: sign of det A at the sweep's first point (0: take it at ``k0``).
+        joint_id: the knuckle joint.
+        mass_g: the rig's M g (N).
+        tol: residual tolerance (m).
+        max_step: largest target step of the fast path (m).
+        rows: C-contiguous float64 arrays written in place: q (N x nq), knuckle pose
+            (N x 16), joint Jacobian (N x 6 nv), J_q_theta (N x 2 nv), wheel rate (N).
+
+    Returns:
+        (status, next, sign0): ``"done"``; ``"robust"`` (target ``next`` needs the
+        robust solve, rows before it are written); ``"singular"`` (A is singular at
+        ``q_start``).
+    """
+    status, nxt, sign = kern.sweep(
+        np.ascontiguousarray(targets, dtype=float), int(k0), np.asarray(q_start, dtype=float),
+        int(sign0), int(joint_id), float(mass_g), float(tol), float(max_step), *rows,
+    )  # fmt: skip
+    return _SWEEP_STATUS[status], int(nxt), int(sign)
+
+
 def kernel(susp, *, damper: bool, baumgarte: tuple[float, float] = (0.0, 0.0)):
     """The C++ kernel of a suspension, or None if the native loops are off or unsupported.
 
@@ -142,18 +222,7 @@ def kernel(susp, *, damper: bool, baumgarte: tuple[float, float] = (0.0, 0.0)):
     joints, cuts = parts
     model = susp.model
     p8 = model.frames[susp.frames["p8"]]
-    fm = force_model(susp)
-    forces = {
-        "slide_index": fm.slide_index,
-        "spring_rest_q": fm.spring_rest_q,
-        "ks": fm.ks,
-        "cs": fm.cs,
-        "kt": fm.kt,
-        "ct": fm.ct,
-        "y_free": fm.tyre_offset + fm.p8y_reference,
-        "rack_index": susp.joint_q["rack_s"],
-        "p8_reference_z": float(susp.chart.p8_reference[1]),
-    }
+    forces = _force_spec(susp)
     try:
         return _native.Kernel(
             joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),

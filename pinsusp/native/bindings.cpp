@@ -194,6 +194,25 @@ namespace pinsusp_native
         return result(r);
       }
 
+      // Sweeper.run's continuation from target k0 (kernel.hpp, Solver::sweep) into the given
+      // C-contiguous float64 arrays, in place.  Returns (status, next, sign0).
+      py::tuple sweep(
+        const RowMatrixXd & targets, int k0, const VectorXd & q_start, int sign0, int joint_id,
+        double mass_g, double tol, double max_step, Eigen::Ref<RowMatrixXd> q,
+        Eigen::Ref<RowMatrixXd> pose, Eigen::Ref<RowMatrixXd> jacobian, Eigen::Ref<RowMatrixXd> x,
+        Eigen::Ref<VectorXd> rate)
+      {
+        SweepStop stop;
+        {
+          py::gil_scoped_release release;
+          Solver solver(*model_);
+          SweepRows rows{q, pose, jacobian, x, rate};
+          stop = solver.sweep(
+            targets, k0, q_start, sign0, SweepSpec{joint_id, mass_g, tol, max_step}, rows);
+        }
+        return py::make_tuple(stop.status, stop.next, stop.sign0);
+      }
+
     private:
       static py::tuple result(const RunResult & r)
       {
@@ -332,6 +351,10 @@ PYBIND11_MODULE(_native, m)
     py::arg("KINEMATICS") = static_cast<int>(pinsusp_native::KINEMATICS),
     py::arg("ACTUATOR_SINGULAR") = static_cast<int>(pinsusp_native::ACTUATOR_SINGULAR),
     py::arg("NO_INDEPENDENT_PAIR") = static_cast<int>(pinsusp_native::NO_INDEPENDENT_PAIR));
+  m.attr("SWEEP") = py::dict(
+    py::arg("DONE") = static_cast<int>(pinsusp_native::SWEEP_DONE),
+    py::arg("ROBUST") = static_cast<int>(pinsusp_native::SWEEP_ROBUST),
+    py::arg("SINGULAR") = static_cast<int>(pinsusp_native::SWEEP_SINGULAR));
   // the Pinocchio headers this was compiled against (the library is linked by soname)
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
   py::class_<PyKernel>(m, "Kernel")
@@ -367,5 +390,10 @@ PYBIND11_MODULE(_native, m)
     .def(
       "run_actuator", &PyKernel::run_actuator, py::arg("x0"), py::arg("n_steps"), py::arg("dt"),
       py::arg("every"), py::arg("tol"), py::arg("min_singular_value"),
-      py::arg("switch_ratio") = 0.0, py::arg("first_step") = 0);
+      py::arg("switch_ratio") = 0.0, py::arg("first_step") = 0)
+    .def(
+      "sweep", &PyKernel::sweep, py::arg("targets"), py::arg("k0"), py::arg("q_start"),
+      py::arg("sign0"), py::arg("joint_id"), py::arg("mass_g"), py::arg("tol"),
+      py::arg("max_step"), py::arg("q").noconvert(), py::arg("pose").noconvert(),
+      py::arg("jacobian").noconvert(), py::arg("x").noconvert(), py::arg("rate").noconvert());
 }

@@ -269,6 +269,43 @@ namespace pinsusp_native
     double sigma_ref = 0.0; // partitioned: sigma_min(A) when (i, j) was chosen
   };
 
+  // ---- K&C sweep (sweep.cpp): the continuation of pinsusp.analysis.sweeper.Sweeper.run ----
+  // The constants of one sweep: the knuckle joint whose pose and Jacobian are recorded, the
+  // rig's M g (N, the Python model's total mass times -g_z), the residual tolerance (m) and
+  // the largest target step the fast path takes (m).
+  struct SweepSpec
+  {
+    int joint_id = 1;
+    double mass_g = 0.0;
+    double tol = 1e-12;
+    double max_step = 0.01;
+  };
+
+  // Why Solver::sweep returned.
+  enum SweepStatus : int
+  {
+    SWEEP_DONE = 0,     // every target recorded
+    SWEEP_ROBUST = 1,   // the fast path failed at `next`: Python solves it and calls again
+    SWEEP_SINGULAR = 2, // the closure system is singular at the given start point `next`
+  };
+
+  struct SweepStop
+  {
+    int status = SWEEP_DONE;
+    int next = 0;  // first target not recorded
+    int sign0 = 0; // sign of det A at the sweep's first point (+1 / -1)
+  };
+
+  // The rows Solver::sweep writes (views of Python's arrays, one row per target):
+  // q (n x nq), knuckle pose (n x 16: the 4 x 4 homogeneous matrix, row-major), its
+  // LOCAL_WORLD_ALIGNED joint Jacobian (n x 6 nv: 6 x nv row-major), J_q_theta
+  // (n x 2 nv: nv x 2 row-major, columns d/ds and d/dy) and the rig's wheel rate (n, N/m).
+  struct SweepRows
+  {
+    Eigen::Ref<RowMatrixXd> q, pose, jacobian, x;
+    Eigen::Ref<VectorXd> rate;
+  };
+
   // The algorithms on one model with their own workspace.  Not thread safe itself: use one
   // Solver per thread (they are cheap: one pin::Data).
   class Solver
@@ -316,7 +353,21 @@ namespace pinsusp_native
       const VectorXd & x0, int n_steps, double dt, int every, double tol,
       double min_singular_value, double switch_ratio, long first_step = 0);
 
+    // ---- K&C sweep (sweep.cpp) -----------------------------------------------------------
+    // Records target k0 at q_start (a point on the manifold at that target) and continues
+    // through targets k0 + 1 .. n - 1 (n x 2 of (s, y), m) as Sweeper.run: second-order
+    // predictor from the recorded J_q_theta of the two previous points, at most 4 residual
+    // evaluations (3 Newton steps) to spec.tol, the LU of A = d[cuts; rack; z_p8]/dv with the
+    // fold check sign(det A) == sign0 (sign0 = 0: taken at k0).  Stops at the first target
+    // the fast path cannot take (SWEEP_ROBUST): rows before `next` are written.
+    SweepStop sweep(
+      const RowMatrixXd & targets, int k0, const VectorXd & q_start, int sign0,
+      const SweepSpec & spec, SweepRows & out);
+
   private:
+    void sweep_record(
+      int k, const VectorXd & q, const Eigen::PartialPivLU<MatrixXd> & lu,
+      const SweepSpec & spec, SweepRows & out);
     void drift(const VectorXd & q, const VectorXd & v, VectorXd & out, bool p8_row);
     void partition_system(
       const VectorXd & q, int i, int j, const Eigen::Vector2d & theta, VectorXd & r,

@@ -1,0 +1,395 @@
+"""The K&C sweeps' continuation: warm-started closed-loop kinematics along (s, y) targets.
+
+:class:`Sweeper` is the hot loop of :func:`pinsusp.analysis.kc.run_kc`: a
+second-order predictor from the last two points' J_q_theta, at most three Newton
+steps on the square closure system A = d[cuts; rack; z_p8]/dv to the tolerance,
+a fold check (the sign of det A from its LU factors must stay that of the
+first point) and, where that fast path fails, the robust solve
+(:func:`pinsusp.model.kinematics.solve`).  Every point records q, the knuckle
+pose and joint Jacobian, x = J_q_theta and the rig's wheel rate
+(:func:`rig_wheel_rates`, from the same LU factors).
+
+A sweep of two or more points runs the fast path in the C++ kernel
+(``Kernel.sweep``, ``pinsusp/native/sweep.cpp``) when the extension is built and
+``PINSUSP_NATIVE`` is not ``0`` (:func:`pinsusp.native.enabled`): the same
+predictor, iterations, fold check and records; where it fails at a point the
+kernel returns, this module runs the robust solve there exactly as the Python
+loop does and calls the kernel again from the solved point, so both paths give
+the same points (tests/test_native_sweep.py).  A native model of the
+suspension is built once per :class:`Sweeper` (about 0.15 ms), at its first
+such sweep.  Otherwise, and for single points, the Python loop runs.
+
+Units: SI (m, rad, N/m).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pinsusp import native
+from pinsusp.analysis.kc_metrics import KCConstants
+from pinsusp.errors import UnreachableError
+from pinsusp.model import kinematics
+from pinsusp.model.forces import force_model
+
+__all__ = ["Sweeper", "rig_wheel_rates"]
+
+
+@dataclass
+class _Raw:
+    """Per-point data of a sweep: q, knuckle pose (4 x 4), its joint Jacobian, J_q_theta."""
+
+    q: np.ndarray
+    pose: np.ndarray
+    jacobian: np.ndarray
+    x: np.ndarray
+    rate: np.ndarray | None = None
+
+    @property
+    def rot(self) -> np.ndarray:
+        """Knuckle rotations, N x 3 x 3."""
+        return self.pose[:, :3, :3]
+
+    @property
+    def trans(self) -> np.ndarray:
+        """Knuckle joint positions, N x 3 (m)."""
+        return self.pose[:, :3, 3]
+
+    @property
+    def twist(self) -> np.ndarray:
+        """Knuckle twist per unit (s', y'), N x 6 x 2."""
+        return self.jacobian @ self.x
+
+
+class Sweeper:
+    """Warm-started closed-loop kinematics along a path of (s, y) targets.
+
+    Holds preallocated work arrays and bound Pinocchio functions for one
+    suspension and workspace: the hot loop of :func:`run_kc`.
+
+    Args:
+        susp: the suspension.
+        data: its workspace (used exclusively while sweeping).
+        constants: its :func:`kc_constants`.
+        tol: residual tolerance |[eta; s - s*; y - y*]| (m).
+        max_step: largest distance between consecutive targets solved by the
+            fast path (m); larger gaps use :func:`pinsusp.model.kinematics.solve`.
+    """
+
+    def __init__(
+        self, susp, data, constants: KCConstants, *, tol: float = 1e-12, max_step: float = 0.01
+    ) -> None:
+        from scipy.linalg.lapack import dgetrf, dgetrs
+
+        self.susp, self.data, self.c = susp, data, constants
+        self.tol, self.max_step = tol, max_step
+        self._pin, self._dgetrf, self._dgetrs, self._kin = pin, dgetrf, dgetrs, kinematics
+        self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        model = susp.model
+        self.nc, self.nv = susp.n_constraints, model.nv
+        self.a = np.zeros((self.nv, self.nv))
+        self.r = np.empty(self.nv)
+        # unit right-hand sides for ds and dy: solved one vector at a time (a
+        # multi-column dgetrs goes through OpenBLAS threads, ~1 ms with a busy core)
+        self.e_s = np.zeros(self.nv)
+        self.e_s[self.nc] = 1.0
+        self.e_y = np.zeros(self.nv)
+        self.e_y[self.nc + 1] = 1.0
+        self.euclidean = model.nq == model.nv and all(
+            j.shortname() in _EUCLIDEAN for j in list(model.joints)[1:]
+        )
+        #: evaluate(q, s, y) -> |r|: fills the residual ``r`` and ``a`` = d r / dv at q.
+        self.evaluate = self._make_evaluate()
+        #: workspace of the rig's wheel rate (:meth:`_make_rig_rate`).
+        self.rig_data = model.createData()
+        self._rig_rate = self._make_rig_rate()
+        #: the rig's M g (N): every body's mass, as the Python rate sums it
+        self._mass_g = sum(i.mass for i in model.inertias) * -float(model.gravity.linear[2])
+        self._native = None  # the C++ kernel: built at the first sweep of 2+ points
+
+    def _make_evaluate(self):
+        """The closure-system evaluation with every lookup bound once (the hot path)."""
+        pin, lwa = self._pin, self._lwa
+        susp, model, pd = self.susp, self.susp.model, self.data.pin
+        pairs = list(zip(susp.constraint_list, self.data.constraint_data_list, strict=True))
+        cuts = [
+            (slice(3 * k, 3 * k + 3), cd) for k, cd in enumerate(self.data.constraint_data_list)
+        ]
+        cms, cds = susp.constraint_models, self.data.constraint_datas
+        a, r, nc = self.a, self.r, self.nc
+        a[nc, self.c.rack_index] = 1.0  # the rack row is constant
+        fid = susp.frames["p8"]
+        i_s = self.c.rack_index
+        y_ref = float(susp.chart.p8_reference[1])
+        joint_jacobians, constraints_jacobian = (
+            pin.computeJointJacobians,
+            pin.getConstraintsJacobian,
+        )
+        frame_jacobian, frame_placement = pin.getFrameJacobian, pin.updateFramePlacement
+        negative, sqrt = np.negative, math.sqrt
+
+        def evaluate(q: np.ndarray, s: float, y: float) -> float:
+            """Fill the residual r and A = d r / dv at q; return |r| (m)."""
+            joint_jacobians(model, pd, q)
+            for cm, cd in pairs:
+                cm.calc(model, pd, cd)
+            a[:nc] = constraints_jacobian(model, pd, cms, cds)
+            a[nc + 1] = frame_jacobian(model, pd, fid, lwa)[2]
+            for sl, cd in cuts:
+                negative(cd.c1Mc2.translation, out=r[sl])
+            r[nc] = q[i_s] - s
+            r[nc + 1] = frame_placement(model, pd, fid).translation[2] - y_ref - y
+            return sqrt(r @ r)
+
+        return evaluate
+
+    @staticmethod
+    def _det_sign(lu: np.ndarray, piv: np.ndarray) -> bool:
+        """Sign of det A from its LU factors (True: positive): a flip marks a fold."""
+        odd = False
+        for i, p in enumerate(piv.tolist()):
+            if p != i:
+                odd = not odd
+        for v in lu.diagonal().tolist():
+            if v < 0.0:
+                odd = not odd
+        return not odd
+
+    def _factor(self):
+        lu, piv, info = self._dgetrf(self.a)
+        return (lu, piv) if info == 0 else None
+
+    def _record(self, k: int, q: np.ndarray, lu, piv, raw: _Raw) -> np.ndarray:
+        """Store pose, twist and J_q_theta at q (the evaluated point); return J_q_theta."""
+        x = raw.x[k]
+        dgetrs = self._dgetrs
+        x[:, 0] = dgetrs(lu, piv, self.e_s)[0]
+        x[:, 1] = dgetrs(lu, piv, self.e_y)[0]
+        model, pd, jid = self.susp.model, self.data.pin, self.c.joint_id
+        raw.q[k] = q
+        raw.pose[k] = pd.oMi[jid].homogeneous
+        raw.jacobian[k] = self._pin.getJointJacobian(model, pd, jid, self._lwa)
+        raw.rate[k] = self._rig_rate(q, x[:, 1], lu, piv)
+        return x
+
+    def _make_rig_rate(self):
+        """The rig's wheel rate from the sweep's own LU factors (see :func:`rig_wheel_rates`).
+
+        The multipliers solve A^T mu = -grad V with the sweep's closure matrix A, whose cut
+        rows are in each cut's side-1 frame: mu_world = R_c1 mu (contracted with a tangent x,
+        the frame's rotation adds nothing on the manifold).
+        """
+        pin, susp = self._pin, self.susp
+        model, pr, lwa = susp.model, self.rig_data, self._lwa
+        fm = force_model(susp)
+        i, ks, rest = fm.slide_index, fm.ks, fm.spring_rest_q
+        cuts = [
+            (slice(3 * k, 3 * k + 3), fa, fb, cd)
+            for k, ((fa, fb), cd) in enumerate(
+                zip(susp.cut_frames, self.data.constraint_data_list, strict=True)
+            )
+        ]
+        f8, row_y = susp.frames["p8"], self.nc + 1
+        mass_g = sum(inertia.mass for inertia in model.inertias) * -float(model.gravity.linear[2])
+        zero = np.zeros(self.nv)
+        dgetrs = self._dgetrs
+        gravity, fk = pin.computeGeneralizedGravity, pin.forwardKinematics
+        acc, com = pin.getFrameClassicalAcceleration, pin.centerOfMass
+
+        def rate(q: np.ndarray, x: np.ndarray, lu, piv) -> float:
+            grad = gravity(model, pr, q).copy()
+            grad[i] += ks * (q[i] - rest)
+            mu = dgetrs(lu, piv, -grad, trans=1)[0]
+            fk(model, pr, q, x, zero)
+            curv = ks * x[i] * x[i] + mu[row_y] * acc(model, pr, f8, lwa).linear[2]
+            for sl, fa, fb, cd in cuts:
+                da = acc(model, pr, fa, lwa).linear - acc(model, pr, fb, lwa).linear
+                curv += float((cd.oMc1.rotation @ mu[sl]) @ da)
+            com(model, pr, q, x, zero)
+            return curv + mass_g * float(pr.acom[0][2])
+
+        return rate
+
+    def _robust(self, q, s, y):
+        q = self._kin.solve(self.susp, self.data, s, y, q)
+        self.evaluate(q, s, y)
+        f = self._factor()
+        if f is None:  # pragma: no cover - kin.solve returned a regular point
+            raise UnreachableError(
+                f"singular closure system at (s, y) = ({s:g}, {y:g}) m", s=s, y=y
+            )
+        return q, f
+
+    def _native_kernel(self):
+        """The suspension's C++ kernel for the sweeps (built at the first call), or None."""
+        if self._native is None:
+            self._native = native.sweep_kernel(self.susp) or False
+        return self._native or None
+
+    def _run_native(self, targets: np.ndarray, q0: np.ndarray, raw: _Raw) -> _Raw:
+        """:meth:`run` through the kernel: its fast path, the robust solves here.
+
+        The kernel records from the point it is given and continues until a target
+        its fast path cannot take; that target is solved by
+        :func:`pinsusp.model.kinematics.solve` from the previous point (as the Python
+        loop does) and the kernel continues from it.
+        """
+        kern, n = self._native, len(targets)
+        rows = (
+            raw.q,
+            raw.pose.reshape(n, 16),
+            raw.jacobian.reshape(n, -1),
+            raw.x.reshape(n, -1),
+            raw.rate,
+        )
+        s, y = targets[0]
+        q = self._kin.solve(self.susp, self.data, s, y, q0)
+        k, sign0 = 0, 0
+        while True:
+            status, k_next, sign0 = native.sweep(
+                kern, targets, k, q, sign0, joint_id=self.c.joint_id, mass_g=self._mass_g,
+                tol=self.tol, max_step=self.max_step, rows=rows,
+            )  # fmt: skip
+            if status == "done":
+                return raw
+            s, y = targets[k_next]
+            if status == "singular":  # pragma: no cover - kin.solve returned a regular point
+                raise UnreachableError(
+                    f"singular closure system at (s, y) = ({s:g}, {y:g}) m", s=s, y=y
+                )
+            k = k_next
+            q = self._kin.solve(self.susp, self.data, s, y, raw.q[k - 1].copy())
+
+    def run(self, targets: np.ndarray, q0: np.ndarray) -> _Raw:
+        """Solve every target in order, continuing from ``q0``.
+
+        Args:
+            targets: N x 2 array of (s, y) (m).
+            q0: a configuration on the manifold to start from.
+
+        Returns:
+            The raw poses (q, knuckle rotation, translation, twist, J_q_theta).
+
+        Raises:
+            UnreachableError: a target cannot be reached on the branch.
+        """
+        targets = np.asarray(targets, dtype=float)
+        n = len(targets)
+        nq, nv = self.susp.model.nq, self.nv
+        raw = _Raw(
+            np.empty((n, nq)),
+            np.empty((n, 4, 4)),
+            np.empty((n, 6, nv)),
+            np.empty((n, nv, 2)),
+            np.empty(n),
+        )
+        if n > 1 and self._native_kernel() is not None:
+            return self._run_native(targets, np.array(q0, dtype=float), raw)
+        s0, y0 = targets[0]
+        q, (lu, piv) = self._robust(np.array(q0, dtype=float), s0, y0)
+        sign0 = self._det_sign(lu, piv)
+        x = self._record(0, q, lu, piv, raw)
+        x_prev, h_prev = None, 0.0
+        evaluate, tol, integrate = self.evaluate, self.tol, self._pin.integrate
+        dgetrs = self._dgetrs
+        model, euclid = self.susp.model, self.euclidean
+        for k in range(1, n):
+            s, y = targets[k]
+            d = targets[k] - targets[k - 1]
+            h = math.hypot(d[0], d[1])
+            ok = False
+            if h <= self.max_step:
+                dq = x @ d
+                if x_prev is not None and h_prev > 0.0:
+                    dq += (0.5 * h / h_prev) * ((x - x_prev) @ d)
+                qn = q + dq if euclid else integrate(model, q, dq)
+                for _ in range(4):
+                    if evaluate(qn, s, y) < tol:
+                        f = self._factor()
+                        ok = f is not None and self._det_sign(*f) == sign0
+                        break
+                    f = self._factor()
+                    if f is None:
+                        break
+                    step = -dgetrs(f[0], f[1], self.r)[0]
+                    qn = qn + step if euclid else integrate(model, qn, step)
+            if not ok:
+                qn, f = self._robust(q, s, y)
+            q = qn
+            x_prev, h_prev = x, h
+            x = self._record(k, q, f[0], f[1], raw)
+        return raw
+
+
+_EUCLIDEAN = (
+    "JointModelRX",
+    "JointModelRY",
+    "JointModelRZ",
+    "JointModelRevoluteUnaligned",
+    "JointModelPX",
+    "JointModelPY",
+    "JointModelPZ",
+    "JointModelPrismaticUnaligned",
+)
+
+
+def rig_wheel_rates(susp, qs: np.ndarray, xs: np.ndarray, work=None) -> np.ndarray:
+    """A K&C rig's tangent wheel rate at points of an ideal-joint sweep (N/m).
+
+    The rig holds the contact point p8 at travel y (rack held, tyre removed) with a
+    vertical force F_z; its rate dF_z/dy = x^T L x, x = dq/dy on the manifold and
+    L = hess V + sum_i mu_i hess g_i the Lagrangian's Hessian, with
+    A^T mu = -grad V (A = d[closures (world); rack; z_p8]/dq, square).  The
+    curvature terms come from second-order kinematics at velocity x and zero
+    acceleration: x^T hess p x is the point's classical acceleration, x^T hess
+    V_grav x = M g (z of the COM acceleration).
+
+    Args:
+        susp: an ideal-joint suspension (no bushings).
+        qs: N x nq configurations on the manifold.
+        xs: N x nv: dq/dy at fixed rack at each point.
+        work: a ``pin.Data`` to use (default: a new one).
+
+    Returns:
+        N rates (N/m).
+    """
+    model = susp.model
+    pd = model.createData() if work is None else work
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    fm = force_model(susp)
+    i, ks = fm.slide_index, fm.ks
+    frames = [f for pair in susp.cut_frames for f in pair]
+    f8 = susp.frames["p8"]
+    nc, nv = susp.n_constraints, model.nv
+    irack = susp.joint_q["rack_s"]
+    mass = sum(inertia.mass for inertia in model.inertias)
+    g = -float(model.gravity.linear[2])
+    zero = np.zeros(nv)
+    a = np.zeros((nv, nv))
+    out = np.empty(len(qs))
+    for k, (q, x) in enumerate(zip(qs, xs, strict=True)):
+        pin.computeJointJacobians(model, pd, q)
+        for n in range(len(frames) // 2):
+            ja = pin.getFrameJacobian(model, pd, frames[2 * n], lwa)[:3]
+            jb = pin.getFrameJacobian(model, pd, frames[2 * n + 1], lwa)[:3]
+            a[3 * n : 3 * n + 3] = ja - jb
+        a[nc] = 0.0
+        a[nc, irack] = 1.0
+        a[nc + 1] = pin.getFrameJacobian(model, pd, f8, lwa)[2]
+        grad = pin.computeGeneralizedGravity(model, pd, q).copy()
+        grad[i] += ks * (q[i] - fm.spring_rest_q)
+        mu = np.linalg.solve(a.T, -grad)
+        pin.forwardKinematics(model, pd, q, x, zero)
+        acc = [pin.getFrameClassicalAcceleration(model, pd, f, lwa).linear for f in frames]
+        curv = sum(
+            float(mu[3 * n : 3 * n + 3] @ (acc[2 * n] - acc[2 * n + 1]))
+            for n in range(len(frames) // 2)
+        )
+        curv += float(mu[nc + 1]) * pin.getFrameClassicalAcceleration(model, pd, f8, lwa).linear[2]
+        pin.centerOfMass(model, pd, q, x, zero)
+        out[k] = ks * x[i] * x[i] + mass * g * float(pd.acom[0][2]) + curv
+    return out
