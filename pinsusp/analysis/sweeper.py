@@ -9,15 +9,17 @@ first point) and, where that fast path fails, the robust solve
 pose and joint Jacobian, x = J_q_theta and the rig's wheel rate
 (:func:`rig_wheel_rates`, from the same LU factors).
 
-A sweep of two or more points runs the fast path in the C++ kernel
-(``Kernel.sweep``, ``pinsusp/native/sweep.cpp``) when the extension is built and
-``PINSUSP_NATIVE`` is not ``0`` (:func:`pinsusp.native.enabled`): the same
-predictor, iterations, fold check and records; where it fails at a point the
-kernel returns, this module runs the robust solve there exactly as the Python
-loop does and calls the kernel again from the solved point, so both paths give
-the same points (tests/test_native_sweep.py).  A native model of the
-suspension is built once per :class:`Sweeper` (about 0.15 ms), at its first
-such sweep.  Otherwise, and for single points, the Python loop runs.
+The fast path runs in the C++ kernel (``Kernel.sweep``,
+``pinsusp/native/sweep.cpp``) when the extension is built and ``PINSUSP_NATIVE``
+is not ``0`` (:func:`pinsusp.native.enabled`): the same predictor, iterations,
+fold check and records; where it fails at a point the kernel returns, this
+module runs the robust solve there exactly as the Python loop does and calls
+the kernel again from the solved point, so both paths give the same points
+(tests/test_native_sweep.py).  The kernel's model is built from the Python
+``pin.Model`` once per :class:`Sweeper` (about 0.15 ms), at its first run, so
+it matches a variant updated in place; the model is immutable and each run has
+its own workspace.  Otherwise (no extension, ``PINSUSP_NATIVE=0``, a model the
+kernel does not rebuild) the Python loop runs.
 
 Units: SI (m, rad, N/m).
 """
@@ -109,7 +111,7 @@ class Sweeper:
         self._rig_rate = self._make_rig_rate()
         #: the rig's M g (N): every body's mass, as the Python rate sums it
         self._mass_g = sum(i.mass for i in model.inertias) * -float(model.gravity.linear[2])
-        self._native = None  # the C++ kernel: built at the first sweep of 2+ points
+        self._native = None  # the C++ kernel: built at the first run
 
     def _make_evaluate(self):
         """The closure-system evaluation with every lookup bound once (the hot path)."""
@@ -287,7 +289,7 @@ class Sweeper:
             np.empty((n, nv, 2)),
             np.empty(n),
         )
-        if n > 1 and self._native_kernel() is not None:
+        if self._native_kernel() is not None:
             return self._run_native(targets, np.array(q0, dtype=float), raw)
         s0, y0 = targets[0]
         q, (lu, piv) = self._robust(np.array(q0, dtype=float), s0, y0)
