@@ -21,8 +21,7 @@ from pinsusp.analysis import kc
 from pinsusp.analysis.sweeper import Sweeper
 from pinsusp.errors import UnreachableError
 from pinsusp.model import kinematics
-from pinsusp.study.coords import model_document
-from pinsusp.study.evaluate import CornerEvaluator, KCSettings
+from pinsusp.study.evaluate import KCSettings
 from pinsusp.study.tolerance import StudySpec, prepare
 
 Q_ATOL = 1e-12  # joint coordinates (m, rad)
@@ -125,11 +124,9 @@ def test_native_study_variant_equals_python(monkeypatch):
 
 def test_native_dwb_variant_with_large_offsets_equals_python(monkeypatch):
     """A DWB variant with ±3 mm offsets on every coordinate agrees (tolerances as above)."""
-    doc, where = model_document("double_wishbone")
     spec = StudySpec(model="double_wishbone", tolerances=[("all", "±3mm")], samples=2,
                      settings=KCSettings(steps=31))  # fmt: skip
-    ev, coords, _, x = prepare(spec)
-    ev = CornerEvaluator(doc, tuple(coords), KCSettings(steps=31), where)
+    ev, _, _, x = prepare(spec)
     a, b, _ = _both(monkeypatch, lambda: ev.kc(x[1]))
     _same_result(a, b)
 
@@ -159,18 +156,22 @@ def test_native_sweep_with_robust_fallbacks_equals_python(monkeypatch, name):
     _same_raw(a, b)
 
 
-def test_native_rack_sweep_with_steps_beyond_newton_equals_python(monkeypatch, mps):
-    """Rack steps of 25 mm with max_step 0.1 m: Newton may fail in 3 steps; same points.
+def test_native_rack_sweep_where_newton_fails_equals_python(monkeypatch, dwb):
+    """DWB rack steps of 50 mm with max_step 1 m: the fast path is tried and fails.
 
-    Whether the fast path converges or falls back, both paths take the same decision and
-    record the same raw outputs (as above).
+    Three Newton steps from the predictor do not reach the tolerance (or the fold check
+    refuses the point) at the second target; both paths fall back to the robust solve there
+    and record the same raw outputs (as above).
     """
-    data = pinsusp.create_data(mps)
-    c = kc.kc_constants(mps)
-    q0 = pin_neutral(mps)
-    s0, y0 = kinematics.actuators(mps, data, q0)
-    targets = np.column_stack([np.linspace(-0.05, 0.05, 5), np.full(5, y0)])
-    a, b, _ = _both(monkeypatch, lambda: Sweeper(mps, data, c, max_step=0.1).run(targets, q0))
+    data = pinsusp.create_data(dwb)
+    c = kc.kc_constants(dwb)
+    q0 = pin_neutral(dwb)
+    _, y0 = kinematics.actuators(dwb, data, q0)
+    targets = np.column_stack([np.linspace(-0.05, 0.05, 3), np.full(3, y0)])
+    a, b, statuses = _both(
+        monkeypatch, lambda: Sweeper(dwb, data, c, max_step=1.0).run(targets, q0)
+    )
+    assert statuses == ["robust", "done"]
     _same_raw(a, b)
 
 
