@@ -12,7 +12,10 @@
 //   - the same with two joint coordinates instead of (s, y), chosen again when the
 //     conditioning drops (pinsusp.dynamics.partition);
 //   - one-call right-hand side and projection for scipy's adaptive integrator, and the
-//     checks of recorded states (residuals, energy, placements).
+//     checks of recorded states (residuals, energy, placements);
+//   - the K&C sweep's continuation (sweep.cpp, pinsusp.analysis.sweeper.Sweeper.run):
+//     predictor, Newton, fold check and the records of every point (pose, Jacobian,
+//     J_q_theta, the rig's wheel rate); the robust solves stay in Python.
 // The model is rebuilt here joint by joint (same order, so the same idx_q) from the arrays
 // that pinsusp.native extracts from the Python pin.Model (model.cpp): any number of 1-DOF
 // joints with nq = nv (q lives in R^nv); configuration space takes any mobility, the actuator
