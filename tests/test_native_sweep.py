@@ -193,11 +193,9 @@ def test_native_rig_rate_is_the_derivative_of_the_rig_force(monkeypatch, susp):
     """The kernel's wheel rate equals d(pad force)/dy by central differences (rtol 1e-5).
 
     The pad force is dV/dy (gravity + spring, tyre removed) along the manifold at fixed rack
-    (:func:`tests.test_kc._pad_force`, an independent computation from the static
-    equilibrium's reduced forces); h = 1e-5 m, at 3 points of a native travel sweep.
+    (:func:`_pad_force`, an independent computation from the static equilibrium's reduced
+    forces); h = 1e-5 m, at 3 points of a native travel sweep.
     """
-    from tests.test_kc import H, _pad_force
-
     monkeypatch.delenv("PINSUSP_NATIVE", raising=False)
     data = pinsusp.create_data(susp)
     res = kc.run_kc(susp, travel=(-0.06, 0.06), steps=7, data=data)
@@ -222,6 +220,25 @@ def test_kernel_sweep_refuses_arrays_of_the_wrong_shape(monkeypatch, mps):
     with pytest.raises(ValueError, match="wrong shape"):
         native.sweep(kern, targets, 0, np.zeros(nq), 0, joint_id=1, mass_g=0.0, tol=1e-12,
                      max_step=0.01, rows=rows)  # fmt: skip
+
+
+H = 1e-5  # central-difference step (m)
+
+
+def _pad_force(susp, data, q):
+    """The vertical force at p8 that holds the wheel, tyre removed: -dV/dy on the manifold (N).
+
+    The reduced force of the static equilibrium
+    (:func:`pinsusp.analysis.equilibrium.reduced_forces`) minus the tyre's part (as
+    tests/test_kc.py), independent of the sweep's rate.
+    """
+    from pinsusp.analysis.equilibrium import reduced_forces
+    from pinsusp.model.forces import force_model
+
+    fm = force_model(susp)
+    _, f_y = reduced_forces(susp, data, q)
+    _, y = kinematics.actuators(susp, data, q)
+    return f_y - fm.kt * (y - fm.tyre_offset)
 
 
 def pin_neutral(susp) -> np.ndarray:
