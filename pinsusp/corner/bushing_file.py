@@ -43,6 +43,7 @@ from __future__ import annotations
 import numpy as np
 
 from pinsusp.corner import geometry as geo
+from pinsusp.corner.hardpoint_reader import to0
 
 __all__ = ["BUSHING_HARDPOINTS", "BUSHING_KEYS", "read_bushings"]
 
@@ -65,10 +66,6 @@ _NOT_BUSHABLE = {
     "lower_arm_pivot": "give bushings.lower_arm_front and lower_arm_rear (two on the hinge axis)",
     "upper_arm_pivot": "give bushings.upper_arm_front and upper_arm_rear (two on the hinge axis)",
 }
-
-
-def _to0(v: np.ndarray) -> np.ndarray:
-    return np.array([v[1], v[2], v[0]], dtype=float)
 
 
 def _six(rd, key: str, default_zero: bool) -> np.ndarray:
@@ -177,7 +174,7 @@ def read_bushings(rd, kind: str, iso: dict, origin: np.ndarray, axes0: dict) -> 
             point_iso = iso[hp_key]
             hinge = axes0["lower_arm" if mount == "lower_arm" else "upper_arm"]
             pivot_key = "lower_arm_pivot" if mount == "lower_arm" else "upper_arm_pivot"
-            rel = _to0(point_iso - iso[pivot_key])
+            rel = to0(point_iso - iso[pivot_key])
             off = float(np.linalg.norm(rel - float(rel @ np.asarray(hinge)) * np.asarray(hinge)))
             if off > 1e-4:
                 raise rd.fail(
@@ -198,7 +195,7 @@ def read_bushings(rd, kind: str, iso: dict, origin: np.ndarray, axes0: dict) -> 
             geo.Bushing(
                 name=name,
                 mount=mount,
-                point=tuple(float(x) for x in _to0(point_iso - origin)),
+                point=tuple(float(x) for x in to0(point_iso - origin)),
                 axes=tuple(tuple(float(x) for x in a) for a in axes),
                 stiffness=tuple(float(x) for x in k),
                 damping=tuple(float(x) for x in c),

@@ -19,6 +19,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pinsusp.corner import report
+from pinsusp.corner.assembly import (
+    Linkage,
+    Vec3,
+    assemble_linkage,
+    chain_axes,
+    default_com,
+    wheel_points,
+    wheel_spin_axis,
+)
 from pinsusp.corner.params import (
     DoubleWishboneParams,
     MacPhersonParams,
@@ -27,6 +36,7 @@ from pinsusp.corner.params import (
 )
 
 __all__ = [
+    "BODY_NAMES",
     "BUSHING_MOUNTS",
     "HARDPOINT_NAMES",
     "Body",
@@ -34,11 +44,12 @@ __all__ = [
     "ForceElements",
     "SuspensionGeometry",
     "Vec3",
+    "assemble",
     "bushing_axes",
+    "chain_axes",
     "from_report",
+    "spring_mount_length",
 ]
-
-Vec3 = tuple[float, float, float]
 
 #: Hardpoint names per kind (design pose, frame {0}).
 HARDPOINT_NAMES = {
@@ -219,60 +230,124 @@ class SuspensionGeometry:
         return np.array(self.hardpoints[name])
 
 
-def chain_axes(spin_axis) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Axes of a 3-revolute ball-joint chain whose last axis is ``spin_axis``.
+#: Bodies of each kind's open tree (a hardpoint file lists the same).
+BODY_NAMES = {
+    "macpherson": ("lower_arm", "knuckle", "wheel", "tie_rod", "strut_tube"),
+    "double_wishbone": (
+        "lower_arm",
+        "upper_arm",
+        "knuckle",
+        "wheel",
+        "tie_rod",
+        "spring_leg_upper",
+        "spring_leg_lower",
+    ),
+}
 
-    The first two (tilt) axes are perpendicular to the spin axis and to each
-    other, [a1, a2, a3] right-handed; the chain R(a1) R(a2) R(a3) locks only when
-    the second angle reaches +-90 degrees, so the large rotation (spin) is free.
+
+def assemble(
+    kind: str,
+    linkage: Linkage,
+    *,
+    bodies: dict[str, Body],
+    forces: ForceElements,
+    p8_reference,
+    wheel_axis,
+    wheel_radius: float,
+    wheel_width: float = 0.2,
+    extras: dict | None = None,
+    bushings: tuple[Bushing, ...] = (),
+) -> SuspensionGeometry:
+    """The :class:`SuspensionGeometry` of an assembled linkage and its bodies and forces.
+
+    Args:
+        kind: ``"macpherson"`` or ``"double_wishbone"``.
+        linkage: from :func:`pinsusp.corner.assembly.assemble_linkage`.
+        bodies: every body of :data:`BODY_NAMES` (use
+            :func:`pinsusp.corner.assembly.default_com` for a centre of mass not given).
+        forces: the spring, damper and tyre.
+        p8_reference: the point the contact-point travel is measured from ({0}, m).
+        wheel_axis: unit wheel spin axis in {0}.
+        wheel_radius: R (m).
+        wheel_width: m (visual only).
+        extras: further data (e.g. a file's ``half_track``).
+        bushings: compliant chassis-side connections.
     """
-    a3 = _unit(spin_axis)
-    ref = np.array([0.0, 0.0, 1.0]) if abs(a3[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    a1 = _unit(np.cross(ref, a3))
-    a2 = np.cross(a3, a1)
-    return a1, a2, a3
-
-
-def _knuckle_bodies(p: SuspensionParams, hp: dict, x2: np.ndarray) -> Body:
-    """Knuckle + steering arm: mass split by length (docs/model.md#bodies)."""
-    lk = p.knuckle_length
-    l4 = float(np.linalg.norm(p.l4))
-    m_seg = p.m2 * lk / (lk + l4)
-    m_arm = p.m2 * l4 / (lk + l4)
-    c_seg = np.array(hp["p1"]) + 0.5 * lk * x2
-    c_arm = 0.5 * (np.array(hp["p3"]) + np.array(hp["p4"]))
-    com = (m_seg * c_seg + m_arm * c_arm) / p.m2
-    return Body.diagonal(p.m2, com, inertia_diag_in_frame0(p.inertia_knuckle))
+    hp = linkage.hardpoints
+    return SuspensionGeometry(
+        kind=kind,
+        hardpoints={n: _t(hp[n]) for n in HARDPOINT_NAMES[kind]},
+        axes=linkage.axes,
+        bodies=bodies,
+        forces=forces,
+        p8_reference=_t(p8_reference),
+        rack_axis=linkage.axes["rack"],
+        upper_arm_frame=linkage.upper_arm_frame,
+        wheel_axis=_t(wheel_axis),
+        wheel_width=wheel_width,
+        wheel_radius=wheel_radius,
+        extras={} if extras is None else extras,
+        bushings=bushings,
+    )
 
 
 def from_report(params: SuspensionParams) -> SuspensionGeometry:
     """Build the geometry of one of the report's suspensions.
 
     Solves the report's loop-closure equations at s = y = 0 on the report's
-    branch (:func:`pinsusp.corner.report.design_q`) and evaluates every hardpoint.
+    branch (:func:`pinsusp.corner.report.design_q`), evaluates the hardpoints a
+    hardpoint file gives and assembles them as a file is
+    (:func:`pinsusp.corner.assembly.assemble_linkage` and ``default_com``, :func:`assemble`).
 
     Args:
         params: :class:`MacPhersonParams` or :class:`DoubleWishboneParams`.
     """
-    qd = report.design_q(params)
-    pts = report.points(params, qd)
-    r2 = pts["R2"]
-    x2 = r2[:, 0]
-    y0 = np.array([0.0, 1.0, 0.0])
-    hp: dict[str, Vec3] = {"o1": _t(params.o1)}
-    for name in ("o2", "p1", "p3", "p4", "p5", "p6", "p8"):
-        hp[name] = _t(pts[name])
-    hp["wheel_centre"] = _t(pts["p8"] + params.wheel_radius * y0)
-    rod = _unit(pts["p4"] - pts["p5"])
-    a_t1 = y0
-    a_t2 = _unit(np.cross(rod, y0))  # = Ry(beta) Z0 for 0_4R = Ry(beta) Rz(gamma)
-    axes: dict[str, Vec3] = {
-        "lower_arm": (0.0, 0.0, 1.0),
-        "rack": _t(report.euler_xyz(params.rack_euler)[:, 0]),
-        "tie_rod_1": _t(a_t1),
-        "tie_rod_2": _t(a_t2),
-    }
-    fe = ForceElements(
+    if not isinstance(params, (MacPhersonParams, DoubleWishboneParams)):  # pragma: no cover
+        raise TypeError(type(params).__name__)
+    kind = params.kind
+    pts = report.points(params, report.design_q(params))
+    names = ("o2", "p1", "p3", "p4", "p5", "p6")
+    if kind == "double_wishbone":
+        names += ("p2", "p7")
+    points = {"o1": np.array(params.o1, dtype=float)}
+    points.update({n: pts[n] for n in names})
+    axis = wheel_spin_axis(0.0, 0.0)
+    points["p8"], points["wheel_centre"] = wheel_points(
+        axis, params.wheel_radius, contact=pts["p8"]
+    )
+    upper_axis = upper_ref = None
+    if kind == "double_wishbone":
+        points["o3"] = np.array(params.o3, dtype=float)
+        r1 = report.euler_xyz(params.upper_arm_euler)
+        upper_axis, upper_ref = r1[:, 2], r1[:, 0]
+    linkage = assemble_linkage(
+        kind,
+        points,
+        lower_arm_axis=(0.0, 0.0, 1.0),
+        rack_axis=report.euler_xyz(params.rack_euler)[:, 0],
+        dead_length=params.l7,
+        upper_arm_axis=upper_axis,
+        upper_arm_reference=upper_ref,
+    )
+    if kind == "macpherson":
+        masses = dict(lower_arm=params.m1, strut_tube=params.m3)
+        inertias = dict(lower_arm=params.inertia_lower_arm)
+    else:
+        masses = dict(
+            lower_arm=params.m1, upper_arm=params.m1,
+            spring_leg_upper=params.m6, spring_leg_lower=params.m3,
+        )  # fmt: skip
+        inertias = dict(lower_arm=params.inertia_arm, upper_arm=params.inertia_arm)
+    masses.update(knuckle=params.m2, wheel=params.m5, tie_rod=params.m4)
+    inertias.update(
+        knuckle=params.inertia_knuckle, wheel=params.inertia_wheel, tie_rod=params.inertia_tie_rod
+    )
+    bodies = {}
+    for b in BODY_NAMES[kind]:
+        com = default_com(kind, b, linkage.hardpoints, params.l7, masses[b])
+        diag = inertia_diag_in_frame0(inertias[b]) if b in inertias else (0.0, 0.0, 0.0)
+        bodies[b] = Body.diagonal(masses[b], com, diag)
+    forces = ForceElements(
         ks=params.ks,
         cs=params.cs,
         l0=params.l0,
@@ -282,72 +357,13 @@ def from_report(params: SuspensionParams) -> SuspensionGeometry:
         tyre_preload_mass=params.m5,
         g=params.g,
     )
-    tie_rod = Body.diagonal(
-        params.m4, 0.5 * (pts["p4"] + pts["p5"]), inertia_diag_in_frame0(params.inertia_tie_rod)
-    )
-    wheel = Body.diagonal(
-        params.m5, hp["wheel_centre"], inertia_diag_in_frame0(params.inertia_wheel)
-    )
-    knuckle = _knuckle_bodies(params, hp, x2)
-    if isinstance(params, MacPhersonParams):
-        hp["knuckle_top"] = _t(pts["knuckle_top"])
-        a1, a2, a3 = chain_axes(x2)
-        axes.update(
-            strut_tilt_a=_t(a1), strut_tilt_b=_t(a2), strut_spin=_t(a3), strut_slide=_t(-x2)
-        )
-        spring_mid = 0.5 * (pts["knuckle_top"] + np.array(params.o2))
-        bodies = {
-            "lower_arm": Body.diagonal(
-                params.m1,
-                0.5 * np.array(hp["p1"]),
-                inertia_diag_in_frame0(params.inertia_lower_arm),
-            ),
-            "strut_tube": Body.diagonal(params.m3, spring_mid),
-            "knuckle": knuckle,
-            "wheel": wheel,
-            "tie_rod": tie_rod,
-        }
-        upper = None
-    elif isinstance(params, DoubleWishboneParams):
-        hp["o3"] = _t(params.o3)
-        hp["p2"] = _t(pts["p2"])
-        hp["p7"] = _t(pts["p7"])
-        a1, a2, a3 = chain_axes(x2)
-        r1 = report.euler_xyz(params.upper_arm_euler)
-        u = _unit(np.array(params.o3) - pts["p7"])
-        axes.update(
-            knuckle_tilt_a=_t(a1),
-            knuckle_tilt_b=_t(a2),
-            knuckle_spin=_t(a3),
-            upper_arm=_t(r1[:, 2]),
-            leg_1=(1.0, 0.0, 0.0),
-            leg_2=_t(_unit(np.cross([1.0, 0.0, 0.0], u))),  # = Rx(delta1) Z0
-            leg_slide=_t(-u),
-        )
-        arm_i = inertia_diag_in_frame0(params.inertia_arm)
-        bodies = {
-            "lower_arm": Body.diagonal(params.m1, 0.5 * np.array(hp["p1"]), arm_i),
-            "knuckle": knuckle,
-            "wheel": wheel,
-            "upper_arm": Body.diagonal(params.m1, 0.5 * (pts["p2"] + np.array(params.o2)), arm_i),
-            "spring_leg_upper": Body.diagonal(
-                params.m6, 0.5 * (pts["p7"] + params.l7 * u + np.array(params.o3))
-            ),
-            "spring_leg_lower": Body.diagonal(params.m3, pts["p7"] + 0.5 * params.l7 * u),
-            "tie_rod": tie_rod,
-        }
-        upper = tuple(_t(row) for row in r1)
-    else:  # pragma: no cover - guarded by the type
-        raise TypeError(type(params).__name__)
-    return SuspensionGeometry(
-        kind=params.kind,
-        hardpoints=hp,
-        axes=axes,
+    return assemble(
+        kind,
+        linkage,
         bodies=bodies,
-        forces=fe,
-        p8_reference=_t(params.p8),
-        rack_axis=axes["rack"],
-        upper_arm_frame=upper,
+        forces=forces,
+        p8_reference=params.p8,
+        wheel_axis=axis,
         wheel_radius=params.wheel_radius,
     )
 
