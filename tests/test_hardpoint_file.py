@@ -109,6 +109,80 @@ def test_default_centres_of_mass_follow_model_md(name):
     np.testing.assert_allclose(geom.hardpoints["p3"], ref.hardpoints["p3"], rtol=0, atol=1e-12)
 
 
+def _iso(v) -> list[float]:
+    """A {0} vector as ISO 8855 (x = Z0, y = X0, z = Y0): the inverse of the file's permutation."""
+    return [float(v[2]), float(v[0]), float(v[1])]
+
+
+def _document_of(geom) -> dict:
+    """The hardpoint document of a registry geometry: its own design-pose values, exactly."""
+    keys = {
+        "macpherson": ("lower_arm_pivot", "lower_ball_joint", "strut_top", "tie_rod_inner",
+                       "tie_rod_outer", "steering_arm_root", "spindle_root"),
+        "double_wishbone": ("lower_arm_pivot", "lower_ball_joint", "upper_arm_pivot",
+                            "upper_ball_joint", "spring_top", "spring_lower", "tie_rod_inner",
+                            "tie_rod_outer", "steering_arm_root", "spindle_root"),
+    }[geom.kind]  # fmt: skip
+    internal = {
+        "lower_arm_pivot": "o1", "lower_ball_joint": "p1", "strut_top": "o2",
+        "upper_arm_pivot": "o2", "upper_ball_joint": "p2", "spring_top": "o3",
+        "spring_lower": "p7", "tie_rod_inner": "p5", "tie_rod_outer": "p4",
+        "steering_arm_root": "p3", "spindle_root": "p6",
+    }  # fmt: skip
+    fe = geom.forces
+    doc = {
+        "kind": geom.kind,
+        "hardpoints": {k: _iso(geom.hardpoints[internal[k]]) for k in keys},
+        "axes": {"lower_arm_hinge": _iso(geom.axes["lower_arm"]), "rack": _iso(geom.rack_axis)},
+        "wheel": {
+            "contact_point": _iso(geom.hardpoints["p8"]),
+            "radius": geom.wheel_radius,
+            "travel_reference": _iso(geom.p8_reference),
+        },
+        "spring": {
+            "stiffness": fe.ks,
+            "damping": fe.cs,
+            "free_length": fe.l0,
+            "dead_length": fe.l7,
+        },
+        "tyre": {"stiffness": fe.kt, "damping": fe.ct, "preload_mass": fe.tyre_preload_mass},
+        "vehicle": {"gravity": fe.g},
+        "bodies": {
+            n: {
+                "mass": b.mass,
+                "com": _iso(b.com),
+                "inertia": [b.inertia[2][2], b.inertia[0][0], b.inertia[1][1]],
+            }
+            for n, b in geom.bodies.items()
+        },
+    }
+    if geom.kind == "double_wishbone":
+        r1 = np.array(geom.upper_arm_frame)
+        doc["axes"]["upper_arm_hinge"] = _iso(r1[:, 2])
+        doc["axes"]["upper_arm_reference"] = _iso(r1[:, 0])
+    return doc
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_registry_geometry_as_a_document_rebuilds_it_exactly(name):
+    """A registry geometry's own values, read as a document, rebuild it bit for bit.
+
+    The registry model's design-pose points, directions, bodies and forces, written
+    as a hardpoint document (ISO, exact), give every hardpoint, joint axis, the
+    upper-arm frame and every body of the registry model with exact equality: both
+    derive their joints in the one assembly (pinsusp.corner.assembly).
+    """
+    ref = pinsusp.load(name).geometry
+    geom, _ = geometry_from_document(_document_of(ref))
+    assert geom.hardpoints == ref.hardpoints
+    assert geom.axes == ref.axes
+    assert geom.upper_arm_frame == ref.upper_arm_frame
+    assert geom.rack_axis == ref.rack_axis and geom.wheel_axis == ref.wheel_axis
+    for n, body in ref.bodies.items():
+        assert geom.bodies[n].com == body.com and geom.bodies[n].inertia == body.inertia
+    assert geom.forces == ref.forces and geom.p8_reference == ref.p8_reference
+
+
 @pytest.mark.parametrize("name", MODELS)
 def test_json_file_equals_toml_file(tmp_path, name):
     """The same document as JSON builds the same URDF as the TOML file."""
