@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -125,23 +123,16 @@ def test_shipped_file_gives_the_same_equilibrium():
     np.testing.assert_allclose(b.tyre_force, a.tyre_force, rtol=1e-12, atol=1e-9)
 
 
-def _cli(*args):
-    """Run the installed command line in a subprocess (``python -m pinsusp.cli``)."""
-    return subprocess.run(
-        [sys.executable, "-m", "pinsusp.cli", *args], capture_output=True, text=True, check=False
-    )
-
-
-def test_cli_json_and_errors():
+def test_cli_json_and_errors(cli):
     """``pinsusp equilibrium --json`` prints one JSON object; a bad rack exits 2 on one line."""
-    out = _cli("equilibrium", "macpherson", "--rack", "0.01", "--json")
+    out = cli("equilibrium", "macpherson", "--rack", "0.01", "--json")
     assert out.returncode == 0, out.stderr
     payload = json.loads(out.stdout)
     assert payload["rack"] == 0.01
     assert set(payload["cut_loads_iso"]) == {"p1", "p4"}
     for key in ("travel", "spring_force", "tyre_force", "rack_force", "pinocchio_q"):
         assert key in payload
-    out = _cli("equilibrium", "macpherson", "--rack", "nan")
+    out = cli("equilibrium", "macpherson", "--rack", "nan")
     assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1
-    out = _cli("equilibrium", "double_wishbone")
+    out = cli("equilibrium", "double_wishbone")
     assert out.returncode == 0 and "tyre force" in out.stdout

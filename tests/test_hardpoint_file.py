@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import copy
 import json
-import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -219,16 +217,11 @@ def test_any_origin(tmp_path, name):
         )
 
 
-def test_load_and_info_accept_a_path():
+def test_load_and_info_accept_a_path(cli):
     """``pinsusp.load(path)`` and ``pinsusp info FILE --json`` accept a hardpoint file."""
     path = ROOT / "models" / "double_wishbone.toml"
     assert pinsusp.load(str(path)).kind == "double_wishbone"
-    out = subprocess.run(
-        [sys.executable, "-m", "pinsusp.cli", "info", str(path), "--json"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    out = cli("info", path, "--json")
     assert out.returncode == 0, out.stderr
     info = json.loads(out.stdout)
     assert info["kind"] == "double_wishbone"
@@ -341,17 +334,12 @@ def test_unreadable_and_malformed_files(tmp_path):
     assert "\n" not in str(err.value)
 
 
-def test_cli_exit_code_for_a_bad_file(tmp_path):
+def test_cli_exit_code_for_a_bad_file(cli, tmp_path):
     """``pinsusp info BAD.toml`` exits 2 with one stderr line naming the key."""
     text = (ROOT / "models" / "macpherson.toml").read_text(encoding="utf-8")
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("radius = 0.35", "radius = nan"), encoding="utf-8")
-    out = subprocess.run(
-        [sys.executable, "-m", "pinsusp.cli", "info", str(bad)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    out = cli("info", bad)
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "wheel.radius" in lines[0], out.stderr

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import csv
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -420,17 +418,10 @@ def test_metrics_at_matches_the_sweep(res):
         np.testing.assert_allclose(v, result.travel.columns[k][2], rtol=0, atol=1e-12, err_msg=k)
 
 
-def _cli(*args):
-    """Run the installed command line in a subprocess (``python -m pinsusp.cli``)."""
-    return subprocess.run(
-        [sys.executable, "-m", "pinsusp.cli", *args], capture_output=True, text=True, check=False
-    )
-
-
-def test_cli_outputs(tmp_path):
+def test_cli_outputs(cli, tmp_path):
     """``pinsusp kc``: one JSON object, a CSV with both sweeps (SI), labelled PNG plots."""
     csv_path = tmp_path / "kc.csv"
-    out = _cli(
+    out = cli(
         "kc",
         "double_wishbone",
         "--steps",
@@ -455,7 +446,7 @@ def test_cli_outputs(tmp_path):
     for ext in ("png", "pdf"):  # the K&C sheet, one page per corner
         sheet = tmp_path / "plots" / f"{payload['model']}_kc_sheet.{ext}"
         assert sheet.stat().st_size > 10000 and str(sheet) in payload["sheet"]
-    out = _cli("kc", "macpherson", "--steps", "3", "--start", "design")
+    out = cli("kc", "macpherson", "--steps", "3", "--start", "design")
     assert out.returncode == 0 and "camber" in out.stdout and "deg" in out.stdout
 
 
@@ -469,8 +460,8 @@ def test_cli_outputs(tmp_path):
         ["--half-track", "-1"],
     ],
 )
-def test_cli_errors_are_one_line_exit_2(args):
+def test_cli_errors_are_one_line_exit_2(cli, args):
     """Bad ranges, unreachable sweeps, bad steps and half-track: exit 2 with one stderr line."""
-    out = _cli("kc", "macpherson", *args)
+    out = cli("kc", "macpherson", *args)
     assert out.returncode == 2, out.stdout
     assert len(out.stderr.strip().splitlines()) == 1, out.stderr

@@ -49,7 +49,7 @@ COLOUR_TOL = 0.09  # largest channel error (0-1) for a pixel to get a colour cla
 SHADE_MIN, SHADE_MAX = 0.55, 1.6  # shading factors: ambient light 0.6 up to all lights
 GREY = 0.55  # the class colour of the mount (0.5) and strut-rod (0.75) greys
 GUI_ROWS = 24  # MeshCat's "Open Controls" bar on the live page (pixel rows)
-CLI_TIMEOUT = 120.0  # bound on a CLI subprocess (s)
+CLI_TIMEOUT = 120.0  # bound on a CLI run (s)
 
 _RUN_CLI = "import sys\nimport pinsusp.cli as cli\nsys.exit(cli.main(sys.argv[1:]))\n"
 
@@ -65,7 +65,11 @@ def run_cli(capsys, *argv):
 
 
 def cli_process(*argv, env=None) -> subprocess.Popen:
-    """Start ``pinsusp argv`` as a subprocess (stdout/stderr piped, text)."""
+    """Start ``pinsusp argv`` as a subprocess (stdout/stderr piped, text).
+
+    Only for a run that must be stopped by a signal while the test looks at it
+    (the live page); every other CLI test runs ``main()`` in this process.
+    """
     return subprocess.Popen(
         [sys.executable, "-c", _RUN_CLI, *[str(a) for a in argv]],
         stdout=subprocess.PIPE,
@@ -746,17 +750,18 @@ def test_live_viewer_stops_and_frees_its_port():
     assert not live._thread.is_alive() and viz.port_is_free(port)
 
 
-def test_no_display_does_not_hang(tmp_path):
+def test_no_display_does_not_hang(capsys, monkeypatch):
     """Without a display (no DISPLAY) and without --no-browser, view serves --wait s and exits 0."""
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    port = free_port()
     t0 = time.monotonic()
-    proc = cli_process(
-        "view", "macpherson", "--duration", "0.01", "--wait", "1", "--port", free_port(), env=env
+    code, out, err = run_cli(
+        capsys, "view", "macpherson", "--duration", "0.01", "--wait", "1", "--port", port
     )
-    out, err = proc.communicate(timeout=CLI_TIMEOUT)
-    assert proc.returncode == 0, err
+    assert code == 0, err
     assert "MeshCat page: http://127.0.0.1:" in out and "no browser" in err
-    assert time.monotonic() - t0 < CLI_TIMEOUT
+    assert time.monotonic() - t0 < CLI_TIMEOUT and viz.port_is_free(port)
 
 
 # ------------------------------------------------------------- browser tests
