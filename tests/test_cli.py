@@ -201,3 +201,32 @@ def test_text_tables_write_no_negative_zero(capsys):
         code, out, _ = run_cli(capsys, "kinematics", model, "--rack", "0", "--travel", "0")
         assert code == 0
         assert not [w for w in out.split() if w.startswith("-") and float(w) == 0.0]
+
+
+
+_SWEEP_ERRORS = [
+    (["--travel", "nan", "0.1"], "argument --travel: not a finite number: 'nan'"),
+    (["--rack", "0.1", "inf"], "argument --rack: not a finite number: 'inf'"),
+    (["--steps", "0"], "argument --steps: must be a positive integer: '0'"),
+    (["--steps", "20000"], "argument --steps: at most 10000 points per sweep: '20000'"),
+]
+
+
+@pytest.mark.parametrize(
+    "command,argv,message",
+    [
+        (command, argv, message)
+        for command in ("kc", "optimise", "study", "sensitivity")
+        for argv, message in _SWEEP_ERRORS
+        if not (command == "sensitivity" and argv[0] == "--rack")  # it sweeps travel only
+    ],
+)
+def test_sweep_options_parse_alike_in_every_command(cli, command, argv, message):
+    """--travel, --rack and --steps are declared once (pinsusp.cli.common).
+
+    Property: the same bad value gives the same one-line parser error naming it
+    (exit 2, nothing on stdout) in kc, optimise, study and sensitivity.
+    """
+    out = cli(command, "macpherson", *argv)
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr == f"pinsusp: error: {command}: {message}\n"

@@ -16,8 +16,14 @@ from collections.abc import Callable, Sequence
 from pinsusp.errors import InputError
 
 __all__ = [
+    "MAX_POINTS",
+    "RACK_DEFAULT",
+    "TRAVEL_DEFAULT",
     "Parser",
     "add_model_arguments",
+    "add_rack_argument",
+    "add_steps_argument",
+    "add_travel_argument",
     "emit",
     "finite_float",
     "non_negative",
@@ -25,7 +31,14 @@ __all__ = [
     "port",
     "pos_int",
     "positive",
+    "sweep_points",
 ]
+
+#: The K&C sweeps' defaults and bound: pinsusp.analysis.kc's ``run_kc`` travel and rack
+#: ranges (m) and ``MAX_POINTS`` (copies: the parser is built without the analysis layer).
+TRAVEL_DEFAULT = (-0.08, 0.08)
+RACK_DEFAULT = (-0.05, 0.05)
+MAX_POINTS = 10_000
 
 
 class Parser(argparse.ArgumentParser):
@@ -112,6 +125,60 @@ def port(text: str) -> int:
     if not 1 <= val <= 65535:
         raise argparse.ArgumentTypeError(f"must be a port number in 1-65535: {text!r}")
     return val
+
+
+def sweep_points(text: str) -> int:
+    """A point count per sweep from 1 to :data:`MAX_POINTS`."""
+    n = pos_int(text)
+    if n > MAX_POINTS:
+        raise argparse.ArgumentTypeError(f"at most {MAX_POINTS} points per sweep: {text!r}")
+    return n
+
+
+def add_travel_argument(
+    sp: argparse.ArgumentParser, help: str, *, default: tuple | None = TRAVEL_DEFAULT
+) -> None:
+    """``--travel MIN MAX``: the wheel-travel range of a K&C sweep (m, finite numbers).
+
+    The one declaration of kc, optimise, study and sensitivity; ``help`` and
+    ``default`` (``None``: the command takes it from elsewhere) are the command's.
+    """
+    sp.add_argument(
+        "--travel",
+        type=finite_float,
+        nargs=2,
+        default=default,
+        metavar=("MIN", "MAX"),
+        help=help,
+    )
+
+
+def add_rack_argument(
+    sp: argparse.ArgumentParser, help: str, *, default: tuple | None = RACK_DEFAULT
+) -> None:
+    """``--rack MIN MAX``: the rack-travel range s of a K&C sweep (m).
+
+    As :func:`add_travel_argument`: one declaration, the command's ``help`` and ``default``.
+    """
+    sp.add_argument(
+        "--rack",
+        type=finite_float,
+        nargs=2,
+        default=default,
+        metavar=("MIN", "MAX"),
+        help=help,
+    )
+
+
+def add_steps_argument(
+    sp: argparse.ArgumentParser, help: str, *, default: int | None, metavar: str | None = "N"
+) -> None:
+    """``--steps N``: points per K&C sweep, 1 to :data:`MAX_POINTS` (:func:`sweep_points`).
+
+    ``help``, ``default`` and ``metavar`` (``None``: argparse's ``STEPS``) are the
+    command's, so that its ``--help`` reads as before.
+    """
+    sp.add_argument("--steps", type=sweep_points, default=default, metavar=metavar, help=help)
 
 
 def add_model_arguments(sp: argparse.ArgumentParser) -> None:

@@ -2,24 +2,21 @@
 
 from __future__ import annotations
 
-import argparse
-
-from pinsusp.cli.common import add_model_arguments, emit, finite_float, pos_int
+from pinsusp.cli.common import (
+    MAX_POINTS,
+    RACK_DEFAULT,
+    TRAVEL_DEFAULT,
+    add_model_arguments,
+    add_rack_argument,
+    add_steps_argument,
+    add_travel_argument,
+    emit,
+    finite_float,
+)
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
 
 __all__ = ["MAX_POINTS", "register"]
-
-#: pinsusp.analysis.kc.MAX_POINTS (a copy: the parser is built without the analysis layer).
-MAX_POINTS = 10_000
-
-
-def _points(text: str) -> int:
-    """A point count from 1 to :data:`MAX_POINTS`."""
-    n = pos_int(text)
-    if n > MAX_POINTS:
-        raise argparse.ArgumentTypeError(f"at most {MAX_POINTS} points per sweep: {text!r}")
-    return n
 
 
 def _cmd_kc(args) -> int:
@@ -80,29 +77,11 @@ def register(sub) -> None:
     )
     allow_negative_numbers(sp)
     add_model_arguments(sp)
-    sp.add_argument(
-        "--travel",
-        type=finite_float,
-        nargs=2,
-        default=(-0.08, 0.08),
-        metavar=("MIN", "MAX"),
-        help="wheel travel from the start pose (m, default -0.08 0.08)",
+    add_travel_argument(
+        sp, "wheel travel from the start pose (m, default {:g} {:g})".format(*TRAVEL_DEFAULT)
     )
-    sp.add_argument(
-        "--rack",
-        type=finite_float,
-        nargs=2,
-        default=(-0.05, 0.05),
-        metavar=("MIN", "MAX"),
-        help="rack travel s (m, default -0.05 0.05)",
-    )
-    sp.add_argument(
-        "--steps",
-        type=_points,
-        default=201,
-        metavar="N",
-        help=f"points per sweep (default 201, at most {MAX_POINTS})",
-    )
+    add_rack_argument(sp, "rack travel s (m, default {:g} {:g})".format(*RACK_DEFAULT))
+    add_steps_argument(sp, f"points per sweep (default 201, at most {MAX_POINTS})", default=201)
     sp.add_argument(
         "--start",
         choices=("equilibrium", "design"),

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from pinsusp.cli.common import emit, finite_float, pos_int
+from pinsusp.cli.common import (
+    add_rack_argument,
+    add_steps_argument,
+    add_travel_argument,
+    emit,
+    pos_int,
+)
 
 __all__ = ["register"]
 
@@ -167,23 +173,9 @@ def register(sub) -> None:
         help="the optimised hardpoint file (default optimised.toml)",
     )
     sp.add_argument("--plot", metavar="FILE", help="before/after curves (PNG)")
-    sp.add_argument(
-        "--travel",
-        type=finite_float,
-        nargs=2,
-        default=(-0.08, 0.08),
-        metavar=("MIN", "MAX"),
-        help="travel sweep that must assemble (m)",
-    )
-    sp.add_argument(
-        "--rack",
-        type=finite_float,
-        nargs=2,
-        default=(-0.05, 0.05),
-        metavar=("MIN", "MAX"),
-        help="rack sweep that must assemble (m)",
-    )
-    sp.add_argument("--steps", type=pos_int, default=51, help="points per sweep (default 51)")
+    add_travel_argument(sp, "travel sweep that must assemble (m)")
+    add_rack_argument(sp, "rack sweep that must assemble (m)")
+    add_steps_argument(sp, "points per sweep (default 51)", default=51, metavar=None)
     sp.add_argument(
         "--start",
         choices=("equilibrium", "design"),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from pinsusp.cli.common import emit, positive
+from pinsusp.cli.common import add_steps_argument, add_travel_argument, emit, positive
 
 __all__ = ["register"]
 
@@ -124,15 +124,8 @@ def register(sub) -> None:
         metavar="MM",
         help="central-difference step h (mm, default 0.1)",
     )
-    sp.add_argument(
-        "--travel",
-        type=float,
-        nargs=2,
-        default=(-0.08, 0.08),
-        metavar=("MIN", "MAX"),
-        help="travel sweep of the curves (m)",
-    )
-    sp.add_argument("--steps", type=int, default=51, metavar="N", help="points per sweep")
+    add_travel_argument(sp, "travel sweep of the curves (m)")
+    add_steps_argument(sp, "points per sweep", default=51)
     sp.add_argument("--csv", metavar="FILE", help="write every derivative as CSV")
     sp.add_argument("--plots", metavar="DIR", help="write the heat map (PNG)")
     sp.set_defaults(func=_cmd_sensitivity)

@@ -5,7 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pinsusp.cli.common import emit, finite_float, pos_int
+from pinsusp.cli.common import (
+    RACK_DEFAULT,
+    TRAVEL_DEFAULT,
+    add_rack_argument,
+    add_steps_argument,
+    add_travel_argument,
+    emit,
+    pos_int,
+)
 
 __all__ = ["register"]
 
@@ -155,21 +163,18 @@ def register(sub) -> None:
         metavar="DIR",
         help="output folder (default ./study; resumed if it holds the same study)",
     )
-    sp.add_argument(
-        "--travel",
-        type=finite_float,
-        nargs=2,
-        metavar=("MIN", "MAX"),
-        help="wheel travel of each sample's sweep (m, default -0.08 0.08)",
+    # no defaults here: a study file's values apply unless an option overrides them
+    add_travel_argument(
+        sp,
+        "wheel travel of each sample's sweep (m, default {:g} {:g})".format(*TRAVEL_DEFAULT),
+        default=None,
     )
-    sp.add_argument(
-        "--rack",
-        type=finite_float,
-        nargs=2,
-        metavar=("MIN", "MAX"),
-        help="rack travel of each sample's sweep (m, default -0.05 0.05)",
+    add_rack_argument(
+        sp,
+        "rack travel of each sample's sweep (m, default {:g} {:g})".format(*RACK_DEFAULT),
+        default=None,
     )
-    sp.add_argument("--steps", type=pos_int, help="points per sweep (default 51)")
+    add_steps_argument(sp, "points per sweep (default 51)", default=None, metavar=None)
     sp.add_argument(
         "--start",
         choices=("equilibrium", "design"),
