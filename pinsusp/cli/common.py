@@ -135,6 +135,12 @@ def sweep_points(text: str) -> int:
     return n
 
 
+def _add_range(sp: argparse.ArgumentParser, flag: str, help: str, default) -> None:
+    sp.add_argument(
+        flag, type=finite_float, nargs=2, default=default, metavar=("MIN", "MAX"), help=help
+    )
+
+
 def add_travel_argument(
     sp: argparse.ArgumentParser, help: str, *, default: tuple | None = TRAVEL_DEFAULT
 ) -> None:
@@ -143,31 +149,17 @@ def add_travel_argument(
     The one declaration of kc, optimise, study and sensitivity; ``help`` and
     ``default`` (``None``: the command takes it from elsewhere) are the command's.
     """
-    sp.add_argument(
-        "--travel",
-        type=finite_float,
-        nargs=2,
-        default=default,
-        metavar=("MIN", "MAX"),
-        help=help,
-    )
+    _add_range(sp, "--travel", help, default)
 
 
 def add_rack_argument(
     sp: argparse.ArgumentParser, help: str, *, default: tuple | None = RACK_DEFAULT
 ) -> None:
-    """``--rack MIN MAX``: the rack-travel range s of a K&C sweep (m).
+    """``--rack MIN MAX``: the rack-travel range s of a K&C sweep (m, finite numbers).
 
     As :func:`add_travel_argument`: one declaration, the command's ``help`` and ``default``.
     """
-    sp.add_argument(
-        "--rack",
-        type=finite_float,
-        nargs=2,
-        default=default,
-        metavar=("MIN", "MAX"),
-        help=help,
-    )
+    _add_range(sp, "--rack", help, default)
 
 
 def add_steps_argument(

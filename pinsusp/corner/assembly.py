@@ -23,6 +23,8 @@ __all__ = [
     "chain_axes",
     "default_com",
     "direction",
+    "unit",
+    "vec3",
     "wheel_points",
     "wheel_spin_axis",
 ]
@@ -30,12 +32,14 @@ __all__ = [
 Vec3 = tuple[float, float, float]
 
 
-def _t(v) -> Vec3:
+def vec3(v) -> Vec3:
+    """A 3-vector as a tuple of Python floats."""
     a = np.asarray(v, dtype=float).reshape(3)
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
-def _unit(v) -> np.ndarray:
+def unit(v) -> np.ndarray:
+    """``v / |v|`` as a float array."""
     a = np.asarray(v, dtype=float)
     return a / np.linalg.norm(a)
 
@@ -47,9 +51,9 @@ def chain_axes(spin_axis) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     other, [a1, a2, a3] right-handed; the chain R(a1) R(a2) R(a3) locks only when
     the second angle reaches +-90 degrees, so the large rotation (spin) is free.
     """
-    a3 = _unit(spin_axis)
+    a3 = unit(spin_axis)
     ref = np.array([0.0, 0.0, 1.0]) if abs(a3[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    a1 = _unit(np.cross(ref, a3))
+    a1 = unit(np.cross(ref, a3))
     a2 = np.cross(a3, a1)
     return a1, a2, a3
 
@@ -194,16 +198,16 @@ def assemble_linkage(
     if not np.linalg.norm(cross_rod) > 1e-6:
         raise DegenerateLinkageError("tie_rod")
     axes: dict[str, Vec3] = {
-        "lower_arm": _t(lower_arm_axis),
-        "rack": _t(rack_axis),
-        "tie_rod_1": _t(_Y0),
-        "tie_rod_2": _t(direction(cross_rod)),
+        "lower_arm": vec3(lower_arm_axis),
+        "rack": vec3(rack_axis),
+        "tie_rod_1": vec3(_Y0),
+        "tie_rod_2": vec3(direction(cross_rod)),
     }
     a1, a2, a3 = chain_axes(x2)
     upper = None
     if kind == "macpherson":
         axes.update(
-            strut_tilt_a=_t(a1), strut_tilt_b=_t(a2), strut_spin=_t(a3), strut_slide=_t(-x2)
+            strut_tilt_a=vec3(a1), strut_tilt_b=vec3(a2), strut_spin=vec3(a3), strut_slide=vec3(-x2)
         )
         return Linkage(hp, axes, upper)
     u = direction(hp["o3"] - hp["p7"])
@@ -218,15 +222,15 @@ def assemble_linkage(
         raise DegenerateLinkageError("upper_arm_reference")
     x1 = direction(x1)
     r1 = np.column_stack([x1, np.cross(z1, x1), z1])
-    upper = tuple(_t(row) for row in r1)
+    upper = tuple(vec3(row) for row in r1)
     axes.update(
-        knuckle_tilt_a=_t(a1),
-        knuckle_tilt_b=_t(a2),
-        knuckle_spin=_t(a3),
-        upper_arm=_t(z1),
+        knuckle_tilt_a=vec3(a1),
+        knuckle_tilt_b=vec3(a2),
+        knuckle_spin=vec3(a3),
+        upper_arm=vec3(z1),
         leg_1=(1.0, 0.0, 0.0),
-        leg_2=_t(direction(leg_cross)),
-        leg_slide=_t(-u),
+        leg_2=vec3(direction(leg_cross)),
+        leg_slide=vec3(-u),
     )
     return Linkage(hp, axes, upper)
 

@@ -25,6 +25,8 @@ from pinsusp.corner.assembly import (
     assemble_linkage,
     chain_axes,
     default_com,
+    unit,
+    vec3,
     wheel_points,
     wheel_spin_axis,
 )
@@ -62,16 +64,6 @@ HARDPOINT_NAMES = {
 }  # fmt: skip
 
 
-def _t(v) -> Vec3:
-    a = np.asarray(v, dtype=float).reshape(3)
-    return (float(a[0]), float(a[1]), float(a[2]))
-
-
-def _unit(v) -> np.ndarray:
-    a = np.asarray(v, dtype=float)
-    return a / np.linalg.norm(a)
-
-
 @dataclass(frozen=True)
 class Body:
     """A rigid body's inertial data at the design pose.
@@ -91,7 +83,7 @@ class Body:
         """A body whose inertia is diagonal in {0} axes."""
         d = [float(x) for x in diag]
         rows = ((d[0], 0.0, 0.0), (0.0, d[1], 0.0), (0.0, 0.0, d[2]))
-        return Body(float(mass), _t(com), rows)
+        return Body(float(mass), vec3(com), rows)
 
 
 @dataclass(frozen=True)
@@ -178,12 +170,12 @@ def bushing_axes(axial) -> tuple[Vec3, Vec3, Vec3]:
     Radial 1 is horizontal (perpendicular to the vertical Y0 and the axis; X0 if
     the axis is vertical), radial 2 = axial x radial 1 completes a right-handed set.
     """
-    a = _unit(axial)
+    a = unit(axial)
     up = np.array([0.0, 1.0, 0.0])
     r1 = np.cross(up, a)
-    r1 = np.array([1.0, 0.0, 0.0]) if np.linalg.norm(r1) < 1e-9 else _unit(r1)
+    r1 = np.array([1.0, 0.0, 0.0]) if np.linalg.norm(r1) < 1e-9 else unit(r1)
     r2 = np.cross(a, r1)
-    return _t(r1), _t(r2), _t(a)
+    return vec3(r1), vec3(r2), vec3(a)
 
 
 @dataclass(frozen=True)
@@ -276,14 +268,14 @@ def assemble(
     hp = linkage.hardpoints
     return SuspensionGeometry(
         kind=kind,
-        hardpoints={n: _t(hp[n]) for n in HARDPOINT_NAMES[kind]},
+        hardpoints={n: vec3(hp[n]) for n in HARDPOINT_NAMES[kind]},
         axes=linkage.axes,
         bodies=bodies,
         forces=forces,
-        p8_reference=_t(p8_reference),
+        p8_reference=vec3(p8_reference),
         rack_axis=linkage.axes["rack"],
         upper_arm_frame=linkage.upper_arm_frame,
-        wheel_axis=_t(wheel_axis),
+        wheel_axis=vec3(wheel_axis),
         wheel_width=wheel_width,
         wheel_radius=wheel_radius,
         extras={} if extras is None else extras,

@@ -200,10 +200,6 @@ _WHEEL_KEYS = (
 )
 
 
-def _t(v) -> geo.Vec3:
-    return (float(v[0]), float(v[1]), float(v[2]))
-
-
 def _read_header(rd: Reader, stem: str) -> tuple[str, str, str, str | None]:
     """(kind, name, description, report_model) of the document's top level."""
     rd.check_keys("", rd.doc, _TOP_KEYS)
@@ -369,7 +365,7 @@ def _read_bodies(rd: Reader, kind: str, hp: dict, l7: float, origin: np.ndarray)
         prod = rd.vector(f"{key}.products", required=False)
         prod = np.zeros(3) if prod is None else prod
         check_inertia(rd, f"{key}.inertia", diag, prod)
-        bodies[b] = geo.Body(float(mass), _t(com), inertia_to0(diag, prod))
+        bodies[b] = geo.Body(float(mass), asm.vec3(com), inertia_to0(diag, prod))
     return bodies
 
 
@@ -446,7 +442,7 @@ def geometry_from_document(doc: dict, *, where: str = "<document>", stem: str = 
         wheel_width=wheel["width"],
         extras={
             "source_file": where,
-            "origin_iso": _t(origin),
+            "origin_iso": asm.vec3(origin),
             "half_track": fe["half_track"],
             "static_camber": wheel["camber"],
             "static_toe": wheel["toe"],
