@@ -285,6 +285,10 @@ BAD = {
     "both wheel points": (_set(["wheel", "centre"], [0.0, 0.4, 0.0]), ["wheel", "exactly one"]),
     "right-hand corner": (_mirror, ["left-hand corner"]),
     "dead length": (_set(["spring", "dead_length"], 0.6), ["spring.dead_length", "shorter"]),
+    "vertical tie rod": (
+        _set(["hardpoints", "tie_rod_inner"], [-0.10509604907653544, 0.27070906532813, -0.2]),
+        ["hardpoints.tie_rod_outer", "vertical", "singular"],
+    ),
     "bad kind": (_set(["kind"], "trailing_arm"), ["kind", "trailing_arm"]),
     "report mismatch": (
         _set(["hardpoints", "strut_top"], [0.011, 0.136, 0.498]),
@@ -311,7 +315,11 @@ def test_invalid_files_give_one_line_errors_naming_the_key(tmp_path, case):
 
 
 def test_dwb_specific_validation(tmp_path):
-    """DWB files need the upper-arm hinge; a lateral spring leg is rejected by key."""
+    """DWB-only refusals, one line naming the key.
+
+    A missing upper-arm hinge, a lateral spring leg, a psi reference along the
+    hinge and a dead length longer than the spring leg.
+    """
     doc = _doc("double_wishbone")
     del doc["axes"]["upper_arm_hinge"]
     with pytest.raises(ModelFileError, match=r"axes\.upper_arm_hinge: missing"):
@@ -320,6 +328,14 @@ def test_dwb_specific_validation(tmp_path):
     del doc["report_model"]
     doc["hardpoints"]["spring_top"] = [0.0, 0.6, 0.07395213650654285]
     with pytest.raises(ModelFileError, match=r"hardpoints\.spring_top: .*lateral"):
+        load_hardpoint_file(_write(tmp_path, doc))
+    doc = _doc("double_wishbone")
+    doc["axes"]["upper_arm_reference"] = doc["axes"]["upper_arm_hinge"]
+    with pytest.raises(ModelFileError, match=r"axes\.upper_arm_reference: is parallel"):
+        load_hardpoint_file(_write(tmp_path, doc))
+    doc = _doc("double_wishbone")
+    doc["spring"]["dead_length"] = 0.5
+    with pytest.raises(ModelFileError, match=r"spring\.dead_length: .*shorter than the spring leg"):
         load_hardpoint_file(_write(tmp_path, doc))
 
 

@@ -39,7 +39,7 @@ __all__ = [
     "to0",
 ]
 
-#: The format version this module reads.
+#: The hardpoint-file format version pinsusp reads.
 FORMAT_VERSION = 1
 
 KINDS = ("macpherson", "double_wishbone")
