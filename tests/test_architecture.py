@@ -19,7 +19,8 @@ def test_import_linter_contracts_hold(capsys):
     native|lagrange > model > corner > io > errors, exhaustive over the
     subpackages) fails on any upward import, lazy (inside a function) or not; the
     forbidden contract fails if pinsusp.lagrange reaches Pinocchio or a
-    Pinocchio-backed layer, even indirectly.
+    Pinocchio-backed layer, even indirectly; inside pinsusp.corner the file
+    formats sit above the geometry, which sits above the one linkage assembly.
     """
     code = lint_imports(config_filename=str(ROOT / "pyproject.toml"), no_cache=True, no_logo=True)
     out = capsys.readouterr().out

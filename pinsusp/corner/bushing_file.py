@@ -110,7 +110,7 @@ def read_bushings(rd, kind: str, iso: dict, origin: np.ndarray, axes0: dict) -> 
     """The bushings of a hardpoint document (empty without a ``[bushings]`` table).
 
     Args:
-        rd: the document reader of :mod:`pinsusp.corner.hardpoint_file`.
+        rd: the document reader (:class:`pinsusp.corner.hardpoint_reader.Reader`).
         kind: the suspension kind.
         iso: the ``[hardpoints]`` table as ISO vectors (m), including the
             bushing hardpoints the file gives.
