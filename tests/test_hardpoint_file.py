@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import copy
 import json
-import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -109,6 +107,80 @@ def test_default_centres_of_mass_follow_model_md(name):
     np.testing.assert_allclose(geom.hardpoints["p3"], ref.hardpoints["p3"], rtol=0, atol=1e-12)
 
 
+def _iso(v) -> list[float]:
+    """A {0} vector as ISO 8855 (x = Z0, y = X0, z = Y0): the inverse of the file's permutation."""
+    return [float(v[2]), float(v[0]), float(v[1])]
+
+
+def _document_of(geom) -> dict:
+    """The hardpoint document of a registry geometry: its own design-pose values, exactly."""
+    keys = {
+        "macpherson": ("lower_arm_pivot", "lower_ball_joint", "strut_top", "tie_rod_inner",
+                       "tie_rod_outer", "steering_arm_root", "spindle_root"),
+        "double_wishbone": ("lower_arm_pivot", "lower_ball_joint", "upper_arm_pivot",
+                            "upper_ball_joint", "spring_top", "spring_lower", "tie_rod_inner",
+                            "tie_rod_outer", "steering_arm_root", "spindle_root"),
+    }[geom.kind]  # fmt: skip
+    internal = {
+        "lower_arm_pivot": "o1", "lower_ball_joint": "p1", "strut_top": "o2",
+        "upper_arm_pivot": "o2", "upper_ball_joint": "p2", "spring_top": "o3",
+        "spring_lower": "p7", "tie_rod_inner": "p5", "tie_rod_outer": "p4",
+        "steering_arm_root": "p3", "spindle_root": "p6",
+    }  # fmt: skip
+    fe = geom.forces
+    doc = {
+        "kind": geom.kind,
+        "hardpoints": {k: _iso(geom.hardpoints[internal[k]]) for k in keys},
+        "axes": {"lower_arm_hinge": _iso(geom.axes["lower_arm"]), "rack": _iso(geom.rack_axis)},
+        "wheel": {
+            "contact_point": _iso(geom.hardpoints["p8"]),
+            "radius": geom.wheel_radius,
+            "travel_reference": _iso(geom.p8_reference),
+        },
+        "spring": {
+            "stiffness": fe.ks,
+            "damping": fe.cs,
+            "free_length": fe.l0,
+            "dead_length": fe.l7,
+        },
+        "tyre": {"stiffness": fe.kt, "damping": fe.ct, "preload_mass": fe.tyre_preload_mass},
+        "vehicle": {"gravity": fe.g},
+        "bodies": {
+            n: {
+                "mass": b.mass,
+                "com": _iso(b.com),
+                "inertia": [b.inertia[2][2], b.inertia[0][0], b.inertia[1][1]],
+            }
+            for n, b in geom.bodies.items()
+        },
+    }
+    if geom.kind == "double_wishbone":
+        r1 = np.array(geom.upper_arm_frame)
+        doc["axes"]["upper_arm_hinge"] = _iso(r1[:, 2])
+        doc["axes"]["upper_arm_reference"] = _iso(r1[:, 0])
+    return doc
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_registry_geometry_as_a_document_rebuilds_it_exactly(name):
+    """A registry geometry's own values, read as a document, rebuild it bit for bit.
+
+    The registry model's design-pose points, directions, bodies and forces, written
+    as a hardpoint document (ISO, exact), give every hardpoint, joint axis, the
+    upper-arm frame and every body of the registry model with exact equality: both
+    derive their joints in the one assembly (pinsusp.corner.assembly).
+    """
+    ref = pinsusp.load(name).geometry
+    geom, _ = geometry_from_document(_document_of(ref))
+    assert geom.hardpoints == ref.hardpoints
+    assert geom.axes == ref.axes
+    assert geom.upper_arm_frame == ref.upper_arm_frame
+    assert geom.rack_axis == ref.rack_axis and geom.wheel_axis == ref.wheel_axis
+    for n, body in ref.bodies.items():
+        assert geom.bodies[n].com == body.com and geom.bodies[n].inertia == body.inertia
+    assert geom.forces == ref.forces and geom.p8_reference == ref.p8_reference
+
+
 @pytest.mark.parametrize("name", MODELS)
 def test_json_file_equals_toml_file(tmp_path, name):
     """The same document as JSON builds the same URDF as the TOML file."""
@@ -145,16 +217,11 @@ def test_any_origin(tmp_path, name):
         )
 
 
-def test_load_and_info_accept_a_path():
+def test_load_and_info_accept_a_path(cli):
     """``pinsusp.load(path)`` and ``pinsusp info FILE --json`` accept a hardpoint file."""
     path = ROOT / "models" / "double_wishbone.toml"
     assert pinsusp.load(str(path)).kind == "double_wishbone"
-    out = subprocess.run(
-        [sys.executable, "-m", "pinsusp.cli", "info", str(path), "--json"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    out = cli("info", path, "--json")
     assert out.returncode == 0, out.stderr
     info = json.loads(out.stdout)
     assert info["kind"] == "double_wishbone"
@@ -218,6 +285,10 @@ BAD = {
     "both wheel points": (_set(["wheel", "centre"], [0.0, 0.4, 0.0]), ["wheel", "exactly one"]),
     "right-hand corner": (_mirror, ["left-hand corner"]),
     "dead length": (_set(["spring", "dead_length"], 0.6), ["spring.dead_length", "shorter"]),
+    "vertical tie rod": (
+        _set(["hardpoints", "tie_rod_inner"], [-0.10509604907653544, 0.27070906532813, -0.2]),
+        ["hardpoints.tie_rod_outer", "vertical", "singular"],
+    ),
     "bad kind": (_set(["kind"], "trailing_arm"), ["kind", "trailing_arm"]),
     "report mismatch": (
         _set(["hardpoints", "strut_top"], [0.011, 0.136, 0.498]),
@@ -244,7 +315,11 @@ def test_invalid_files_give_one_line_errors_naming_the_key(tmp_path, case):
 
 
 def test_dwb_specific_validation(tmp_path):
-    """DWB files need the upper-arm hinge; a lateral spring leg is rejected by key."""
+    """DWB-only refusals, one line naming the key.
+
+    A missing upper-arm hinge, a lateral spring leg, a psi reference along the
+    hinge and a dead length longer than the spring leg.
+    """
     doc = _doc("double_wishbone")
     del doc["axes"]["upper_arm_hinge"]
     with pytest.raises(ModelFileError, match=r"axes\.upper_arm_hinge: missing"):
@@ -253,6 +328,14 @@ def test_dwb_specific_validation(tmp_path):
     del doc["report_model"]
     doc["hardpoints"]["spring_top"] = [0.0, 0.6, 0.07395213650654285]
     with pytest.raises(ModelFileError, match=r"hardpoints\.spring_top: .*lateral"):
+        load_hardpoint_file(_write(tmp_path, doc))
+    doc = _doc("double_wishbone")
+    doc["axes"]["upper_arm_reference"] = doc["axes"]["upper_arm_hinge"]
+    with pytest.raises(ModelFileError, match=r"axes\.upper_arm_reference: is parallel"):
+        load_hardpoint_file(_write(tmp_path, doc))
+    doc = _doc("double_wishbone")
+    doc["spring"]["dead_length"] = 0.5
+    with pytest.raises(ModelFileError, match=r"spring\.dead_length: .*shorter than the spring leg"):
         load_hardpoint_file(_write(tmp_path, doc))
 
 
@@ -267,17 +350,12 @@ def test_unreadable_and_malformed_files(tmp_path):
     assert "\n" not in str(err.value)
 
 
-def test_cli_exit_code_for_a_bad_file(tmp_path):
+def test_cli_exit_code_for_a_bad_file(cli, tmp_path):
     """``pinsusp info BAD.toml`` exits 2 with one stderr line naming the key."""
     text = (ROOT / "models" / "macpherson.toml").read_text(encoding="utf-8")
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("radius = 0.35", "radius = nan"), encoding="utf-8")
-    out = subprocess.run(
-        [sys.executable, "-m", "pinsusp.cli", "info", str(bad)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    out = cli("info", bad)
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "wheel.radius" in lines[0], out.stderr
