@@ -398,12 +398,16 @@ def test_half_track_moves_the_centreline(res):
 
 
 def test_shipped_file_gives_the_same_curves():
-    """models/macpherson.toml gives the registry model's K&C curves (atol 1e-10)."""
+    """models/macpherson.toml gives the registry model's K&C curves.
+
+    To rounding: atol 1e-10 in SI units, and rtol 1e-14 (about 50 ulp) for columns as
+    large as the wheel rate (~1e5 N/m, where 1e-10 N/m is a few ulp).
+    """
     a = kc.run_kc(pinsusp.load("macpherson"), steps=7)
     b = kc.run_kc(pinsusp.load(ROOT / "models" / "macpherson.toml"), steps=7)
     for sw_a, sw_b in ((a.travel, b.travel), (a.rack, b.rack)):
         for k, v in sw_a.columns.items():
-            np.testing.assert_allclose(sw_b.columns[k], v, rtol=0, atol=1e-10, err_msg=k)
+            np.testing.assert_allclose(sw_b.columns[k], v, rtol=1e-14, atol=1e-10, err_msg=k)
 
 
 def test_metrics_at_matches_the_sweep(res):
