@@ -21,6 +21,8 @@ __all__ = ["MAX_ROWS", "add_rig_arguments", "make_rig", "register"]
 MAX_STEPS = 10**9  # pinsusp.dynamics.integrators.MAX_STEPS
 MIN_DT_FRACTION = 1e-12  # pinsusp.dynamics.integrators.MIN_DT_FRACTION
 MAX_ROWS = 10**7  # pinsusp.ride.simulate.MAX_ROWS
+MAX_DEFAULT_DT = 1e-3  # pinsusp.ride.simulate.MAX_DEFAULT_DT
+STEP_POLE_PRODUCT = 0.5  # pinsusp.ride.simulate.STEP_POLE_PRODUCT
 
 
 def add_rig_arguments(sp: argparse.ArgumentParser) -> None:
@@ -123,7 +125,8 @@ def _cmd_ride(args) -> int:
     from pinsusp.ride.simulate import check_ride_times, ride
     from pinsusp.ride.text import ride_text, rig_payload
 
-    check_ride_times(args.duration, args.dt, args.every)  # before any work
+    # before any work (a default step, chosen from the rig's poles, is checked again)
+    check_ride_times(args.duration, MAX_DEFAULT_DT if args.dt is None else args.dt, args.every)
     check_distinct(csv=args.csv, plots=args.plots, html=args.html)
     if args.csv is not None:
         check_writable(args.csv)
@@ -244,8 +247,10 @@ def register(sub) -> None:
     sp.add_argument(
         "--dt",
         type=positive,
-        default=1e-3,
-        help=f"RK4 step (s, default 1e-3; at least duration x {MIN_DT_FRACTION:g})",
+        default=None,
+        help=f"RK4 step (s; default: {MAX_DEFAULT_DT:g} / n, the longest such step with "
+        f"|lambda| h <= {STEP_POLE_PRODUCT:g} for the linearised rig's fastest pole lambda, "
+        f"printed; at least duration x {MIN_DT_FRACTION:g})",
     )
     sp.add_argument("--every", type=pos_int, default=1, help="record every N-th step")
     sp.add_argument(

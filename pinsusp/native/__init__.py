@@ -170,12 +170,14 @@ def ride_kernel(
     """The C++ kernel of the post rig over a tabulated road, or None where it does not apply.
 
     Its configuration states are the ride's, x = [q, v, W_damp, W_road, t]
-    (:class:`pinsusp.ride.simulate.RideFormulation`). The elements are the coil spring and
-    strut damper on the slide joint and the bilateral vertical tyre at p8 against the road
-    r(t) tabulated every ``road_dt`` (h/2 for an RK4 step h, so every stage time is a
-    sample). None (the Python loop runs) when the native loops are off, for the unilateral
-    tyre, active travel stops and bushed corners (the kernel has no one-sided elements and
-    the rig's bushings are not handed to it), or an unsupported model.
+    (:class:`pinsusp.ride.formulation.RideFormulation`). The elements are those of
+    :func:`pinsusp.ride.forces.ride_force_function`, with the same arithmetic: the coil
+    spring and strut damper on the slide joint, the travel stops on the spring length
+    L = slide_design - l7 + q_slide (both suspensions: the strut's or the leg's slide),
+    and the bilateral or unilateral vertical tyre at p8 against the road r(t) tabulated
+    every ``road_dt`` (h/2 for an RK4 step h, so every stage time is a sample). None (the
+    Python loop runs) when the native loops are off, for bushed corners (the rig's
+    bushings are not handed to the kernel), or an unsupported model.
 
     Args:
         rig: the :class:`~pinsusp.ride.rig.Rig`.
@@ -184,11 +186,16 @@ def ride_kernel(
         road_z: road height z_r per sample from t = 0 (m).
         road_zdot: its rate z_r' per sample (m/s).
         tyre: ``"bilateral"`` or ``"unilateral"``.
-        stops: travel stops or None.
+        stops: travel stops (:class:`pinsusp.ride.forces.Stops`) or None.
     """
-    if not enabled() or tyre != "bilateral" or (stops is not None and stops.active):
+    if not enabled() or tyre not in ("bilateral", "unilateral"):
         return None
     if rig.bushed or extra_force_elements(rig.susp):
+        return None
+    one_sided = tyre == "unilateral" or (stops is not None and stops.active)
+    if one_sided and not {"joint_stop", "unilateral_tyre"} <= set(
+        getattr(_native, "ELEMENT_KINDS", ())
+    ):  # an extension built before these elements would ignore them
         return None
     parts = _linkage(rig.susp)
     if parts is None:
@@ -204,8 +211,15 @@ def ride_kernel(
         {"kind": "vertical_tyre", "frame": p8_spec, "k": fm.kt, "c": fm.ct,
          "free_height": z_free, "road_dt": float(road_dt),
          "road_z": np.asarray(road_z, dtype=float).tolist(),
-         "road_zdot": np.asarray(road_zdot, dtype=float).tolist()},
+         "road_zdot": np.asarray(road_zdot, dtype=float).tolist(),
+         "unilateral": tyre == "unilateral"},
     ]  # fmt: skip
+    if stops is not None and stops.active:  # after the spring: tau[slide] sums as in Python
+        elements.insert(1, {
+            "kind": "joint_stop", "index": int(fm.slide_index), "k": float(stops.rate),
+            "offset": fm.slide_design - fm.l7, "bump_length": stops.bump_length,
+            "rebound_length": stops.rebound_length,
+        })  # fmt: skip
     forces = {  # the legacy description: only the actuator spaces read it, not this kernel
         "slide_index": int(fm.slide_index), "spring_rest_q": fm.spring_rest_q, "ks": fm.ks,
         "cs": fm.cs, "kt": fm.kt, "ct": fm.ct, "y_free": z_free, "rack_index": 0,

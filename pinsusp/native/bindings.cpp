@@ -2,6 +2,7 @@
 // the tuples pinsusp.native reads.  The numerics live in model.cpp, configuration.cpp and
 // actuator.cpp (see kernel.hpp).
 
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -231,8 +232,10 @@ namespace pinsusp_native
       // One dict per element: {"kind": "joint_spring_damper", "index", "k", "c", "rest",
       // "preload"}, {"kind": "frame_spring_damper", "frame_a", "frame_b", "k", "c", "rest",
       // "preload"}, {"kind": "vertical_tyre", "frame", "k", "c", "free_height", "road_dt",
-      // "road_z", "road_zdot"}, {"kind": "bushing", "frame_a", "frame_b", "stiffness" (6),
-      // "damping" (6)}; frames as (joint, R, p).  Absent numbers are 0.
+      // "road_z", "road_zdot", "unilateral"}, {"kind": "bushing", "frame_a", "frame_b",
+      // "stiffness" (6), "damping" (6)}, {"kind": "joint_stop", "index", "offset", "k",
+      // "bump_length", "rebound_length" (None or absent: no such stop)}; frames as
+      // (joint, R, p).  Absent numbers are 0.
       static std::vector<ElementSpec> element_specs(const py::list & items)
       {
         std::vector<ElementSpec> out;
@@ -269,6 +272,20 @@ namespace pinsusp_native
               e.road_z = d["road_z"].cast<std::vector<double>>();
             if (d.contains("road_zdot"))
               e.road_zdot = d["road_zdot"].cast<std::vector<double>>();
+            e.unilateral = d.contains("unilateral") && d["unilateral"].cast<bool>();
+          }
+          else if (kind == "joint_stop")
+          {
+            e.kind = ElementSpec::JOINT_STOP;
+            e.index = d["index"].cast<int>();
+            e.rest = num("offset");
+            auto length = [&](const char * key) {
+              return d.contains(key) && !d[key].is_none()
+                       ? d[key].cast<double>()
+                       : std::numeric_limits<double>::quiet_NaN();
+            };
+            e.bump = length("bump_length");
+            e.rebound = length("rebound_length");
           }
           else if (kind == "bushing")
           {
@@ -332,6 +349,11 @@ PYBIND11_MODULE(_native, m)
     py::arg("KINEMATICS") = static_cast<int>(pinsusp_native::KINEMATICS),
     py::arg("ACTUATOR_SINGULAR") = static_cast<int>(pinsusp_native::ACTUATOR_SINGULAR),
     py::arg("NO_INDEPENDENT_PAIR") = static_cast<int>(pinsusp_native::NO_INDEPENDENT_PAIR));
+  // the force element kinds Kernel(elements=...) takes ("unilateral_tyre": the vertical
+  // tyre's "unilateral" flag), so that Python never hands an older build what it ignores
+  m.attr("ELEMENT_KINDS") = py::make_tuple(
+    "joint_spring_damper", "frame_spring_damper", "vertical_tyre", "bushing", "joint_stop",
+    "unilateral_tyre");
   // the Pinocchio headers this was compiled against (the library is linked by soname)
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
   py::class_<PyKernel>(m, "Kernel")

@@ -34,6 +34,7 @@
 
 #pragma once
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -144,6 +145,9 @@ namespace pinsusp_native
       // f_z = k (rest + r(t) - z_a) - c (z_a' - r'(t)), rest = free height on a flat road;
       // r, r' tabulated every road_dt from t = 0 (empty: flat road at 0), held after the end.
       // With road_dt = h/2 every RK4 stage time of a fixed step h is a sample.
+      // unilateral (pinsusp.ride.forces): with d = z_a - r(t) - rest, in contact (d < 0)
+      // f_z = max(0, -k d - c d'), else 0; it dissipates (-k d - f_z) d' (the clipped
+      // damper force included), its potential is 1/2 k min(d, 0)^2.
       VERTICAL_TYRE = 2,
       // bushing between frames a and b: wrench on b, in the axes of a, of
       // -K [d; phi] - C [d'; omega] with d = p_b - p_a and phi = log3(R_a^T R_b) in a's axes;
@@ -152,6 +156,12 @@ namespace pinsusp_native
       // point.  Conservative (tau = -dV/dq, V = 1/2 [d; phi]^T K [d; phi]) when the three
       // rotational stiffnesses are equal; unequal ones make the usual log-coordinate bushing.
       BUSHING = 3,
+      // travel stops on the length L = rest + q_i of joint coordinate `index` (the spring
+      // length: rest = slide length at q = 0 minus the strut's non-spring length):
+      // f = k (bump - L)^2 for L < bump, - k (L - rebound)^2 for L > rebound (along +L, C1 at
+      // contact, potential k d^3 / 3, no dissipation); a NaN length is no stop
+      // (pinsusp.ride.forces.Stops).
+      JOINT_STOP = 4,
     };
     int kind = JOINT_SPRING_DAMPER;
     int index = 0;
@@ -159,6 +169,9 @@ namespace pinsusp_native
     double k = 0, c = 0, rest = 0, preload = 0;
     double road_dt = 0;
     std::vector<double> road_z, road_zdot;
+    bool unilateral = false; // VERTICAL_TYRE
+    double bump = std::numeric_limits<double>::quiet_NaN();    // JOINT_STOP (m)
+    double rebound = std::numeric_limits<double>::quiet_NaN(); // JOINT_STOP (m)
     Eigen::Matrix<double, 6, 1> stiffness = Eigen::Matrix<double, 6, 1>::Zero();
     Eigen::Matrix<double, 6, 1> damping = Eigen::Matrix<double, 6, 1>::Zero();
   };

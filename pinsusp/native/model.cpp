@@ -110,8 +110,9 @@ namespace pinsusp_native
       switch (spec.kind)
       {
       case ElementSpec::JOINT_SPRING_DAMPER:
+      case ElementSpec::JOINT_STOP:
         if (spec.index < 0 || spec.index >= nv)
-          throw std::invalid_argument("spring-damper on no joint coordinate");
+          throw std::invalid_argument("joint element on no joint coordinate");
         break;
       case ElementSpec::FRAME_SPRING_DAMPER:
       case ElementSpec::BUSHING:
@@ -231,8 +232,22 @@ namespace pinsusp_native
       const double z = pin::updateFramePlacement(model_, data_, el.a).translation()[2];
       double r, rdot;
       road(s, t, r, rdot);
-      double f = s.k * ((s.rest + r) - z);
       const VectorXd jz = jac6_.row(2).transpose(); // contiguous: the same dot as before
+      if (s.unilateral) // the arithmetic of pinsusp.ride.forces, operation by operation
+      {
+        const double d = z - r - s.rest;
+        const double rate = jz.dot(v) - rdot;
+        double f_spring = -s.k * d;
+        double f = dampers ? f_spring - s.c * rate : f_spring;
+        if (d >= 0.0)
+          f_spring = f = 0.0;
+        else if (f < 0.0)
+          f = 0.0;
+        tau += jz * f;
+        road_power_ += f * rdot;
+        return (f_spring - f) * rate;
+      }
+      double f = s.k * ((s.rest + r) - z);
       double power = 0.0;
       if (dampers)
       {
@@ -243,6 +258,17 @@ namespace pinsusp_native
       tau += jz * f;
       road_power_ += f * rdot;
       return power;
+    }
+    case ElementSpec::JOINT_STOP:
+    {
+      const double length = s.rest + q[s.index];
+      double f = 0.0;
+      if (length < s.bump) // false for NaN: no bump stop
+        f += s.k * ((s.bump - length) * (s.bump - length));
+      if (length > s.rebound)
+        f -= s.k * ((length - s.rebound) * (length - s.rebound));
+      tau[s.index] += f;
+      return 0.0;
     }
     case ElementSpec::FRAME_SPRING_DAMPER:
     {
@@ -339,8 +365,19 @@ namespace pinsusp_native
         const double z = pin::updateFramePlacement(model_, data_, el.a).translation()[2];
         double r, rdot;
         road(s, t, r, rdot);
-        const double deflection = z - (s.rest + r);
+        double deflection = z - (s.rest + r);
+        if (s.unilateral && deflection > 0.0)
+          deflection = 0.0;
         energy += 0.5 * s.k * deflection * deflection;
+        break;
+      }
+      case ElementSpec::JOINT_STOP:
+      {
+        const double length = s.rest + q[s.index];
+        if (length < s.bump)
+          energy += s.k * std::pow(s.bump - length, 3) / 3.0;
+        if (length > s.rebound)
+          energy += s.k * std::pow(length - s.rebound, 3) / 3.0;
         break;
       }
       case ElementSpec::FRAME_SPRING_DAMPER:

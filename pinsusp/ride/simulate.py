@@ -1,19 +1,10 @@
-"""Time simulation of the rig over a road: the formulation, the run, its metrics.
+"""Time simulation of the rig over a road: the run, its step, its metrics.
 
-:class:`RideFormulation` implements the Formulation protocol of
-:func:`pinsusp.dynamics.integrators.run` on the rig model: state
-x = [q, v, W_damp, W_road, t] (the dampers' dissipated work and the road's work
-int F_tyre z_r' dt, J, and the clock, so that the recorded states carry their
-time), accelerations from ``pin.constraintDynamics`` with the rig's forces at
-the road height of each Runge-Kutta stage, projection onto the loop closures
-after each step (:func:`pinsusp.dynamics.configuration.project`).
-For a fixed-step run the road is tabulated at h/2, so that every RK4 stage time
-is a sample (other times are evaluated directly).  With the bilateral tyre, no
-travel stops and ideal joints the RK4 loop runs in C++ (``native_rk4``,
-:func:`pinsusp.native.ride_kernel`: the same state, forces, road table and
-projection); the unilateral tyre, stops and bushed corners run in the Python
-loop (the kernel has no one-sided elements; the rig's bushings are not handed
-to it).  The run's ``loop`` says which.
+:func:`ride` integrates :class:`~pinsusp.ride.formulation.RideFormulation` (RK4 with
+projection; the C++ loop where the formulation has one) and measures the run.  Its
+default step (:func:`default_step`) is chosen from the linearised rig's fastest pole,
+so that RK4 resolves it (|lambda| h <= :data:`STEP_POLE_PRODUCT`), and capped at
+:data:`MAX_DEFAULT_DT`.
 """
 
 from __future__ import annotations
@@ -26,27 +17,27 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from pinsusp import native
-from pinsusp.dynamics.configuration import constraint_loads, project
 from pinsusp.dynamics.integrators import run, validate_times
-from pinsusp.errors import DivergenceError, InputError, SimulationError
-from pinsusp.formulation import FormulationBase
-from pinsusp.model import kinematics as kin
+from pinsusp.errors import InputError, SimulationError
 from pinsusp.model.held import commanded, held_equilibrium
 from pinsusp.ride.comfort import weighted_rms
-from pinsusp.ride.forces import ride_force_function, ride_potential
+from pinsusp.ride.formulation import NATIVE_ROAD_SAMPLES, ROAD_BLOCK, RideFormulation
 from pinsusp.ride.linear import LinearModel, linearise
-from pinsusp.ride.rig import Rig, new_data, rig_configuration, rig_coordinates, rig_jacobian
+from pinsusp.ride.rig import Rig, new_data, rig_configuration, rig_jacobian
 from pinsusp.ride.road import Road, iso8608_psd
 
 __all__ = [
     "KEEP_ROWS",
+    "MAX_DEFAULT_DT",
     "MAX_ROWS",
     "NATIVE_ROAD_SAMPLES",
     "ROAD_BLOCK",
+    "STEP_POLE_PRODUCT",
     "RideFormulation",
     "RideResult",
     "check_ride_times",
+    "default_step",
+    "fastest_pole",
     "ride",
     "road_psd",
 ]
@@ -56,11 +47,6 @@ __all__ = [
 MAX_ROWS = 10**7
 #: Rows of the driver's trajectory kept in memory (evenly thinned; the series keep all).
 KEEP_ROWS = 20_000
-#: Road samples (on the h/2 grid) tabulated at a time.
-ROAD_BLOCK = 1024
-#: The longest road table (samples on the h/2 grid) handed to the C++ loop whole: 4e6
-#: samples (2000 s at h = 1e-3 s) are 64 MB; longer rides run in the Python loop.
-NATIVE_ROAD_SAMPLES = 4_000_001
 
 
 def check_ride_times(duration: float, dt: float, every: int = 1) -> int:
@@ -78,270 +64,6 @@ def check_ride_times(duration: float, dt: float, every: int = 1) -> int:
             f"limit of {MAX_ROWS:.0e} (the time histories are kept): raise --every or --dt"
         )
     return n
-
-
-class RideFormulation(native.NativeLoop, FormulationBase):
-    """The rig over a road, configuration space (``pin.constraintDynamics``).
-
-    Args:
-        rig: the rig.
-        road: the road profile.
-        damper: include the strut/leg and tyre dampers.
-        tyre: ``"bilateral"`` or ``"unilateral"``.
-        stops: travel stops or None.
-        q0, v0: initial rig state (default: the caller's).
-        dt, duration: tabulate the road at dt/2 over [0, duration].
-        position_tol, velocity_tol: projection thresholds (m, m/s).
-    """
-
-    space = "configuration"
-    formulation = "pinocchio-rig"
-    load_names: tuple[str, ...] = ()
-
-    def __init__(
-        self,
-        rig: Rig,
-        road: Road,
-        *,
-        damper: bool = True,
-        tyre: str = "bilateral",
-        stops=None,
-        q0: np.ndarray,
-        v0: np.ndarray | None = None,
-        dt: float | None = None,
-        duration: float | None = None,
-        position_tol: float = 1e-12,
-        velocity_tol: float = 1e-12,
-    ) -> None:
-        self.rig, self.road, self.tyre, self.stops = rig, road, tyre, stops
-        self.kind = rig.base.kind
-        susp = rig.susp
-        self.susp = susp
-        self.model = susp.model
-        self.nq, self.nv = self.model.nq, self.model.nv
-        self.report_names = tuple(susp.joint_q)
-        self.mass_matrix_dim = self.nv
-        self.load_names = susp.constraint_names
-        self.position_tol, self.velocity_tol = position_tol, velocity_tol
-        self.data, self.base_data = new_data(rig)
-        self.forces = ride_force_function(rig, self.data, damper=damper, tyre=tyre, stops=stops)
-        pin.initConstraintDynamics(
-            self.model, self.data.pin, susp.constraint_models, self.data.constraint_datas
-        )
-        self.q0 = np.array(q0, dtype=float)
-        self.v0 = np.zeros(self.nv) if v0 is None else np.array(v0, dtype=float)
-        self._table = None
-        self._record_parts: list[dict] = []
-        self._dt = dt
-        if dt is not None and duration is not None:
-            # (samples per second, samples in the run, block start, z block, z' block)
-            n = round(2 * duration / dt) + 1
-            self._table = [2.0 / dt, n, -1, None, None]
-            if n <= NATIVE_ROAD_SAMPLES:  # the C++ loop takes the whole road table
-                z, zd = road(np.arange(n) * (0.5 * dt))
-                self._kernel = native.ride_kernel(
-                    rig, damper=damper, road_dt=0.5 * dt, road_z=z, road_zdot=zd, tyre=tyre,
-                    stops=stops,
-                )  # fmt: skip
-        self._rhs = self._make_rhs()
-
-    def _block(self, kr: int) -> None:
-        """Tabulate the road on the h/2 grid for the block of samples holding sample kr.
-
-        The table is built lazily, :data:`ROAD_BLOCK` samples at a time, so that a
-        long run needs neither the memory nor the time of a whole-run table upfront
-        (Ctrl-C and the progress bar act from the first step).
-        """
-        tab = self._table
-        start = kr - kr % ROAD_BLOCK
-        k = np.arange(start, min(start + ROAD_BLOCK, tab[1]))
-        z, zd = self.road(k / tab[0])
-        tab[2], tab[3], tab[4] = start, z, zd
-
-    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
-        """The C++ RK4 loop's raw result (:class:`pinsusp.native.NativeLoop`).
-
-        The chunk starts at the step of the state's clock x0[-1] (the road is read at
-        the global stage times); dt must be the step the road was tabulated for.
-        """
-        if dt != self._dt:
-            raise InputError(f"the ride's road is tabulated for dt={self._dt!r} s, not {dt!r} s")
-        return self._kernel.run_configuration(
-            x0, n_steps, dt, every, "projection", self.position_tol, self.velocity_tol,
-            first_step=round(float(x0[-1]) / dt),
-        )  # fmt: skip
-
-    def road_at(self, t: float) -> tuple[float, float]:
-        """(z_r, z_r') at time t (s): the table sample when t is on the h/2 grid."""
-        tab = self._table
-        if tab is not None:
-            k = t * tab[0]
-            kr = round(k)
-            if abs(k - kr) < 1e-6 and 0 <= kr < tab[1]:
-                j = kr - tab[2]
-                if tab[2] < 0 or not 0 <= j < tab[3].size:
-                    self._block(kr)
-                    j = kr - tab[2]
-                return float(tab[3][j]), float(tab[4][j])
-        z, zd = self.road(t)
-        return float(z), float(zd)
-
-    def _make_rhs(self):
-        n, nq = self.nv, self.nq
-        n2 = nq + n
-        model, pd = self.model, self.data.pin
-        cms, cds = self.susp.constraint_models, self.data.constraint_datas
-        forces, road_at, dynamics, empty = (
-            self.forces,
-            self.road_at,
-            pin.constraintDynamics,
-            np.empty,
-        )
-
-        def rhs(t: float, x: np.ndarray) -> np.ndarray:
-            q, v = x[:nq], x[nq:n2]
-            zr, zrd = road_at(t)
-            tau, power, f = forces(q, v, zr, zrd)
-            out = empty(n2 + 3)
-            out[:nq] = v
-            out[nq:n2] = dynamics(model, pd, q, v, tau, cms, cds)
-            out[n2] = power
-            out[n2 + 1] = f * zrd
-            out[n2 + 2] = 1.0
-            return out
-
-        return rhs
-
-    # -- Formulation protocol -------------------------------------------------------
-    def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
-        """dx/dt: [q', v', P, tyre road work rate, 1]."""
-        return self._rhs(t, x)
-
-    def initial_state(self) -> np.ndarray:
-        """x(0) = [q0, v0, 0, 0, 0]."""
-        return np.concatenate((self.q0, self.v0, (0.0, 0.0, 0.0)))
-
-    def end_step(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Project (q, v) onto the loop closures and their tangent space."""
-        nq, nv = self.nq, self.nv
-        if not math.isfinite(x.sum()):
-            raise DivergenceError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
-        q, v, _ = project(
-            self.susp,
-            self.data,
-            x[:nq],
-            x[nq : nq + nv],
-            position_tol=self.position_tol,
-            velocity_tol=self.velocity_tol,
-        )
-        if q is x[:nq] and v is x[nq : nq + nv]:
-            return x
-        out = x.copy()
-        out[:nq], out[nq : nq + nv] = q, v
-        return out
-
-    def energy(self, t: float, x: np.ndarray) -> tuple[float, float]:
-        """(H, T) at state x and time t (J): H = T + V with the road height z_r(t)."""
-        nq, nv = self.nq, self.nv
-        q, v = x[:nq], x[nq : nq + nv]
-        zr, _ = self.road_at(t)
-        kinetic = pin.computeKineticEnergy(self.model, self.data.pin, q, v)
-        return kinetic + ride_potential(
-            self.rig, self.data, q, zr, tyre=self.tyre, stops=self.stops
-        ), kinetic
-
-    def checks(self, t: float, x: np.ndarray) -> np.ndarray:
-        """[|eta|, |J v|, H, W_damp - W_road, T] (CHECK_NAMES).
-
-        The fourth check is the net work that left the system (dampers minus road),
-        so that the driver's energy balance |H + W - H(0) - W(0)| is the ride's
-        |H - H0 - W_road + W_damp|.
-        """
-        nq, nv = self.nq, self.nv
-        q, v = x[:nq], x[nq : nq + nv]
-        e = kin.constraint_residual(self.susp, self.data, q)
-        jv = kin.velocity_residual(self.susp, self.data, q, v)
-        h, kinetic = self.energy(t, x)
-        return np.array([np.linalg.norm(e), np.linalg.norm(jv), h, x[-3] - x[-2], kinetic])
-
-    def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
-        """(s, travel, rig q): s is the rack travel (held: its position)."""
-        q = x[: self.nq]
-        u = rig_coordinates(self.rig, self.data, q)
-        names = self.rig.coordinate_names
-        s = u[names.index("rack")] if "rack" in names else self.rig.params.rack_position
-        return float(s), float(u[names.index("travel")]), q.copy()
-
-    def batch_records(self, states: np.ndarray):
-        """Checks, outputs and the ride's time histories of recorded states in one pass.
-
-        The histories are appended to :attr:`records` (arrays per state: t, road,
-        road_rate, body_acceleration, u, tyre_force): the driver calls this once per
-        chunk of recorded states, in order.
-
-        Returns:
-            (checks, outputs) as :func:`pinsusp.dynamics.integrators.run` expects.
-        """
-        nq, nv = self.nq, self.nv
-        n2 = nq + nv
-        model, pd, fid = self.model, self.data.pin, self.rig.fm.p8_frame
-        cms, cds = self.susp.constraint_models, self.data.constraint_datas
-        rig = self.rig
-        n = len(states)
-        checks = np.empty((n, 5))
-        nu = rig.nu
-        rec = {k: np.empty(n) for k in ("t", "road", "road_rate", "body_acceleration",
-                                        "tyre_force", "energy")}  # fmt: skip
-        rec["u"] = np.empty((n, nu))
-        zb_ref = rig.fm.p8y_reference
-        for k, x in enumerate(states):
-            q, v, t = x[:nq], x[nq:n2], float(x[-1])
-            zr, zrd = self.road_at(t)
-            tau, _, f = self.forces(q, v, zr, zrd)
-            z8 = pd.oMf[fid].translation[2]
-            a = pin.constraintDynamics(model, pd, q, v, tau, cms, cds)
-            e, jac = kin.closure_error(self.susp, self.data, q)
-            kinetic = pin.computeKineticEnergy(model, pd, q, v)
-            pot = ride_potential(rig, self.data, q, zr, tyre=self.tyre, stops=self.stops)
-            checks[k] = (math.sqrt(e @ e), np.linalg.norm(jac @ v), kinetic + pot, x[-3] - x[-2],
-                         kinetic)  # fmt: skip
-            zb = q[rig.body_index] if rig.body_index is not None else 0.0
-            u = [zb] if rig.body_index is not None else []
-            u.append(z8 - zb - zb_ref)
-            if rig.rack_index is not None:
-                u.append(q[rig.rack_index])
-            u.extend(q[rig.bushing_index])  # bushed: the bushing coordinates
-            rec["u"][k] = u
-            rec["t"][k], rec["road"][k], rec["road_rate"][k] = t, zr, zrd
-            rec["body_acceleration"][k] = a[rig.body_index] if rig.body_index is not None else 0.0
-            rec["tyre_force"][k] = f
-            rec["energy"][k] = checks[k, 2]
-        rec["dissipated"] = np.array(states[:, -3], dtype=float)
-        rec["road_work"] = np.array(states[:, -2], dtype=float)
-        self._record_parts.append(rec)
-        names = rig.coordinate_names
-
-        def outputs(m: int):
-            u = rec["u"][:m]
-            s = (
-                u[:, names.index("rack")]
-                if "rack" in names
-                else np.full(m, rig.params.rack_position)
-            )
-            return s, u[:, names.index("travel")], np.asarray(states[:m, :nq])
-
-        return checks, outputs
-
-    @property
-    def records(self) -> dict:
-        """The ride's time histories of every state recorded so far (see batch_records)."""
-        parts = self._record_parts
-        return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]} if parts else {}
-
-    def loads(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Cut-joint loads (N, {0} axes) at state x."""
-        self.rhs(t, x)
-        return constraint_loads(self.susp, self.data)
 
 
 @dataclass
@@ -395,6 +117,28 @@ def road_psd(road: Road, t: np.ndarray, z: np.ndarray) -> dict | None:
 
 #: |lambda| h below which RK4 is stable for the rig's poles (imaginary axis: 2 sqrt 2 = 2.83).
 RK4_STABLE = 2.78
+#: The longest default step (s): an explicit ``dt`` may be longer.
+MAX_DEFAULT_DT = 1e-3
+#: |lambda| h of the fastest pole at the default step (:func:`default_step`).
+STEP_POLE_PRODUCT = 0.5
+
+
+def fastest_pole(lin: LinearModel) -> float:
+    """|lambda| of the fastest pole of the linearised rig (1/s)."""
+    return float(np.max(np.abs(np.linalg.eigvals(lin.state_matrix))))
+
+
+def default_step(lin: LinearModel) -> float:
+    """The default RK4 step (s): the longest :data:`MAX_DEFAULT_DT` / n resolving the poles.
+
+    n is the least integer with |lambda_max| h <= :data:`STEP_POLE_PRODUCT`.
+    RK4's error on a mode of rate |lambda| grows as (|lambda| h)^5 per step: the report's
+    MPS tyre damper (8e4 N s/m) makes a real pole at about -2049 1/s, which h = 1e-3 s
+    integrates stably but inaccurately.  A divisor of 1e-3 s keeps the time grid on whole
+    milliseconds.
+    """
+    n = max(1, math.ceil(MAX_DEFAULT_DT * fastest_pole(lin) / STEP_POLE_PRODUCT - 1e-9))
+    return MAX_DEFAULT_DT / n
 
 
 def initial_state(rig: Rig, lin: LinearModel, road: Road, *, initial: str = "equilibrium"):
@@ -431,7 +175,7 @@ def ride(
     road: Road,
     *,
     duration: float,
-    dt: float = 1e-3,
+    dt: float | None = None,
     damper: bool = True,
     tyre: str = "bilateral",
     stops=None,
@@ -460,7 +204,8 @@ def ride(
         rig: the rig.
         road: the road profile.
         duration: simulated time (s); at most :data:`MAX_ROWS` recorded rows.
-        dt: RK4 step (s).
+        dt: RK4 step (s); None: :func:`default_step` of the linearised rig
+            (``settings["dt_source"]`` says which).
         damper: include the strut/leg and tyre dampers.
         tyre: ``"bilateral"`` or ``"unilateral"``.
         stops: travel stops or None.
@@ -481,11 +226,15 @@ def ride(
         SimulationError: the run diverged or was interrupted (Ctrl-C; the error names
             the time).
     """
-    check_ride_times(duration, dt, every)
+    check_ride_times(duration, MAX_DEFAULT_DT if dt is None else dt, every)
     with np.errstate(all="ignore"):  # overflow ends as a DivergenceError, not as warnings
         lin = lin or linearise(rig, damper=damper, stops=stops)
+        dt_source = "given"
+        if dt is None:
+            dt, dt_source = default_step(lin), "default"
+            check_ride_times(duration, dt, every)
         if rig.bushed:  # stiff bushing modes: explicit RK4 beyond its stability limit diverges
-            w_max = float(np.max(np.abs(np.linalg.eigvals(lin.state_matrix))))
+            w_max = fastest_pole(lin)
             if w_max * dt > RK4_STABLE:
                 raise InputError(
                     f"dt={dt:g} s is above the largest stable RK4 step {RK4_STABLE / w_max:.3g} "
@@ -549,7 +298,7 @@ def ride(
             + (", the free rack's steer mode" if rig.rack_index is not None else "")
             + "): the run drifts away from it"
         )
-    fastest = float(np.max(np.abs(np.linalg.eigvals(lin.state_matrix))))
+    fastest = fastest_pole(lin)
     metrics["fastest_pole"] = fastest
     if fastest * dt > 1.0:
         metrics["stiffness_warning"] = (
@@ -560,6 +309,7 @@ def ride(
     settings = {
         "duration": duration,
         "dt": dt,
+        "dt_source": dt_source,
         "every": every,
         "damper": damper,
         "tyre": tyre,

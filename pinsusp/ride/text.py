@@ -135,8 +135,15 @@ def ride_text(res) -> str:
     lines = [
         f"{rig.base.name}: ride over {road['kind']} road "
         + ", ".join(f"{k}={v}" for k, v in road.items() if k not in ("kind", "band", "path"))
-        + f"; {res.settings['duration']:g} s, RK4 h = {res.settings['dt']:g} s, "
-        f"tyre {res.settings['tyre']}, {'dampers on' if res.settings['damper'] else 'no dampers'}",
+        + f"; {res.settings['duration']:g} s, RK4 h = {res.settings['dt']:g} s"
+        + (
+            f" (default: |lambda| h = {res.settings['dt'] * m['fastest_pole']:.3g} for the "
+            f"fastest pole {m['fastest_pole']:.4g} 1/s), "
+            if res.settings.get("dt_source") == "default"
+            else ", "
+        )
+        + f"tyre {res.settings['tyre']}, "
+        + ("dampers on" if res.settings["damper"] else "no dampers"),
         f"  sprung mass {rig.sprung_mass:.1f} kg, rack {rig.params.rack}, static tyre load "
         f"{m['static_tyre_load']:.1f} N",
         f"  RMS body acceleration      {m['rms_body_acceleration']:.4f} m/s^2 (ISO 2631-1 Wk: "
