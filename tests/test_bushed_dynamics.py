@@ -279,8 +279,9 @@ def test_cli_ride_on_a_bushed_corner(capsys):
     """`pinsusp ride` on a bushed corner: runs below the RK4 limit, refuses a dt above it.
 
     A 20 mm step over 0.3 s at h = 2e-4 s: exit 0 and the run's energy balance (the ride's
-    own check: |H - H0 - W_road + W_damp| over the work scale) below 1e-4; the DWB at the
-    default dt = 1e-3 s (its rig's limit 0.996 ms): exit 2, one line naming dt.
+    own check: |H - H0 - W_road + W_damp| over the work scale) below 1e-4; the DWB at an
+    explicit dt = 1e-3 s (its rig's limit 0.996 ms): exit 2, one line naming dt (the
+    default step, chosen from the fastest pole, is below the limit).
     """
     mps = str(ROOT / "models" / "macpherson_bushed.toml")
     args = ["ride", mps, "--road", "step", "--height", "0.02", "--duration", "0.3"]
@@ -288,6 +289,7 @@ def test_cli_ride_on_a_bushed_corner(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["metrics"]["energy_balance"]["relative"] < 1e-4, out["metrics"]["energy_balance"]
     dwb = str(ROOT / "models" / "double_wishbone_bushed.toml")
-    assert main(["ride", dwb, "--road", "step", "--height", "0.02", "--duration", "0.3"]) == 2
+    dwb_args = ["ride", dwb, "--road", "step", "--height", "0.02", "--duration", "0.3"]
+    assert main([*dwb_args, "--dt", "1e-3"]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "dt=0.001" in err and "largest stable RK4 step" in err

@@ -111,7 +111,7 @@ def test_ride_series_keep_every_row_when_the_trajectory_is_thinned(capsys, monke
     equals the unthinned run's CSV exactly.
     """
     argv = ["ride", "macpherson", "--road", "bump", "--height", "0.03", "--length", "0.5",
-            "--speed", "10", "--duration", "0.2", "--csv"]  # fmt: skip
+            "--speed", "10", "--duration", "0.2", "--dt", "1e-3", "--csv"]  # fmt: skip
     assert cli(capsys, [*argv, str(tmp_path / "a.csv")])[0] == 0
     monkeypatch.setattr(ride_sim, "KEEP_ROWS", 16)
     assert cli(capsys, [*argv, str(tmp_path / "b.csv")])[0] == 0
@@ -135,9 +135,10 @@ def test_ride_ctrl_c_exits_1_within_a_second(capsys):
 
     timer = threading.Timer(1.0, fire)
     timer.start()
+    argv = ["ride", "macpherson", "--road", "iso8608", "--class", "C", "--speed", "20",
+            "--duration", "1e4", "--dt", "1e-3"]  # fmt: skip
     try:
-        code, _, err = cli(capsys, ["ride", "macpherson", "--road", "iso8608", "--class", "C",
-                                    "--speed", "20", "--duration", "1e4"])  # fmt: skip
+        code, _, err = cli(capsys, argv)
     finally:
         timer.cancel()
     assert code == 1 and "interrupted" in err

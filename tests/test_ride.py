@@ -15,6 +15,7 @@ from pinsusp.dynamics.integrators import run
 from pinsusp.model import forces as base_forces
 from pinsusp.model import kinematics as kin
 from pinsusp.ride import linear as lin_mod
+from pinsusp.ride import simulate as sim
 from pinsusp.ride.checks import frf_versus_simulation
 from pinsusp.ride.comfort import weighted_rms, wk_response
 from pinsusp.ride.forces import Stops
@@ -576,3 +577,71 @@ def test_quarter_car_frf_at_low_frequency_and_against_its_modes():
     f = np.geomspace(0.5, 2.0, 2001)
     peak = f[np.argmax(np.abs(lin_mod.quarter_car_frf(qc, f)["body_displacement"]))]
     assert abs(peak / qc["undamped"][0]["frequency_hz"] - 1) < 1e-3
+
+
+@pytest.mark.parametrize("tyre", ["bilateral", "unilateral"])
+def test_default_step_is_the_longest_millisecond_divisor_resolving_the_fastest_pole(lin, tyre):
+    """The default step h = 1e-3 / n with the least n giving |lambda_max| h <= 0.5.
+
+    Capped at 1e-3 s (n >= 1), and at 1/3 ms with the unilateral tyre; n - 1 would break
+    the bound (the step is the longest such divisor).
+    """
+    h = sim.default_step(lin, tyre)
+    w = sim.fastest_pole(lin)
+    n = round(sim.MAX_DEFAULT_DT / h)
+    assert h == pytest.approx(sim.MAX_DEFAULT_DT / n, rel=1e-15)
+    assert w * h <= sim.STEP_POLE_PRODUCT
+    n_min = 3 if tyre == "unilateral" else 1
+    assert n >= n_min
+    if n > n_min:
+        assert w * sim.MAX_DEFAULT_DT / (n - 1) > sim.STEP_POLE_PRODUCT
+
+
+@pytest.mark.parametrize(
+    ("name", "kind", "tyre"),
+    [
+        ("macpherson", "bump", "bilateral"),
+        ("macpherson", "bump", "unilateral"),
+        ("macpherson", "iso8608", "bilateral"),
+        ("double_wishbone", "bump", "bilateral"),
+        ("double_wishbone", "bump", "unilateral"),
+        ("double_wishbone", "iso8608", "unilateral"),
+    ],
+)
+def test_energy_balance_at_the_default_step(name, kind, tyre):
+    """The issue's energy balance holds at the default step of ``ride``.
+
+    |H - H0 - W_road + W_damp| <= 1e-5 (int |F z_r'| dt + W_damp) over 1 s of the issue's
+    bump (50 mm x 0.5 m at 10 m/s; it lifts the wheel off) or of the benchmark's ISO 8608
+    class C road at 20 m/s, with the report's tyre dampers (the MPS's 8e4 N s/m pole at
+    -2049 1/s sets its step to 0.2 ms), both tyre modes.
+    """
+    r = build_rig(pinsusp.load(name))
+    road = (
+        make_road("bump", height=0.05, length=0.5, speed=10)
+        if kind == "bump"
+        else make_road("iso8608", road_class="C", speed=20, duration=1.0)
+    )
+    res = ride(r, road, duration=1.0, tyre=tyre)
+    assert res.settings["dt_source"] == "default"
+    eb = res.metrics["energy_balance"]
+    assert eb["scale"] > 10.0
+    assert eb["relative"] <= 1e-5, eb
+
+
+def test_ride_cli_prints_its_default_step(capsys):
+    """``pinsusp ride`` prints the step it chose (JSON settings and text); --dt is kept.
+
+    MPS: the default is 0.2 ms (|lambda| h = 0.41 for the -2049 1/s pole), marked
+    "default"; an explicit --dt 1e-3 is used as given.
+    """
+    argv = ["ride", "macpherson", "--road", "flat", "--duration", "0.01"]
+    code, out, _ = _run_cli(capsys, [*argv, "--json"])
+    doc = json.loads(out)
+    assert code == 0 and doc["settings"]["dt_source"] == "default"
+    assert doc["settings"]["dt"] == pytest.approx(2e-4, rel=1e-12)
+    code, out, _ = _run_cli(capsys, argv)
+    assert code == 0 and "RK4 h = 0.0002 s (default: |lambda| h = 0.41" in out
+    code, out, _ = _run_cli(capsys, [*argv, "--dt", "1e-3", "--json"])
+    doc = json.loads(out)
+    assert doc["settings"]["dt"] == 1e-3 and doc["settings"]["dt_source"] == "given"

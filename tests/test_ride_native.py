@@ -108,14 +108,22 @@ def test_native_ride_in_small_chunks_reads_the_road_at_global_times(monkeypatch)
     np.testing.assert_allclose(out["1"], out["0"], rtol=0, atol=STATE_ATOL)
 
 
-@pytest.mark.parametrize("kwargs", [{"tyre": "unilateral"},
-                                    {"stops": Stops(bump_length=0.2, rebound_length=0.5)}])
-def test_one_sided_forces_keep_the_python_loop(kwargs, monkeypatch):
-    """The unilateral tyre and travel stops are not kernel elements: no native loop."""
+@pytest.mark.parametrize(
+    "kwargs", [{"tyre": "unilateral"}, {"stops": Stops(bump_length=0.2, rebound_length=0.5)}]
+)
+def test_one_sided_forces_need_an_extension_that_knows_them(kwargs, monkeypatch):
+    """The unilateral tyre and the stops run in C++, but never on an older extension.
+
+    An extension without the ``joint_stop`` / ``unilateral_tyre`` element kinds would
+    ignore them (a bilateral tyre, no stops): then the Python loop runs instead.
+    """
     monkeypatch.setenv("PINSUSP_NATIVE", "1")
     rig = build_rig(pinsusp.load("macpherson"))
-    form = RideFormulation(rig, _bump(), q0=np.zeros(rig.susp.model.nq), dt=DT, duration=0.1,
-                           **kwargs)  # fmt: skip
+    q0 = np.zeros(rig.susp.model.nq)
+    form = RideFormulation(rig, _bump(), q0=q0, dt=DT, duration=0.1, **kwargs)
+    assert form.native_rk4 is not None
+    monkeypatch.setattr(native._native, "ELEMENT_KINDS", ("vertical_tyre",), raising=False)
+    form = RideFormulation(rig, _bump(), q0=q0, dt=DT, duration=0.1, **kwargs)
     assert form.native_rk4 is None
 
 

@@ -249,8 +249,9 @@ def register(sub) -> None:
         type=positive,
         default=None,
         help=f"RK4 step (s; default: {MAX_DEFAULT_DT:g} / n, the longest such step with "
-        f"|lambda| h <= {STEP_POLE_PRODUCT:g} for the linearised rig's fastest pole lambda, "
-        f"printed; at least duration x {MIN_DT_FRACTION:g})",
+        f"|lambda| h <= {STEP_POLE_PRODUCT:g} for the linearised rig's fastest pole lambda "
+        "and, with --tyre unilateral, at most 1/3 ms; printed; at least duration x "
+        f"{MIN_DT_FRACTION:g})",
     )
     sp.add_argument("--every", type=pos_int, default=1, help="record every N-th step")
     sp.add_argument(

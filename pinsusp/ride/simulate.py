@@ -33,6 +33,7 @@ __all__ = [
     "NATIVE_ROAD_SAMPLES",
     "ROAD_BLOCK",
     "STEP_POLE_PRODUCT",
+    "UNILATERAL_MAX_DEFAULT_DT",
     "RideFormulation",
     "RideResult",
     "check_ride_times",
@@ -121,6 +122,8 @@ RK4_STABLE = 2.78
 MAX_DEFAULT_DT = 1e-3
 #: |lambda| h of the fastest pole at the default step (:func:`default_step`).
 STEP_POLE_PRODUCT = 0.5
+#: The longest default step with the unilateral tyre (s): 1e-3 / 3.
+UNILATERAL_MAX_DEFAULT_DT = 1e-3 / 3
 
 
 def fastest_pole(lin: LinearModel) -> float:
@@ -128,16 +131,21 @@ def fastest_pole(lin: LinearModel) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(lin.state_matrix))))
 
 
-def default_step(lin: LinearModel) -> float:
+def default_step(lin: LinearModel, tyre: str = "bilateral") -> float:
     """The default RK4 step (s): the longest :data:`MAX_DEFAULT_DT` / n resolving the poles.
 
-    n is the least integer with |lambda_max| h <= :data:`STEP_POLE_PRODUCT`.
-    RK4's error on a mode of rate |lambda| grows as (|lambda| h)^5 per step: the report's
-    MPS tyre damper (8e4 N s/m) makes a real pole at about -2049 1/s, which h = 1e-3 s
-    integrates stably but inaccurately.  A divisor of 1e-3 s keeps the time grid on whole
-    milliseconds.
+    n is the least integer with |lambda_max| h <= :data:`STEP_POLE_PRODUCT` (and, with
+    the unilateral tyre, h <= :data:`UNILATERAL_MAX_DEFAULT_DT`).  RK4's error on a mode
+    of rate |lambda| grows as (|lambda| h)^5 per step: the report's MPS tyre damper
+    (8e4 N s/m) makes a real pole at about -2049 1/s, which h = 1e-3 s integrates stably
+    but inaccurately.  The unilateral tyre's landing is a jump of the force (ct |d'|),
+    across which RK4 is no longer fourth order: the smaller cap brings the DWB's 50 mm
+    bump below the energy-balance target (docs/ride.md).  A divisor of 1e-3 s keeps the
+    time grid on whole milliseconds.
     """
     n = max(1, math.ceil(MAX_DEFAULT_DT * fastest_pole(lin) / STEP_POLE_PRODUCT - 1e-9))
+    if tyre == "unilateral":
+        n = max(n, round(MAX_DEFAULT_DT / UNILATERAL_MAX_DEFAULT_DT))
     return MAX_DEFAULT_DT / n
 
 
@@ -231,7 +239,7 @@ def ride(
         lin = lin or linearise(rig, damper=damper, stops=stops)
         dt_source = "given"
         if dt is None:
-            dt, dt_source = default_step(lin), "default"
+            dt, dt_source = default_step(lin, tyre), "default"
             check_ride_times(duration, dt, every)
         if rig.bushed:  # stiff bushing modes: explicit RK4 beyond its stability limit diverges
             w_max = fastest_pole(lin)
