@@ -2,9 +2,9 @@
 
 - ``ride``: 10 s of an ISO 8608 class C road at 20 m/s, RK4 h = 1e-3 s with projection,
   spring + damper, bilateral and unilateral tyre; wall time of the integration over
-  (rhs evaluations x one bare ``pin.constraintDynamics`` call) (target <= 2.0; the bilateral
-  ride runs in the C++ RK4 loop, the unilateral one in the Python loop: ``loop`` says which;
-  ``PINSUSP_NATIVE=0`` runs both in Python);
+  (rhs evaluations x one bare ``pin.constraintDynamics`` call) (target <= 2.0; both tyre
+  modes run in the C++ RK4 loop: ``loop`` says which; ``PINSUSP_NATIVE=0`` runs them in
+  Python);
 - ``modes``: from the model name (load, rig, equilibrium, linearisation, modes, quarter car),
   after import (target <= 20 ms), and from a loaded corner (``pinsusp.load`` alone is timed
   too);
@@ -13,7 +13,9 @@
 
 Prints one JSON object (minimum wall times over ``--repeat`` runs).  ``--checks`` prints the
 property checks instead: the linear FRF against the nonlinear steady state (1 mm sine, six
-frequencies) and the energy balance of a 1 s bump at three steps.
+frequencies), the energy balance of a 1 s bump at three steps, and the energy balance at
+``ride``'s default step (the benchmark's 10 s road and the issue's 50 mm bump over 2 s, both
+tyre modes).
 
 Usage: PYTHONPATH=. python scripts/benchmark_ride.py [--repeat R] [--duration T] [--checks]
        [MODEL ...]
@@ -96,11 +98,26 @@ def checks(model: str) -> dict:
     for dt in (1e-3, 5e-4, 2.5e-4):
         res = ride(lin.rig, bump, duration=1.0, dt=dt, lin=lin)
         energy[str(dt)] = res.metrics["energy_balance"]["relative"]
+    at_default = {}
+    for name, road, duration in (
+        ("iso8608_C_20mps_10s", make_road("iso8608", road_class="C", speed=20.0,
+                                          duration=10.0), 10.0),
+        ("bump_50mm_0.5m_10mps_2s", make_road("bump", height=0.05, length=0.5, speed=10.0), 2.0),
+    ):  # fmt: skip
+        for tyre in ("bilateral", "unilateral"):
+            res = ride(lin.rig, road, duration=duration, tyre=tyre, lin=lin)
+            at_default[f"{name}_{tyre}"] = {
+                "dt": res.settings["dt"],
+                "relative": res.metrics["energy_balance"]["relative"],
+                "lift_off_s": res.metrics["lift_off"]["duration"],
+                "loop": res.settings["loop"],
+            }
     worst = max(
         abs(r[k]["relative_error"]) for r in rows for k in ("body_z", "travel", "dynamic_tyre_load")
     )
     return {"frf_vs_simulation": rows, "frf_worst_relative_error": worst,
-            "energy_balance_bump_relative": energy}  # fmt: skip
+            "energy_balance_bump_relative": energy,
+            "energy_balance_at_default_step": at_default}  # fmt: skip
 
 
 def main() -> None:
