@@ -11,7 +11,9 @@
 - ``frf``: a 500-point response from the linear model, and with the linearisation (target
   <= 50 ms).
 
-Prints one JSON object (minimum wall times over ``--repeat`` runs).  ``--checks`` prints the
+Prints one JSON object: minimum wall times over ``--repeat`` runs; each ride is run
+``--repeat`` times and the run with the least ratio is shown, with the range of the ratio and
+of the wall time over the runs.  ``--checks`` prints the
 property checks instead: the linear FRF against the nonlinear steady state (1 mm sine, six
 frequencies), the energy balance of a 1 s bump at three steps, and the energy balance at
 ``ride``'s default step (the benchmark's 10 s road and the issue's 50 mm bump over 2 s, both
@@ -53,20 +55,27 @@ def bench(model: str, *, repeat: int, duration: float) -> dict:
     for tyre in ("bilateral", "unilateral"):
         rig = build_rig(pinsusp.load(model))
         road = make_road("iso8608", road_class="C", speed=20.0, duration=duration)
-        t0 = time.perf_counter()
-        # no H(0)-relative divergence bound: the MPS balance error over this road passes
-        # 1 % of |H(0)| in the first step (see pinsusp.ride.simulate.ride)
-        res = ride(rig, road, duration=duration, dt=1e-3, tyre=tyre, energy_bound=math.inf)
-        total = time.perf_counter() - t0
+        runs = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            # no H(0)-relative divergence bound: the MPS balance error over this road passes
+            # 1 % of |H(0)| in the first step (see pinsusp.ride.simulate.ride)
+            res = ride(rig, road, duration=duration, dt=1e-3, tyre=tyre, energy_bound=math.inf)
+            runs.append((res, time.perf_counter() - t0))
+        ratios = [r.metrics["speed"]["ratio"] for r, _ in runs]
+        res, total = runs[int(np.argmin(ratios))]  # the least disturbed run
         sp = res.metrics["speed"]
         out[f"ride_{tyre}"] = {
             **sp,
+            "ratio_range": [min(ratios), max(ratios)],
+            "wall_range_s": [min(r.metrics["speed"]["wall_s"] for r, _ in runs),
+                             max(r.metrics["speed"]["wall_s"] for r, _ in runs)],
             "total_s": total,
             "target_ratio": 2.0,
             "met": sp["ratio"] <= 2.0,
             "energy_balance_relative": res.metrics["energy_balance"]["relative"],
             "rms_body_acceleration_wk": res.metrics["rms_body_acceleration_wk"],
-        }
+        }  # fmt: skip
 
     base = pinsusp.load(model)
 
