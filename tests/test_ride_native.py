@@ -148,3 +148,50 @@ def test_native_ride_on_other_rigs_records_the_python_rows(params, monkeypatch):
     peak = float(np.max(np.abs(py.series["tyre_force"])))
     np.testing.assert_allclose(nat.series["tyre_force"], py.series["tyre_force"], rtol=0,
                                atol=1e-10 * peak)  # fmt: skip
+
+
+@pytest.mark.parametrize("tyre", ["bilateral", "unilateral"])
+@pytest.mark.parametrize("model", MODELS)
+def test_kernel_elements_are_the_python_forces_at_random_states(model, tyre):
+    """The C++ tyre and stop elements give the Python forces at 200 random states.
+
+    Joint forces tau to 1e-9 of their scale and the dissipated power to 1e-9 of its scale,
+    at states spread so that the tyre is off the road, pressed with its damper force
+    clipped, and in plain contact, and the spring length is beyond either stop (each
+    branch is hit: checked).
+    """
+    from pinsusp.ride.forces import ride_force_function
+    from pinsusp.ride.rig import new_data
+
+    rig = build_rig(pinsusp.load(model))
+    fm = rig.fm
+    rng = np.random.default_rng(3)
+    n = 200
+    road_z = rng.uniform(-0.03, 0.03, n)
+    road_zd = rng.uniform(-2.0, 2.0, n)
+    from pinsusp.ride.linear import linearise
+
+    q_eq = linearise(rig).equilibrium.q
+    length0 = fm.slide_design - fm.l7 + q_eq[fm.slide_index]  # the static spring length
+    stops = Stops(bump_length=length0 - 0.005, rebound_length=length0 + 0.005, rate=1e8)
+    kern = native.ride_kernel(rig, damper=True, road_dt=1e-3, road_z=road_z,
+                              road_zdot=road_zd, tyre=tyre, stops=stops)  # fmt: skip
+    assert kern is not None
+    data, _ = new_data(rig)
+    forces = ride_force_function(rig, data, damper=True, tyre=tyre, stops=stops)
+    hits = {"off": 0, "clipped": 0, "contact": 0, "bump": 0, "rebound": 0}
+    for k in range(n):
+        q = q_eq + rng.normal(0.0, 0.01, q_eq.size)
+        v = rng.normal(0.0, 1.0, q_eq.size)
+        tau_p, power_p, f = forces(q, v, road_z[k], road_zd[k])
+        tau_n, power_n = kern.forces(q, v, k * 1e-3)
+        scale = max(1.0, float(np.max(np.abs(tau_p))))
+        np.testing.assert_allclose(tau_n, tau_p, rtol=0, atol=1e-9 * scale)
+        assert abs(power_n - power_p) <= 1e-9 * max(1.0, abs(power_p))
+        length = fm.slide_design - fm.l7 + q[fm.slide_index]
+        hits["bump"] += length < stops.bump_length
+        hits["rebound"] += length > stops.rebound_length
+        spring = -fm.kt * (data.pin.oMf[fm.p8_frame].translation[2] - road_z[k]
+                           - fm.tyre_offset - fm.p8y_reference)  # fmt: skip
+        hits["off" if spring <= 0 else "clipped" if f == 0.0 else "contact"] += 1
+    assert all(v > 0 for k, v in hits.items() if tyre == "unilateral" or k != "clipped"), hits

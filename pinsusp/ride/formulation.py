@@ -43,6 +43,11 @@ NATIVE_ROAD_SAMPLES = 4_000_001
 class RideFormulation(native.NativeLoop, FormulationBase):
     """The rig over a road, configuration space (``pin.constraintDynamics``).
 
+    ``native_rk4`` is the C++ loop (:func:`pinsusp.native.ride_kernel`) for ideal joints
+    with either tyre, with or without stops, when the road is tabulated (dt and duration
+    given, at most :data:`NATIVE_ROAD_SAMPLES` samples); bushed corners stay on the Python
+    loop.
+
     Args:
         rig: the rig.
         road: the road profile.

@@ -312,7 +312,8 @@ def ride(
         metrics["stiffness_warning"] = (
             f"the fastest pole, {fastest:.4g} 1/s, has a time constant below the step "
             f"(|lambda| h = {fastest * dt:.3g}): RK4 is stable up to 2.78 but inaccurate for that "
-            "mode; a smaller --dt or a realistic --tyre-damping tightens the energy balance"
+            "mode; the default step (no --dt), a smaller --dt or a realistic --tyre-damping "
+            "tightens the energy balance"
         )
     settings = {
         "duration": duration,
