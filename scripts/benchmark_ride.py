@@ -12,12 +12,12 @@
   <= 50 ms).
 
 Prints one JSON object: minimum wall times over ``--repeat`` runs; each ride is run
-``--repeat`` times and the run with the least ratio is shown, with the range of the ratio and
-of the wall time over the runs.  ``--checks`` prints the
-property checks instead: the linear FRF against the nonlinear steady state (1 mm sine, six
-frequencies), the energy balance of a 1 s bump at three steps, and the energy balance at
-``ride``'s default step (the benchmark's 10 s road and the issue's 50 mm bump over 2 s, both
-tyre modes).
+``--repeat`` times and its ``ratio`` is the least wall over (rhs evaluations x the least bare
+call) of the runs, with each run's own ratio and the ranges of the wall and the bare call.
+``--checks`` prints the property checks instead: the linear FRF against the nonlinear
+steady state (1 mm sine, six frequencies), the energy balance of a 1 s bump at three steps,
+and the energy balance at ``ride``'s default step (the benchmark's 10 s road and the issue's
+50 mm bump over 2 s, both tyre modes).
 
 Usage: PYTHONPATH=. python scripts/benchmark_ride.py [--repeat R] [--duration T] [--checks]
        [MODEL ...]
@@ -62,20 +62,26 @@ def bench(model: str, *, repeat: int, duration: float) -> dict:
             # 1 % of |H(0)| in the first step (see pinsusp.ride.simulate.ride)
             res = ride(rig, road, duration=duration, dt=1e-3, tyre=tyre, energy_bound=math.inf)
             runs.append((res, time.perf_counter() - t0))
-        ratios = [r.metrics["speed"]["ratio"] for r, _ in runs]
-        res, total = runs[int(np.argmin(ratios))]  # the least disturbed run
+        speeds = [r.metrics["speed"] for r, _ in runs]
+        walls = [sp["wall_s"] for sp in speeds]
+        bares = [sp["bare_constraint_dynamics_s"] for sp in speeds]
+        res, total = runs[int(np.argmin(walls))]
         sp = res.metrics["speed"]
+        # least wall over least bare call: each the least disturbed of the repeats (a
+        # run's own ratio divides by one bare timing, which swings 2-10x on a shared machine)
+        ratio = min(walls) / (sp["rhs_evaluations"] * min(bares))
         out[f"ride_{tyre}"] = {
             **sp,
-            "ratio_range": [min(ratios), max(ratios)],
-            "wall_range_s": [min(r.metrics["speed"]["wall_s"] for r, _ in runs),
-                             max(r.metrics["speed"]["wall_s"] for r, _ in runs)],
+            "ratio": ratio,
+            "run_ratios": [s_["ratio"] for s_ in speeds],
+            "wall_range_s": [min(walls), max(walls)],
+            "bare_range_s": [min(bares), max(bares)],
             "total_s": total,
             "target_ratio": 2.0,
-            "met": sp["ratio"] <= 2.0,
+            "met": ratio <= 2.0,
             "energy_balance_relative": res.metrics["energy_balance"]["relative"],
             "rms_body_acceleration_wk": res.metrics["rms_body_acceleration_wk"],
-        }  # fmt: skip
+        }
 
     base = pinsusp.load(model)
 
