@@ -155,12 +155,15 @@ def test_native_ride_on_other_rigs_records_the_python_rows(params, monkeypatch):
 def test_kernel_elements_are_the_python_forces_at_random_states(model, tyre):
     """The C++ tyre and stop elements give the Python forces at 200 random states.
 
-    Joint forces tau to 1e-9 of their scale and the dissipated power to 1e-9 of its scale,
-    at states spread so that the tyre is off the road, pressed with its damper force
-    clipped, and in plain contact, and the spring length is beyond either stop (each
-    branch is hit: checked).
+    Joint forces tau to 1e-9 of their scale, the dissipated power to 1e-9 of its scale and
+    the elements' potential (spring, tyre on the road, stops: ride_potential without
+    gravity) to 1e-9 of its scale, at states spread so that the tyre is off the road,
+    pressed with its damper force clipped, and in plain contact, and the spring length is
+    beyond either stop (each branch is hit: checked).
     """
-    from pinsusp.ride.forces import ride_force_function
+    import pinocchio as pin
+
+    from pinsusp.ride.forces import ride_force_function, ride_potential
     from pinsusp.ride.rig import new_data
 
     rig = build_rig(pinsusp.load(model))
@@ -188,6 +191,9 @@ def test_kernel_elements_are_the_python_forces_at_random_states(model, tyre):
         scale = max(1.0, float(np.max(np.abs(tau_p))))
         np.testing.assert_allclose(tau_n, tau_p, rtol=0, atol=1e-9 * scale)
         assert abs(power_n - power_p) <= 1e-9 * max(1.0, abs(power_p))
+        v_p = ride_potential(rig, data, q, road_z[k], tyre=tyre, stops=stops)
+        v_p -= pin.computePotentialEnergy(rig.susp.model, data.pin)  # gravity (same q)
+        assert abs(kern.potential(q, k * 1e-3) - v_p) <= 1e-9 * max(1.0, abs(v_p))
         length = fm.slide_design - fm.l7 + q[fm.slide_index]
         hits["bump"] += length < stops.bump_length
         hits["rebound"] += length > stops.rebound_length

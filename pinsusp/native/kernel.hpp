@@ -18,7 +18,8 @@
 // joints with nq = nv (q lives in R^nv); configuration space takes any mobility, the actuator
 // spaces need nv = nc + 2.  The forces are a list of elements described by data
 // (ElementSpec: joint spring-damper, spring-damper between two frames with preload,
-// vertical tyre against a tabulated road r(t), bushing); the legacy description gives the
+// vertical tyre against a tabulated road r(t), bilateral or unilateral, bushing, travel stops
+// on a joint length); the legacy description gives the
 // slide spring-damper and the flat-road tyre, with the arithmetic of before.
 //
 // Split: Model is immutable once built (shared by every run); Solver owns the mutable
