@@ -645,3 +645,14 @@ def test_ride_cli_prints_its_default_step(capsys):
     code, out, _ = _run_cli(capsys, [*argv, "--dt", "1e-3", "--json"])
     doc = json.loads(out)
     assert doc["settings"]["dt"] == 1e-3 and doc["settings"]["dt_source"] == "given"
+
+
+def test_ride_refuses_too_many_rows_at_its_default_step(capsys):
+    """The row limit applies to the step the run will take: exit 2 naming the default dt.
+
+    5000 s of the MPS at its default 0.2 ms are 2.5e7 rows (> 1e7): refused in one line
+    naming dt=0.0002, while --dt 1e-3 would record 5e6 rows (accepted by the check).
+    """
+    code, _, err = _run_cli(capsys, ["ride", "macpherson", "--road", "flat", "--duration", "5000"])
+    assert code == 2 and "\n" not in err.strip() and "dt=0.0002" in err and "1e+07" in err
+    assert sim.check_ride_times(5000.0, 1e-3) == 5_000_000

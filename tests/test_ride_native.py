@@ -87,11 +87,15 @@ def test_native_ride_energies_and_series_match(both):
                                atol=1e-10)  # fmt: skip
 
 
-def test_native_ride_in_small_chunks_reads_the_road_at_global_times(monkeypatch):
+@pytest.mark.parametrize(
+    "kwargs", [{}, {"tyre": "unilateral", "stops": Stops(bump_length=0.2, rebound_length=0.5)}]
+)
+def test_native_ride_in_small_chunks_reads_the_road_at_global_times(kwargs, monkeypatch):
     """Chunks of 7 steps give the rows of one Python run: each chunk starts at its clock.
 
     The bump starts at t = 0.05 s, so a chunk that read the road from its local time 0
-    would see the bump early and leave the Python states.
+    would see the bump early and leave the Python states (bilateral, and unilateral with
+    stops: the one-sided elements carry no state across chunks).
     """
     rig = build_rig(pinsusp.load("macpherson"))
     road = _bump()
@@ -102,7 +106,7 @@ def test_native_ride_in_small_chunks_reads_the_road_at_global_times(monkeypatch)
     out = {}
     for flag in ("1", "0"):
         monkeypatch.setenv("PINSUSP_NATIVE", flag)
-        form = RideFormulation(rig, road, q0=q0, v0=v0, dt=DT, duration=0.1)
+        form = RideFormulation(rig, road, q0=q0, v0=v0, dt=DT, duration=0.1, **kwargs)
         assert (form.native_rk4 is not None) == (flag == "1")
         out[flag] = run(form, duration=0.1, dt=DT, chunk_steps=7).states
     np.testing.assert_allclose(out["1"], out["0"], rtol=0, atol=STATE_ATOL)
