@@ -2,18 +2,22 @@
 
 - ``ride``: 10 s of an ISO 8608 class C road at 20 m/s, RK4 h = 1e-3 s with projection,
   spring + damper, bilateral and unilateral tyre; wall time of the integration over
-  (rhs evaluations x one bare ``pin.constraintDynamics`` call) (target <= 2.0; the bilateral
-  ride runs in the C++ RK4 loop, the unilateral one in the Python loop: ``loop`` says which;
-  ``PINSUSP_NATIVE=0`` runs both in Python);
+  (rhs evaluations x one bare ``pin.constraintDynamics`` call) (target <= 2.0; both tyre
+  modes run in the C++ RK4 loop: ``loop`` says which; ``PINSUSP_NATIVE=0`` runs them in
+  Python);
 - ``modes``: from the model name (load, rig, equilibrium, linearisation, modes, quarter car),
   after import (target <= 20 ms), and from a loaded corner (``pinsusp.load`` alone is timed
   too);
 - ``frf``: a 500-point response from the linear model, and with the linearisation (target
   <= 50 ms).
 
-Prints one JSON object (minimum wall times over ``--repeat`` runs).  ``--checks`` prints the
-property checks instead: the linear FRF against the nonlinear steady state (1 mm sine, six
-frequencies) and the energy balance of a 1 s bump at three steps.
+Prints one JSON object: minimum wall times over ``--repeat`` runs; each ride is run
+``--repeat`` times and its ``ratio`` is the least wall over (rhs evaluations x the least bare
+call) of the runs, with each run's own ratio and the ranges of the wall and the bare call.
+``--checks`` prints the property checks instead: the linear FRF against the nonlinear
+steady state (1 mm sine, six frequencies), the energy balance of a 1 s bump at three steps,
+and the energy balance at ``ride``'s default step (the benchmark's 10 s road and the issue's
+50 mm bump over 2 s, both tyre modes).
 
 Usage: PYTHONPATH=. python scripts/benchmark_ride.py [--repeat R] [--duration T] [--checks]
        [MODEL ...]
@@ -51,17 +55,30 @@ def bench(model: str, *, repeat: int, duration: float) -> dict:
     for tyre in ("bilateral", "unilateral"):
         rig = build_rig(pinsusp.load(model))
         road = make_road("iso8608", road_class="C", speed=20.0, duration=duration)
-        t0 = time.perf_counter()
-        # no H(0)-relative divergence bound: the MPS balance error over this road passes
-        # 1 % of |H(0)| in the first step (see pinsusp.ride.simulate.ride)
-        res = ride(rig, road, duration=duration, dt=1e-3, tyre=tyre, energy_bound=math.inf)
-        total = time.perf_counter() - t0
+        runs = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            # no H(0)-relative divergence bound: the MPS balance error over this road passes
+            # 1 % of |H(0)| in the first step (see pinsusp.ride.simulate.ride)
+            res = ride(rig, road, duration=duration, dt=1e-3, tyre=tyre, energy_bound=math.inf)
+            runs.append((res, time.perf_counter() - t0))
+        speeds = [r.metrics["speed"] for r, _ in runs]
+        walls = [sp["wall_s"] for sp in speeds]
+        bares = [sp["bare_constraint_dynamics_s"] for sp in speeds]
+        res, total = runs[int(np.argmin(walls))]
         sp = res.metrics["speed"]
+        # least wall over least bare call: each the least disturbed of the repeats (a
+        # run's own ratio divides by one bare timing, which swings 2-10x on a shared machine)
+        ratio = min(walls) / (sp["rhs_evaluations"] * min(bares))
         out[f"ride_{tyre}"] = {
             **sp,
+            "ratio": ratio,
+            "run_ratios": [s_["ratio"] for s_ in speeds],
+            "wall_range_s": [min(walls), max(walls)],
+            "bare_range_s": [min(bares), max(bares)],
             "total_s": total,
             "target_ratio": 2.0,
-            "met": sp["ratio"] <= 2.0,
+            "met": ratio <= 2.0,
             "energy_balance_relative": res.metrics["energy_balance"]["relative"],
             "rms_body_acceleration_wk": res.metrics["rms_body_acceleration_wk"],
         }
@@ -96,11 +113,26 @@ def checks(model: str) -> dict:
     for dt in (1e-3, 5e-4, 2.5e-4):
         res = ride(lin.rig, bump, duration=1.0, dt=dt, lin=lin)
         energy[str(dt)] = res.metrics["energy_balance"]["relative"]
+    at_default = {}
+    for name, road, duration in (
+        ("iso8608_C_20mps_10s", make_road("iso8608", road_class="C", speed=20.0,
+                                          duration=10.0), 10.0),
+        ("bump_50mm_0.5m_10mps_2s", make_road("bump", height=0.05, length=0.5, speed=10.0), 2.0),
+    ):  # fmt: skip
+        for tyre in ("bilateral", "unilateral"):
+            res = ride(lin.rig, road, duration=duration, tyre=tyre, lin=lin)
+            at_default[f"{name}_{tyre}"] = {
+                "dt": res.settings["dt"],
+                "relative": res.metrics["energy_balance"]["relative"],
+                "lift_off_s": res.metrics["lift_off"]["duration"],
+                "loop": res.settings["loop"],
+            }
     worst = max(
         abs(r[k]["relative_error"]) for r in rows for k in ("body_z", "travel", "dynamic_tyre_load")
     )
     return {"frf_vs_simulation": rows, "frf_worst_relative_error": worst,
-            "energy_balance_bump_relative": energy}  # fmt: skip
+            "energy_balance_bump_relative": energy,
+            "energy_balance_at_default_step": at_default}  # fmt: skip
 
 
 def main() -> None:
