@@ -24,9 +24,9 @@ was created from (its motion subspace is not recomputed by the algorithms), so
 the data of one variant gives wrong Jacobians on another (measured: 9e-3 off
 for ±3 mm variants).
 
-Cost (``scripts/benchmark_study.py`` on the shared 2-core machine): 3.3 ms per
-variant (validation, geometry, model update, design-pose assembly check)
-against 40 ms for ``pinsusp.load`` of the TOML file.
+Cost: ``scripts/benchmark_study.py`` measures a variant (validation, geometry, model
+update, design-pose assembly check) against ``pinsusp.load`` of the TOML file; the
+figures are in docs/studies.md.
 """
 
 from __future__ import annotations
