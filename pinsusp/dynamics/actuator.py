@@ -26,6 +26,7 @@ Fixed-step RK4 runs go through the same loop in C++
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,7 @@ from pinsusp import native
 from pinsusp.errors import DivergenceError, InputError, SimulationError, SingularityError
 from pinsusp.formulation import FormulationBase
 from pinsusp.model import coordinates
+from pinsusp.model.closure import LapackLU, newton, tangent
 from pinsusp.model.forces import energy, force_function, force_model
 from pinsusp.model.kinematics import closure_error, closure_system
 from pinsusp.model.kinematics import solve as solve_kinematics
@@ -43,6 +45,7 @@ from pinsusp.model.suspension import Suspension, create_data
 
 __all__ = [
     "DEFAULT_MIN_SINGULAR_VALUE",
+    "LAPACK_LU",
     "ActuatorCoordinates",
     "ActuatorSpace",
     "ActuatorTerms",
@@ -88,14 +91,9 @@ class ActuatorTerms:
     power: float
 
 
-def _solve_columns(lu: np.ndarray, piv: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """A^-1 rhs for a few columns, one LAPACK call per column.
-
-    OpenBLAS may thread ``dgetrs`` with several right-hand sides; with the
-    other core busy a 2-column solve was measured at 0.7-1.7 ms against about
-    2 us for two 1-column solves.
-    """
-    return np.column_stack([dgetrs(lu, piv, rhs[:, k])[0] for k in range(rhs.shape[1])])
+#: LU of the closure matrix by LAPACK (scipy), one right-hand side per call
+#: (:mod:`pinsusp.model.closure`).
+LAPACK_LU = LapackLU(dgetrf, dgetrs)
 
 
 class _Reduction:
@@ -111,8 +109,6 @@ class _Reduction:
         self.p8 = susp.frames["p8"]
         self.spring_tyre = force_function(susp, data, damper=False)
         self.full_forces = force_function(susp, data, damper=True) if damper else None
-        self.unit = np.zeros((self.nv, 2))
-        self.unit[-2:] = np.eye(2)
         self.zero = np.zeros(self.nv)
 
     def drift(self, q: np.ndarray, v: np.ndarray, *, p8_row: bool = True) -> np.ndarray:
@@ -151,12 +147,10 @@ class _Reduction:
         joint-space mass matrix is never formed; theta'' is a closed-form 2 x 2
         solve.
         """
-        lu, piv, info = dgetrf(a)
-        if info != 0:
-            raise SingularityError("closure matrix A is singular")
-        jqt = _solve_columns(lu, piv, self.unit)
+        factors = LAPACK_LU.require(a, "closure matrix A is singular")
+        jqt = tangent(factors)
         v = jqt @ thetad
-        jdot = -dgetrs(lu, piv, self.drift(q, v, p8_row=p8_row))[0]
+        jdot = -factors.solve(self.drift(q, v, p8_row=p8_row))
         model, pd, zero = self.model, self.pd, self.zero
         rnea = pin.rnea
         grav = pin.computeGeneralizedGravity(model, pd, q).copy()
@@ -356,8 +350,7 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
     def _configuration_velocity(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) at the state: q solved from its anchor, v = A^-1 [0; I2] theta'."""
         q, a = self.configuration(t, x)
-        lu, piv, _ = dgetrf(a)
-        return q, _solve_columns(lu, piv, self.red.unit) @ x[2:4]
+        return q, tangent(LAPACK_LU.require(a, "closure matrix A is singular")) @ x[2:4]
 
     def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray, tail=()) -> np.ndarray:
         """The state [head | anchor at (q, A) | tail] with the anchor's terms evaluated."""
@@ -380,17 +373,10 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
             tau = (dth @ thd) / speed2
             q += (0.5 * tau * tau) * x[self._ijd]
         system = self.coords.system
-        for _ in range(10):
-            r, a = system(self, q, x)
-            err = math.sqrt(r @ r)
-            if err < self.tol:
-                return q, a
-            if not math.isfinite(err):
-                break
-            lu, piv, info = dgetrf(a)
-            if info != 0:
-                break
-            q = q - dgetrs(lu, piv, r)[0]
+        res = newton(lambda qq: system(self, qq, x), q, retract=operator.sub, lu=LAPACK_LU,
+                     tol=self.tol, max_iter=9, factor_solution=False)  # fmt: skip
+        if res is not None:
+            return res.q, res.a
         raise SimulationError(f"{self.space}-space kinematics failed at t = {t:.6g} s, "
                               f"{self.coords.where(self, x)}", t=t)  # fmt: skip
 

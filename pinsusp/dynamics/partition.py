@@ -28,10 +28,10 @@ import itertools
 import math
 
 import numpy as np
-from scipy.linalg.lapack import dgetrf
 
-from pinsusp.dynamics.actuator import ActuatorSpace, _solve_columns
+from pinsusp.dynamics.actuator import LAPACK_LU, ActuatorSpace
 from pinsusp.errors import InputError, SingularityError
+from pinsusp.model.closure import tangent
 from pinsusp.model.kinematics import closure_error
 from pinsusp.model.suspension import Suspension
 
@@ -148,8 +148,7 @@ class JointPairCoordinates:
         tail = x[-3:]
         if sigma >= self.switch_ratio * tail[2]:
             return q, a, x[:5].copy(), tail.copy()
-        lu, piv, _ = dgetrf(a)
-        v = _solve_columns(lu, piv, form.red.unit) @ x[2:4]
+        v = tangent(LAPACK_LU.require(a, "closure matrix A is singular")) @ x[2:4]
         (i, j), sigma, a = best_partition(form.susp, form.data, q)
         if sigma < form.min_singular_value:
             raise SingularityError(

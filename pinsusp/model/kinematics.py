@@ -6,7 +6,8 @@ coordinates are the rack travel ``s`` (the rack joint) and the wheel travel
 ``y`` (the Y0 coordinate of the contact point p8 minus the table value).
 :func:`solve` finds q on the constraint manifold for a given (s, y) by Newton
 on the square system [eta(q); s(q) - s*; y(q) - y*] with ``pin.integrate``,
-continuing along the assembly branch in small steps.
+continuing along the assembly branch in small steps; the iteration is
+:func:`pinsusp.model.closure.newton` (numpy's LU, so no scipy here).
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from pinsusp.errors import InputError, SingularityError, UnreachableError
+from pinsusp.errors import InputError, UnreachableError
+from pinsusp.model.closure import NUMPY_LU, Closed, integrate_back, newton, tangent
 
 __all__ = [
     "actuator_jacobian",
@@ -172,45 +174,29 @@ def actuator_jacobian(susp, data, q: np.ndarray) -> np.ndarray:
         SingularityError: A is singular at q (a dead centre of the linkage).
     """
     _, a = closure_system(susp, data, q, 0.0, 0.0)
-    if _det_sign(a) == 0.0:
-        raise SingularityError(
-            "closure matrix A = [J_eta; ds/dq; dy/dq] is singular: (s, y) are not coordinates "
-            "of the linkage at this configuration"
-        )
-    unit = np.zeros(susp.model.nv)
-    cols = []
-    for k in (2, 1):  # one right-hand side per call (see pinsusp.dynamics.actuator._solve_columns)
-        unit[:] = 0.0
-        unit[-k] = 1.0
-        cols.append(np.linalg.solve(a, unit))
-    return np.column_stack(cols)
+    factors = NUMPY_LU.require(
+        a,
+        "closure matrix A = [J_eta; ds/dq; dy/dq] is singular: (s, y) are not coordinates "
+        "of the linkage at this configuration",
+    )
+    return tangent(factors)
 
 
-def _det_sign(a: np.ndarray) -> float:
-    """Sign of det A (LU with partial pivoting); 0 if a pivot is exactly zero."""
-    return float(np.linalg.slogdet(a)[0])
-
-
-def _newton(susp, data, q, s, y, tol, max_iter, first=None):
-    """Newton on the square closure system at target (s, y).
+def _newton(susp, data, q, s, y, tol, max_iter, first=None, retract=None) -> Closed | None:
+    """Newton on the square closure system at target (s, y) (:func:`~pinsusp.model.closure.newton`).
 
     Returns:
-        (q, A, sign of det A) at convergence, or None.
+        The solution with the LU factors of A there, or None.
     """
-    integrate = pin.integrate
-    model = susp.model
-    for it in range(max_iter + 1):
-        r, a = first if (it == 0 and first is not None) else closure_system(susp, data, q, s, y)
-        err = math.sqrt(r @ r)
-        if not math.isfinite(err):
-            return None
-        sign = _det_sign(a)
-        if err < tol:
-            return (q, a, sign) if sign != 0.0 else None
-        if it == max_iter or sign == 0.0:
-            return None
-        q = integrate(model, q, -np.linalg.solve(a, r))
-    return None
+    return newton(
+        lambda qq: closure_system(susp, data, qq, s, y),
+        q,
+        retract=integrate_back(susp.model) if retract is None else retract,
+        lu=NUMPY_LU,
+        tol=tol,
+        max_iter=max_iter,
+        first=first,
+    )
 
 
 def _check_target(s: float, y: float) -> None:
@@ -270,12 +256,14 @@ def follow(
     r, a = closure_system(susp, data, q, 0.0, 0.0)
     here = np.zeros(2) if q0 is None else r[nc:].copy()
     r[nc:] -= here
-    res = _newton(susp, data, q, here[0], here[1], tol, 3 * max_iter, first=(r, a))
+    retract = integrate_back(model)
+    res = _newton(susp, data, q, here[0], here[1], tol, 3 * max_iter, (r, a), retract)
     if res is None:
         raise UnreachableError(
             "the start configuration does not close the loops", s=float(here[0]), y=float(here[1])
         )
-    q, a, sign0 = res
+    q, a, factors = res.q, res.a, res.factors
+    sign0 = factors.sign
     rhs = np.zeros(model.nv)
     for s, y in targets:
         _check_target(s, y)
@@ -289,10 +277,10 @@ def follow(
             h = min(step, dist)
             nxt = target if h == dist else here + gap * (h / dist)
             rhs[-2:] = nxt - here
-            q_pred = pin.integrate(model, q, np.linalg.solve(a, rhs))
-            ok = _newton(susp, data, q_pred, nxt[0], nxt[1], tol, max_iter)
-            if ok is not None and ok[2] == sign0:
-                q, a, _ = ok
+            q_pred = pin.integrate(model, q, factors.solve(rhs))
+            ok = _newton(susp, data, q_pred, nxt[0], nxt[1], tol, max_iter, None, retract)
+            if ok is not None and ok.factors.sign == sign0:
+                q, a, factors = ok.q, ok.a, ok.factors
                 here = nxt
                 step = min(max_step, 2 * step)
                 continue
