@@ -48,6 +48,7 @@ import pinocchio as pin
 from scipy.linalg.lapack import dgetrf, dgetrs
 
 from pinsusp.errors import InputError, UnreachableError
+from pinsusp.model import closure
 from pinsusp.model.bushings import bushing_forces
 from pinsusp.model.forces import force_model
 
@@ -72,13 +73,6 @@ MAX_BUSHING_DEFLECTION = 0.02
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _EZ = np.array([0.0, 0.0, 1.0])
-
-
-def _det_sign(lu: np.ndarray, piv: np.ndarray) -> float:
-    """Sign of det K from its LU factors (LAPACK dgetrf)."""
-    flips = int(np.count_nonzero(piv != np.arange(piv.shape[0])))
-    flips += int(np.count_nonzero(np.diagonal(lu) < 0.0))
-    return -1.0 if flips % 2 else 1.0
 
 
 def _skew(r) -> np.ndarray:
@@ -421,7 +415,7 @@ class StaticProblem:
                             f"{MAX_BUSHING_DEFLECTION * 1e3:g} mm: the rubber is crushed, the "
                             "linkage folds)"
                         )
-                sign = _det_sign(lu, piv)
+                sign = closure.det_sign(lu, piv)
                 if det_sign is None:
                     self._check_stable(kkt, what)
                 elif sign != det_sign:
