@@ -247,15 +247,15 @@ def newton(
         step, or at the solution when it is factored) or |r| >= tol after
         ``max_iter`` steps.
     """
-    sqrt, isfinite, newton_step, new = math.sqrt, math.isfinite, lu.newton_step, tuple.__new__
+    sqrt, isfinite, newton_step = math.sqrt, math.isfinite, lu.newton_step
     for it in range(max_iter + 1):
         r, a = first if (it == 0 and first is not None) else evaluate(q)
         err = sqrt(r @ r)
         if err < tol:
             if not factor_solution:
-                return new(Closed, (q, a, None, it))  # Closed(...) without its Python __new__
+                return Closed(q, a, None, it)
             f = lu.factor(a)
-            return None if f is None else new(Closed, (q, a, f, it))
+            return None if f is None else Closed(q, a, f, it)
         if it == max_iter or not isfinite(err):
             return None
         dq = newton_step(a, r)
@@ -275,19 +275,6 @@ def integrate_back(model) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
     return retract
 
 
-_UNITS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-
-def _last_units(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The unit vectors e_(n-2) and e_(n-1), read-only and made once per size."""
-    units = _UNITS.get(n)
-    if units is None:
-        e = np.eye(n)[n - 2 :].copy()
-        e.flags.writeable = False
-        units = _UNITS[n] = (e[0], e[1])
-    return units
-
-
 def tangent(factors: Factors, out: np.ndarray | None = None) -> np.ndarray:
     """A^-1 [0; I2]: the last two unit columns solved one at a time (n x 2).
 
@@ -298,8 +285,11 @@ def tangent(factors: Factors, out: np.ndarray | None = None) -> np.ndarray:
         factors: LU factors of A.
         out: an n x 2 array to fill (e.g. a row of a preallocated sweep).
     """
-    e0, e1 = _last_units(factors.n)
-    out = np.empty((factors.n, 2)) if out is None else out
-    out[:, 0] = factors.solve(e0)
-    out[:, 1] = factors.solve(e1)
+    n = factors.n
+    out = np.empty((n, 2)) if out is None else out
+    unit = np.zeros(n)
+    unit[n - 2] = 1.0
+    out[:, 0] = factors.solve(unit)
+    unit[n - 2], unit[n - 1] = 0.0, 1.0
+    out[:, 1] = factors.solve(unit)
     return out
