@@ -155,6 +155,10 @@ class LUBackend:
 class NumpyLU(LUBackend):
     """The numpy backend: slogdet for the sign (and the singular test), gesv for each solve.
 
+    A Newton step needs no sign: it is one gesv, which raises on an exactly
+    singular A; only the solution is factored twice (slogdet, then gesv in
+    each later solve).
+
     The factors keep A by reference: the caller must not change A in place
     while it uses them.
     """
@@ -165,8 +169,15 @@ class NumpyLU(LUBackend):
         return None if sign == 0.0 else _MatrixFactors(a, sign)
 
     def newton_step(self, a: np.ndarray, r: np.ndarray) -> np.ndarray | None:
-        """A^-1 r, or None when A is exactly singular (slogdet's sign is 0)."""
-        return None if np.linalg.slogdet(a)[0] == 0.0 else np.linalg.solve(a, r)
+        """A^-1 r (one gesv, no sign needed), or None when A is exactly singular.
+
+        gesv's factorisation is slogdet's (getrf), so it fails exactly where
+        :meth:`factor` returns None.
+        """
+        try:
+            return np.linalg.solve(a, r)
+        except np.linalg.LinAlgError:
+            return None
 
 
 class LapackLU(LUBackend):
