@@ -27,8 +27,9 @@ stage, a fallback to the robust solve).  An A that must be regular raises a
 Two LU backends with one interface: :data:`NUMPY_LU` (numpy only: the factors
 are A itself and every solve is LAPACK gesv, which keeps scipy out of the
 kinematics and so out of the CLI's start-up) and :class:`LapackLU` (scipy's
-getrf/getrs wrappers, passed in by the hot loops: one factorisation per
-iteration instead of two, and less overhead per call).  Both solve one
+getrf/getrs wrappers, passed in by the hot loops: the factors are kept, so
+the solution's sign and tangent need no new factorisation, and each call
+costs less).  Both solve one
 right-hand side per call (OpenBLAS may thread a multi-column getrs, which is
 slow on a busy machine).
 The C++ kernel (pinsusp/native/actuator.cpp, ``Solver::configuration``) runs
