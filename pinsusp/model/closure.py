@@ -29,11 +29,10 @@ are A itself and every solve is LAPACK gesv, which keeps scipy out of the
 kinematics and so out of the CLI's start-up) and :class:`LapackLU` (scipy's
 getrf/getrs wrappers, passed in by the hot loops: the factors are kept, so
 the solution's sign and tangent need no new factorisation, and each call
-costs less).  Both solve one
-right-hand side per call (OpenBLAS may thread a multi-column getrs, which is
-slow on a busy machine).
-The C++ kernel (pinsusp/native/actuator.cpp, ``Solver::configuration``) runs
-the same iteration with Eigen's PartialPivLU.
+costs less).  Both solve one right-hand side per call (OpenBLAS may thread a
+multi-column getrs, which is slow on a busy machine).  The C++ kernel
+(pinsusp/native/actuator.cpp, ``Solver::configuration``) runs the same
+iteration with Eigen's PartialPivLU.
 """
 
 from __future__ import annotations
