@@ -27,7 +27,9 @@ Units: SI (m, rad, N/m).
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -35,7 +37,7 @@ import pinocchio as pin
 from pinsusp import native
 from pinsusp.analysis.kc_metrics import KCConstants
 from pinsusp.errors import UnreachableError
-from pinsusp.model import kinematics
+from pinsusp.model import closure, kinematics
 from pinsusp.model.forces import force_model
 
 __all__ = ["Sweeper", "rig_wheel_rates"]
@@ -89,23 +91,23 @@ class Sweeper:
 
         self.susp, self.data, self.c = susp, data, constants
         self.tol, self.max_step = tol, max_step
-        self._pin, self._dgetrf, self._dgetrs, self._kin = pin, dgetrf, dgetrs, kinematics
+        self._pin, self._dgetrs, self._kin = pin, dgetrs, kinematics
+        #: the closure's LU backend (scipy's getrf/getrs: the factors are kept for the tangent
+        #: and the rig rate's transposed solve)
+        self.lu = closure.LapackLU(dgetrf, dgetrs)
         self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         model = susp.model
         self.nc, self.nv = susp.n_constraints, model.nv
         self.a = np.zeros((self.nv, self.nv))
         self.r = np.empty(self.nv)
-        # unit right-hand sides for ds and dy: solved one vector at a time (a
-        # multi-column dgetrs goes through OpenBLAS threads, ~1 ms with a busy core)
-        self.e_s = np.zeros(self.nv)
-        self.e_s[self.nc] = 1.0
-        self.e_y = np.zeros(self.nv)
-        self.e_y[self.nc + 1] = 1.0
+        #: the (s, y) target (m) the closure system is evaluated for
+        self.target = np.zeros(2)
         self.euclidean = model.nq == model.nv and all(
             j.shortname() in _EUCLIDEAN for j in list(model.joints)[1:]
         )
-        #: evaluate(q, s, y) -> |r|: fills the residual ``r`` and ``a`` = d r / dv at q.
-        self.evaluate = self._make_evaluate()
+        #: system(q) -> (r, a): fills the residual ``r`` and ``a`` = d r / dv at q for
+        #: :attr:`target` (the ``evaluate`` of :func:`pinsusp.model.closure.newton`).
+        self.system = self._make_system()
         #: workspace of the rig's wheel rate (:meth:`_make_rig_rate`).
         self.rig_data = model.createData()
         self._rig_rate = self._make_rig_rate()
@@ -113,7 +115,7 @@ class Sweeper:
         self._mass_g = sum(i.mass for i in model.inertias) * -float(model.gravity.linear[2])
         self._native = None  # the C++ kernel: built at the first run
 
-    def _make_evaluate(self):
+    def _make_system(self):
         """The closure-system evaluation with every lookup bound once (the hot path)."""
         pin, lwa = self._pin, self._lwa
         susp, model, pd = self.susp, self.susp.model, self.data.pin
@@ -132,10 +134,10 @@ class Sweeper:
             pin.getConstraintsJacobian,
         )
         frame_jacobian, frame_placement = pin.getFrameJacobian, pin.updateFramePlacement
-        negative, sqrt = np.negative, math.sqrt
+        negative, target = np.negative, self.target
 
-        def evaluate(q: np.ndarray, s: float, y: float) -> float:
-            """Fill the residual r and A = d r / dv at q; return |r| (m)."""
+        def system(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            """Fill the residual r (m) and A = d r / dv at q for the target; return (r, A)."""
             joint_jacobians(model, pd, q)
             for cm, cd in pairs:
                 cm.calc(model, pd, cd)
@@ -143,39 +145,20 @@ class Sweeper:
             a[nc + 1] = frame_jacobian(model, pd, fid, lwa)[2]
             for sl, cd in cuts:
                 negative(cd.c1Mc2.translation, out=r[sl])
-            r[nc] = q[i_s] - s
-            r[nc + 1] = frame_placement(model, pd, fid).translation[2] - y_ref - y
-            return sqrt(r @ r)
+            r[nc] = q[i_s] - target[0]
+            r[nc + 1] = frame_placement(model, pd, fid).translation[2] - y_ref - target[1]
+            return r, a
 
-        return evaluate
+        return system
 
-    @staticmethod
-    def _det_sign(lu: np.ndarray, piv: np.ndarray) -> bool:
-        """Sign of det A from its LU factors (True: positive): a flip marks a fold."""
-        odd = False
-        for i, p in enumerate(piv.tolist()):
-            if p != i:
-                odd = not odd
-        for v in lu.diagonal().tolist():
-            if v < 0.0:
-                odd = not odd
-        return not odd
-
-    def _factor(self):
-        lu, piv, info = self._dgetrf(self.a)
-        return (lu, piv) if info == 0 else None
-
-    def _record(self, k: int, q: np.ndarray, lu, piv, raw: _Raw) -> np.ndarray:
-        """Store pose, twist and J_q_theta at q (the evaluated point); return J_q_theta."""
-        x = raw.x[k]
-        dgetrs = self._dgetrs
-        x[:, 0] = dgetrs(lu, piv, self.e_s)[0]
-        x[:, 1] = dgetrs(lu, piv, self.e_y)[0]
+    def _record(self, k: int, q: np.ndarray, f, raw: _Raw) -> np.ndarray:
+        """Store pose, twist and J_q_theta at q (the evaluated point, A's factors f)."""
+        x = closure.tangent(f, out=raw.x[k])
         model, pd, jid = self.susp.model, self.data.pin, self.c.joint_id
         raw.q[k] = q
         raw.pose[k] = pd.oMi[jid].homogeneous
         raw.jacobian[k] = self._pin.getJointJacobian(model, pd, jid, self._lwa)
-        raw.rate[k] = self._rig_rate(q, x[:, 1], lu, piv)
+        raw.rate[k] = self._rig_rate(q, x[:, 1], f.lu, f.piv)
         return x
 
     def _make_rig_rate(self):
@@ -217,9 +200,10 @@ class Sweeper:
         return rate
 
     def _robust(self, q, s, y):
+        """The target (s, y) (m) by :func:`pinsusp.model.kinematics.solve`: (q, A's factors)."""
         q = self._kin.solve(self.susp, self.data, s, y, q)
-        self.evaluate(q, s, y)
-        f = self._factor()
+        self.target[:] = s, y
+        f = self.lu.factor(self.system(q)[1])
         if f is None:  # pragma: no cover - kin.solve returned a regular point
             raise UnreachableError(
                 f"singular closure system at (s, y) = ({s:g}, {y:g}) m", s=s, y=y
@@ -292,38 +276,35 @@ class Sweeper:
         if self._native_kernel() is not None:
             return self._run_native(targets, np.array(q0, dtype=float), raw)
         s0, y0 = targets[0]
-        q, (lu, piv) = self._robust(np.array(q0, dtype=float), s0, y0)
-        sign0 = self._det_sign(lu, piv)
-        x = self._record(0, q, lu, piv, raw)
+        q, f = self._robust(np.array(q0, dtype=float), s0, y0)
+        sign0 = f.sign
+        x = self._record(0, q, f, raw)
         x_prev, h_prev = None, 0.0
-        evaluate, tol, integrate = self.evaluate, self.tol, self._pin.integrate
-        dgetrs = self._dgetrs
-        model, euclid = self.susp.model, self.euclidean
+        model = self.susp.model
+        if self.euclidean:
+            forward, retract = operator.add, operator.sub
+        else:
+            forward, retract = partial(self._pin.integrate, model), closure.integrate_back(model)
+        newton, system, lu, tol, target = (
+            closure.newton, self.system, self.lu, self.tol, self.target
+        )  # fmt: skip
         for k in range(1, n):
             s, y = targets[k]
             d = targets[k] - targets[k - 1]
             h = math.hypot(d[0], d[1])
-            ok = False
-            if h <= self.max_step:
+            res = None
+            if h <= self.max_step:  # predictor, then at most 3 Newton steps (4 evaluations)
                 dq = x @ d
                 if x_prev is not None and h_prev > 0.0:
                     dq += (0.5 * h / h_prev) * ((x - x_prev) @ d)
-                qn = q + dq if euclid else integrate(model, q, dq)
-                for _ in range(4):
-                    if evaluate(qn, s, y) < tol:
-                        f = self._factor()
-                        ok = f is not None and self._det_sign(*f) == sign0
-                        break
-                    f = self._factor()
-                    if f is None:
-                        break
-                    step = -dgetrs(f[0], f[1], self.r)[0]
-                    qn = qn + step if euclid else integrate(model, qn, step)
-            if not ok:
-                qn, f = self._robust(q, s, y)
-            q = qn
+                target[0], target[1] = s, y
+                res = newton(system, forward(q, dq), retract=retract, lu=lu, tol=tol, max_iter=3)
+            if res is not None and res.factors.sign == sign0:
+                q, f = res.q, res.factors
+            else:  # too far, no convergence, singular, or another branch: the robust solve
+                q, f = self._robust(q, s, y)
             x_prev, h_prev = x, h
-            x = self._record(k, q, f[0], f[1], raw)
+            x = self._record(k, q, f, raw)
         return raw
 
 
