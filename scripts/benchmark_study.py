@@ -90,10 +90,10 @@ def main(argv=None) -> int:
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="pinsusp-bench-"))
     if out.exists():
         shutil.rmtree(out)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     run = run_samples(ev, x, out, chunk_size=args.chunk_size, workers=args.workers,
                       progress=True)  # fmt: skip
-    total = time.perf_counter() - t0
+    total, driver_cpu = time.perf_counter() - t0, time.process_time() - c0
     t = run.timings
     bound = 1.25 * args.samples * per / t["workers"] + t["startup_s"]
     eff = args.samples * per / (t["workers"] * t["wall_s"])
@@ -115,6 +115,8 @@ def main(argv=None) -> int:
         f"scheduling efficiency {sched:.3f} (workers' compute / (workers x wall): what Dask, "
         "chunking and the driver's Parquet writes cost; the rest is CPU contention)"
     )
+    print(f"driver process CPU {driver_cpu:.2f} s over {total:.2f} s (scheduler, results, "
+          "Parquet parts and table; it shares the cores with the workers)")  # fmt: skip
     print(f"load average after {os.getloadavg()}")
     if not args.out:
         shutil.rmtree(out, ignore_errors=True)

@@ -101,6 +101,18 @@ def evaluate_rows(evaluator, first: int, x: np.ndarray) -> dict:
                 out[name].append(np.full(n, np.nan) if n else math.nan)
             else:
                 out[name].append(values[name])
+    # numbers as arrays (a curve column: rows x n), built where the rows were computed: the
+    # driver then only wraps them (a chunk's table costs it ~1 ms instead of ~10 ms)
+    out["sample"] = np.asarray(out["sample"], dtype=np.int64)
+    for name in evaluator.input_names:
+        out[f"in.{name}"] = np.asarray(out[f"in.{name}"], dtype=float)
+    for name, n in cols:
+        rows = out[name]
+        out[name] = (
+            np.asarray(rows, dtype=float).reshape(len(rows), n)
+            if n
+            else np.asarray(rows, dtype=float)
+        )
     return out
 
 
@@ -125,7 +137,7 @@ def _table(evaluator, cols: dict):
         names.append(f"in.{name}")
     for name, n in evaluator.columns():
         if n:
-            flat = np.concatenate([np.asarray(v, dtype=float) for v in cols[name]])
+            flat = np.ascontiguousarray(cols[name], dtype=float).reshape(-1)
             arrays.append(pa.FixedSizeListArray.from_arrays(pa.array(flat), n))
         else:
             arrays.append(pa.array(np.asarray(cols[name], dtype=float), type=pa.float64()))
@@ -202,17 +214,21 @@ def _valid_part(path: Path, rows: int) -> bool:
 
 
 def _client(scheduler: str | None, workers: int | None):
+    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler is None:
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
+        # no dashboard, so no use for the workers' statistical profiler, which samples the
+        # task thread's stack every 10 ms (about 5 % of a sample's time, measured)
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
         return Client(cluster), cluster
     try:
         return Client(scheduler, timeout="15s"), None
