@@ -156,7 +156,7 @@ def test_native_ride_on_other_rigs_records_the_python_rows(params, monkeypatch):
 
 @pytest.mark.parametrize("tyre", ["bilateral", "unilateral"])
 @pytest.mark.parametrize("model", MODELS)
-def test_kernel_elements_are_the_python_forces_at_random_states(model, tyre):
+def test_kernel_elements_are_the_python_forces_at_random_states(model, tyre, monkeypatch):
     """The C++ tyre and stop elements give the Python forces at 200 random states.
 
     Joint forces tau to 1e-9 of their scale, the dissipated power to 1e-9 of its scale and
@@ -170,6 +170,7 @@ def test_kernel_elements_are_the_python_forces_at_random_states(model, tyre):
     from pinsusp.ride.forces import ride_force_function, ride_potential
     from pinsusp.ride.rig import new_data
 
+    monkeypatch.setenv("PINSUSP_NATIVE", "1")  # the kernel itself, also in the Python-loop pass
     rig = build_rig(pinsusp.load(model))
     fm = rig.fm
     rng = np.random.default_rng(3)
