@@ -152,21 +152,26 @@ def sweep_kernel(susp):
     """
     if not enabled():
         return None
+    kern = _linkage_kernel(susp, damper=False, baumgarte=(0.0, 0.0))
+    return kern if kern is not None and kern.two_dof and hasattr(kern, "sweep") else None
+
+
+def _linkage_kernel(susp, *, damper: bool, baumgarte: tuple[float, float]):
+    """The kernel of the linkage with the legacy force description, or None if unsupported."""
     parts = _linkage(susp)
     if parts is None:
         return None
     joints, cuts = parts
     model = susp.model
     p8 = model.frames[susp.frames["p8"]]
-    forces = _force_spec(susp)
     try:
-        kern = _native.Kernel(
+        return _native.Kernel(
             joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),
-            np.array(model.gravity.linear), forces, False, 0.0, 0.0,
+            np.array(model.gravity.linear), _force_spec(susp), bool(damper),
+            float(baumgarte[0]), float(baumgarte[1]),
         )  # fmt: skip
-    except ValueError:  # not a 2-DOF linkage of 1-DOF joints: the Python loop serves it
+    except ValueError:  # not a 2-DOF linkage of 1-DOF joints: the Python loops serve it
         return None
-    return kern if kern.two_dof and hasattr(kern, "sweep") else None
 
 
 _SWEEP_STATUS = {0: "done", 1: "robust", 2: "singular"}
@@ -216,21 +221,7 @@ def kernel(susp, *, damper: bool, baumgarte: tuple[float, float] = (0.0, 0.0)):
         return None
     if extra_force_elements(susp):  # bushings: not handed to the kernel's elements yet
         return None
-    parts = _linkage(susp)
-    if parts is None:
-        return None
-    joints, cuts = parts
-    model = susp.model
-    p8 = model.frames[susp.frames["p8"]]
-    forces = _force_spec(susp)
-    try:
-        return _native.Kernel(
-            joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),
-            np.array(model.gravity.linear), forces, bool(damper),
-            float(baumgarte[0]), float(baumgarte[1]),
-        )  # fmt: skip
-    except ValueError:  # not a 2-DOF linkage of 1-DOF joints: the Python loops serve it
-        return None
+    return _linkage_kernel(susp, damper=damper, baumgarte=baumgarte)
 
 
 def ride_kernel(
