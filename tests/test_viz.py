@@ -12,6 +12,10 @@ a one-pixel band around every boundary of the reference picture are not
 counted (anti-aliasing blends colours there).
 
 Chromium missing: the browser tests are skipped, or fail when CI=true.
+
+One module of ~850 lines on purpose: the scene, replay and browser tests share the recorded
+runs (module-scoped fixtures, computed once) and the browser tests' reference picture is the
+independent ray caster below; split, each part would recompute the runs.
 """
 
 from __future__ import annotations
