@@ -28,12 +28,16 @@ class FormulationBase:
             steps done, error or None)`` running n_steps of the fixed-step RK4
             loop (with ``end_step``) in compiled code; the driver calls it once
             per chunk, step numbers local to the chunk.
+        fixed_step: None (the classical RK4 step), or the formulation's own
+            fixed step ``(f, t0, x, h) -> x(t0 + h)`` of the Python RK4 loop (before
+            ``end_step``), e.g. the ride's step split at a tyre landing.
         coordinate_history: None, or a callable ``(times, states) -> [{"t": t,
             "joints": [...]}, ...]`` naming the independent coordinates in use
             (one entry per change over the given recorded states).
     """
 
     native_rk4: Callable[..., Any] | None = None
+    fixed_step: Callable[..., Any] | None = None
     coordinate_history: Callable[..., list[dict]] | None = None
 
     def batch_records(self, states) -> tuple[Any, Callable[[int], Any]] | None:

@@ -180,10 +180,12 @@ def test_damper_power_is_the_work_rate_of_the_damping_forces(susp, data, monkeyp
 
     Property: the reported dissipation is the power of exactly the damping part of
     the generalized force, for every element kind (the tyre damps z' - r', so r' = 0
-    here: with a moving road the ground also does work).
+    here, also between samples, where the road is the Hermite interpolant of (r, r'):
+    with a moving road the ground also does work).
     """
     elements = _elements(susp, np.random.default_rng(8))
     elements[2]["road_zdot"] = np.zeros_like(elements[2]["road_zdot"])
+    elements[2]["road_z"] = np.full_like(elements[2]["road_z"], 0.01)  # at rest between samples
     kern = _kernel(susp, monkeypatch, elements)
     rng = np.random.default_rng(9)
     for t in (0.0, 3 * 5e-4, 1.3e-3):

@@ -122,6 +122,7 @@ class Formulation(Protocol):
     # The optional capabilities, declared with their defaults by
     # :class:`pinsusp.formulation.FormulationBase` (every formulation derives from it).
     native_rk4: Callable[..., Any] | None
+    fixed_step: Callable[..., Any] | None
     coordinate_history: Callable[..., list[dict]] | None
 
     def batch_records(self, states: np.ndarray) -> tuple[Any, Callable[[int], Any]] | None:
@@ -364,6 +365,7 @@ def _rk4_chunks(form, x0, n_steps, dt, every, progress, stop, chunks):
     """
     native_run = form.native_rk4
     f, end = form.rhs, form.end_step
+    step = form.fixed_step or rk4_step
     x, k0 = x0, 0
     while k0 < n_steps:
         if stop.flag:
@@ -382,7 +384,7 @@ def _rk4_chunks(form, x0, n_steps, dt, every, progress, stop, chunks):
             try:
                 for k in range(1, n + 1):
                     t = (k0 + k) * dt
-                    x = end(t, rk4_step(f, t - dt, x, dt))
+                    x = end(t, step(f, t - dt, x, dt))
                     done = k
                     if k % every == 0 or k == n:
                         recorded.append(x)

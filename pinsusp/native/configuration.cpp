@@ -40,6 +40,64 @@ namespace pinsusp_native
     return out;
   }
 
+  // The landing time tolerances and iteration cap (pinsusp.ride.formulation: LANDING_*).
+  constexpr double LANDING_DEFLECTION_TOL = 1e-12; // m
+  constexpr double LANDING_TIME_TOL = 1e-12;       // s
+  constexpr int LANDING_MAX_ITER = 60;
+
+  template<class Rhs>
+  bool Solver::landing_step(
+    const Element & el, VectorXd & x, double t0, double t1, double dt, Rhs && f, VectorXd & k1,
+    VectorXd & k2, VectorXd & k3, VectorXd & k4, VectorXd & xs)
+  {
+    const int n = nv_;
+    double a = 0.0, b = dt;
+    double fa = tyre_deflection(el, x.head(n), t0);
+    const int before = fa > 0.0 ? -1 : 1; // held airborne (landing) / in contact (lift-off)
+    contact_mode = before;
+    VectorXd xa = x, xc = x;
+    rk4_step(xa, t0, t1, dt, f, k1, k2, k3, k4, xs);
+    double fb = tyre_deflection(el, xa.head(n), t1);
+    if (!((fa > 0.0 && fb < 0.0) || (fa < 0.0 && fb > 0.0)))
+    {
+      contact_mode = 0;
+      return false;
+    }
+    // Illinois: regula falsi, halving the kept end's value when one end is kept twice
+    double tau = b, fc = fb;
+    int side = 0;
+    for (int it = 0; it < LANDING_MAX_ITER; ++it)
+    {
+      tau = (a * fb - b * fa) / (fb - fa);
+      xc = x;
+      rk4_step(xc, t0, t0 + tau, tau, f, k1, k2, k3, k4, xs);
+      fc = tyre_deflection(el, xc.head(n), t0 + tau);
+      if (fc != 0.0 && (fc > 0.0) == (fa > 0.0))
+      {
+        a = tau;
+        fa = fc;
+        if (side == 1)
+          fb *= 0.5;
+        side = 1;
+      }
+      else if (fc != 0.0)
+      {
+        b = tau;
+        fb = fc;
+        if (side == -1)
+          fa *= 0.5;
+        side = -1;
+      }
+      if (!(std::abs(fc) >= LANDING_DEFLECTION_TOL) || b - a < LANDING_TIME_TOL)
+        break;
+    }
+    contact_mode = -before;
+    x = xc;
+    rk4_step(x, t0 + tau, t1, dt - tau, f, k1, k2, k3, k4, xs);
+    contact_mode = 0;
+    return true;
+  }
+
   RunResult Solver::run_configuration(
     const VectorXd & x0, int n_steps, double dt, int every, bool projection,
     double position_tol, double velocity_tol, long first_step)
@@ -64,11 +122,26 @@ namespace pinsusp_native
       }
       return true;
     };
+    const Element * tyre = unilateral_tyre();
+    VectorXd x_start;
     for (int k = 1; k <= n_steps; ++k)
     {
       const double t0 = static_cast<double>(first_step + k - 1) * dt;
       const double t = static_cast<double>(first_step + k) * dt;
+      // a unilateral tyre landing or lifting off in the step: the step split at d = 0
+      const double d0 = tyre ? tyre_deflection(*tyre, x.head(n), t0) : 0.0;
+      if (d0 != 0.0)
+        x_start = x;
       rk4_step(x, t0, t, dt, f, k1, k2, k3, k4, xs);
+      double d1 = 0.0;
+      if (d0 != 0.0)
+        d1 = tyre_deflection(*tyre, x.head(n), t);
+      if ((d0 > 0.0 && d1 < 0.0) || (d0 < 0.0 && d1 > 0.0))
+      {
+        VectorXd xl = x_start;
+        if (landing_step(*tyre, xl, t0, t, dt, f, k1, k2, k3, k4, xs))
+          x = xl;
+      }
       if (projection)
       {
         VectorXd q = x.head(n), v = x.segment(n, n);

@@ -355,6 +355,23 @@ namespace pinsusp_native
     RunResult run_configuration(
       const VectorXd & x0, int n_steps, double dt, int every, bool projection,
       double position_tol, double velocity_tol, long first_step = 0);
+    // The first unilateral VERTICAL_TYRE element, or nullptr.
+    const Element * unilateral_tyre() const;
+    // Its deflection d = z_a - r(t) - rest (m) at q, time t (forward kinematics included).
+    double tyre_deflection(const Element & el, const VectorXd & q, double t);
+    // The landing split of a step [t0, t1] that starts airborne (d > 0) and ends in contact
+    // (d < 0) for the unilateral tyre `el` (pinsusp.ride.formulation, the same arithmetic):
+    // the landing time t0 + tau* (d = 0) by the Illinois method on trial RK4 steps of size
+    // tau from x (tyre held airborne), then x advanced t0 -> t0 + tau* (airborne) and
+    // t0 + tau* -> t1 (held in contact).  Returns false (x unchanged) when the airborne
+    // trial over the whole step does not end in contact.
+    template<class Rhs>
+    bool landing_step(
+      const Element & el, VectorXd & x, double t0, double t1, double dt, Rhs && f,
+      VectorXd & k1, VectorXd & k2, VectorXd & k3, VectorXd & k4, VectorXd & xs);
+    // The unilateral tyre's contact override: 0 by the deflection's sign (d >= 0 airborne),
+    // -1 held airborne, +1 held in contact (the landing split's sub-steps).
+    int contact_mode = 0;
     // ts: the time of each row (empty: t = 0), for time-dependent potentials.
     RowMatrixXd records(
       const RowMatrixXd & qs, const RowMatrixXd & vs, int knuckle_joint,

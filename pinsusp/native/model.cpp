@@ -169,7 +169,10 @@ namespace pinsusp_native
   namespace
   {
     // r(t), r'(t) of a tabulated road: the sample when t is one (to 1e-6 of a sample
-    // interval), else linear between samples; the last sample after the end.
+    // interval), else the cubic Hermite interpolant of the (r, r') samples either side and
+    // its derivative (so that int F r' dt is the work of the interpolated road); the first
+    // sample before t = 0, the last after the end (pinsusp.ride.formulation.road_at).
+    // Off-grid times occur only in the landing split of a unilateral tyre.
     void road(const ElementSpec & s, double t, double & r, double & rdot)
     {
       r = rdot = 0.0;
@@ -198,8 +201,13 @@ namespace pinsusp_native
         rdot = s.road_zdot[k];
         return;
       }
-      r = (1.0 - w) * s.road_z[k] + w * s.road_z[k + 1];
-      rdot = (1.0 - w) * s.road_zdot[k] + w * s.road_zdot[k + 1];
+      const double dt = s.road_dt, z0 = s.road_z[k], z1 = s.road_z[k + 1];
+      const double d0 = s.road_zdot[k], d1 = s.road_zdot[k + 1];
+      const double u = 1.0 - w;
+      r = (1.0 + 2.0 * w) * u * u * z0 + w * u * u * dt * d0 + w * w * (3.0 - 2.0 * w) * z1
+        + w * w * (w - 1.0) * dt * d1;
+      rdot = 6.0 * w * (w - 1.0) * (z0 - z1) / dt + (3.0 * w * w - 4.0 * w + 1.0) * d0
+           + (3.0 * w * w - 2.0 * w) * d1;
     }
   } // namespace
 
@@ -239,7 +247,7 @@ namespace pinsusp_native
         const double rate = jz.dot(v) - rdot;
         double f_spring = -s.k * d;
         double f = dampers ? f_spring - s.c * rate : f_spring;
-        if (d >= 0.0)
+        if (contact_mode == 0 ? d >= 0.0 : contact_mode < 0)
           f_spring = f = 0.0;
         else if (f < 0.0)
           f = 0.0;
@@ -331,6 +339,23 @@ namespace pinsusp_native
     default:
       return 0.0;
     }
+  }
+
+  const Element * Solver::unilateral_tyre() const
+  {
+    for (const auto & el : m_.elements)
+      if (el.spec.kind == ElementSpec::VERTICAL_TYRE && el.spec.unilateral)
+        return &el;
+    return nullptr;
+  }
+
+  double Solver::tyre_deflection(const Element & el, const VectorXd & q, double t)
+  {
+    pin::forwardKinematics(model_, data_, q);
+    const double z = pin::updateFramePlacement(model_, data_, el.a).translation()[2];
+    double r, rdot;
+    road(el.spec, t, r, rdot);
+    return z - r - el.spec.rest;
   }
 
   double Solver::forces(

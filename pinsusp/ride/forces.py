@@ -110,8 +110,11 @@ def ride_force_function(
         stops: travel stops, or None.
 
     Returns:
-        f(q, v, zr, zr_dot) giving the joint forces tau (nv), the power the
-        dampers dissipate (W) and the tyre force on the wheel (N, up).
+        f(q, v, zr, zr_dot, contact=None) giving the joint forces tau (nv), the
+        power the dampers dissipate (W) and the tyre force on the wheel (N, up).
+        ``contact`` overrides the unilateral tyre's contact test (None: in contact
+        when d < 0; True / False: held in contact / airborne, the sub-steps of the
+        landing split of :class:`~pinsusp.ride.formulation.RideFormulation`).
     """
     if tyre not in TYRE_MODES:
         raise InputError(f"unknown tyre mode {tyre!r}; valid: {', '.join(TYRE_MODES)}")
@@ -129,14 +132,14 @@ def ride_force_function(
     l_offset = fm.slide_design - fm.l7  # L = l_offset + q[i]
     bush = bushing_forces(rig.susp)  # None for ideal joints
 
-    def forces(q: np.ndarray, v: np.ndarray, zr: float, zr_dot: float):
+    def forces(q: np.ndarray, v: np.ndarray, zr: float, zr_dot: float, contact=None):
         tau = jacobian(model, pd, q, fid, _LWA)[2]
         d = placement(model, pd, fid).translation[2] - zr - z_free
         d_dot = tau @ v - zr_dot
         f_spring = -kt * d
         f = f_spring - ct * d_dot
         if unilateral:
-            if d >= 0.0:
+            if d >= 0.0 if contact is None else not contact:
                 f_spring = f = 0.0
             elif f < 0.0:
                 f = 0.0

@@ -24,6 +24,7 @@ import pinocchio as pin
 
 from pinsusp import native
 from pinsusp.dynamics.configuration import constraint_loads, project
+from pinsusp.dynamics.integrators import rk4_step
 from pinsusp.errors import DivergenceError, InputError
 from pinsusp.formulation import FormulationBase
 from pinsusp.model import kinematics as kin
@@ -31,13 +32,26 @@ from pinsusp.ride.forces import ride_force_function, ride_potential
 from pinsusp.ride.rig import Rig, new_data, rig_coordinates
 from pinsusp.ride.road import Road
 
-__all__ = ["NATIVE_ROAD_SAMPLES", "ROAD_BLOCK", "RideFormulation"]
+__all__ = [
+    "LANDING_DEFLECTION_TOL",
+    "LANDING_MAX_ITER",
+    "LANDING_TIME_TOL",
+    "NATIVE_ROAD_SAMPLES",
+    "ROAD_BLOCK",
+    "RideFormulation",
+]
 
 #: Road samples (on the h/2 grid) tabulated at a time.
 ROAD_BLOCK = 1024
 #: The longest road table (samples on the h/2 grid) handed to the C++ loop whole: 4e6
 #: samples (2000 s at h = 1e-3 s) are 64 MB; longer rides run in the Python loop.
 NATIVE_ROAD_SAMPLES = 4_000_001
+#: The landing split's root finder (the C++ loop's LANDING_*): it stops when the trial
+#: step's tyre deflection |d| is below LANDING_DEFLECTION_TOL (m), when the landing time's
+#: bracket is shorter than LANDING_TIME_TOL (s), or after LANDING_MAX_ITER trial steps.
+LANDING_DEFLECTION_TOL = 1e-12
+LANDING_TIME_TOL = 1e-12
+LANDING_MAX_ITER = 60
 
 
 class RideFormulation(native.NativeLoop, FormulationBase):
@@ -98,6 +112,11 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         self._table = None
         self._record_parts: list[dict] = []
         self._dt = dt
+        self._road_dt = None if dt is None else 0.5 * dt
+        self._z_free = rig.fm.tyre_offset + rig.fm.p8y_reference
+        self._contact: list[bool | None] = [None]  # the tyre's contact override
+        if tyre == "unilateral":
+            self.fixed_step = self._landing_step
         if dt is not None and duration is not None:
             # (samples per second, samples in the run, block start, z block, z' block)
             n = round(2 * duration / dt) + 1
@@ -136,20 +155,118 @@ class RideFormulation(native.NativeLoop, FormulationBase):
             first_step=round(float(x0[-1]) / dt),
         )  # fmt: skip
 
-    def road_at(self, t: float) -> tuple[float, float]:
-        """(z_r, z_r') at time t (s): the table sample when t is on the h/2 grid."""
+    def _sample(self, kr: int) -> tuple[float, float]:
+        """(z_r, z_r') of table sample kr."""
         tab = self._table
-        if tab is not None:
-            k = t * tab[0]
-            kr = round(k)
-            if abs(k - kr) < 1e-6 and 0 <= kr < tab[1]:
-                j = kr - tab[2]
-                if tab[2] < 0 or not 0 <= j < tab[3].size:
-                    self._block(kr)
-                    j = kr - tab[2]
-                return float(tab[3][j]), float(tab[4][j])
-        z, zd = self.road(t)
-        return float(z), float(zd)
+        j = kr - tab[2]
+        if tab[2] < 0 or not 0 <= j < tab[3].size:
+            self._block(kr)
+            j = kr - tab[2]
+        return float(tab[3][j]), float(tab[4][j])
+
+    def road_at(self, t: float) -> tuple[float, float]:
+        """(z_r, z_r') at time t (s) of the tabulated road (the C++ loop's ``road``).
+
+        The table sample when t is on the h/2 grid (to 1e-6 of a sample interval);
+        between samples (only the landing split's stage times) the cubic Hermite
+        interpolant of the (z_r, z_r') samples either side and its derivative, so that
+        W_road = int F z_r' dt is the work of the interpolated road whose height the
+        energy reads; the first sample before t = 0, the last after the end.  Without
+        a table (no dt or duration given) the road itself.
+        """
+        tab = self._table
+        if tab is None:
+            z, zd = self.road(t)
+            return float(z), float(zd)
+        k = t * tab[0]
+        kr = round(k)
+        if abs(k - kr) < 1e-6 and 0 <= kr < tab[1]:
+            return self._sample(kr)
+        return self._hermite(t)
+
+    def _hermite(self, t: float) -> tuple[float, float]:
+        """The road between table samples (:meth:`road_at`), the C++ arithmetic."""
+        step = self._road_dt
+        x = t / step
+        last = self._table[1] - 1
+        if not x > 0.0:
+            return self._sample(0)
+        if x >= last:
+            return self._sample(last)
+        i = math.floor(x + 1e-6)
+        w = x - i
+        if abs(w) <= 1e-6:
+            return self._sample(i)
+        z0, d0 = self._sample(i)
+        z1, d1 = self._sample(i + 1)
+        u = 1.0 - w
+        r = ((1.0 + 2.0 * w) * u * u * z0 + w * u * u * step * d0 + w * w * (3.0 - 2.0 * w) * z1
+             + w * w * (w - 1.0) * step * d1)  # fmt: skip
+        rdot = (6.0 * w * (w - 1.0) * (z0 - z1) / step + (3.0 * w * w - 4.0 * w + 1.0) * d0
+                + (3.0 * w * w - 2.0 * w) * d1)  # fmt: skip
+        return r, rdot
+
+    def _deflection(self, q: np.ndarray, t: float) -> float:
+        """The tyre deflection d = z_p8 - z_r(t) - z_free (m) at q and time t."""
+        pin.forwardKinematics(self.model, self.data.pin, q)
+        z = pin.updateFramePlacement(self.model, self.data.pin, self.rig.fm.p8_frame)
+        zr, _ = self.road_at(t)
+        return z.translation[2] - zr - self._z_free
+
+    def _landing_step(self, f, t0: float, x: np.ndarray, h: float) -> np.ndarray:
+        """One RK4 step of the unilateral tyre, split at a landing (``fixed_step``).
+
+        The tyre force jumps at a landing (from 0 to -ct d' > 0, d' < 0), so that a
+        plain RK4 step across it is first order.  A step that starts airborne
+        (d > 0) and ends in contact (d < 0) is taken again as two RK4 steps, t0 ->
+        t0 + tau* with the tyre held airborne and t0 + tau* -> t0 + h held in contact,
+        where d(t0 + tau*) = 0: the Illinois method (regula falsi that halves the
+        kept end's value when one end is kept twice) on trial RK4 steps of size tau
+        from x (held airborne), to |d| < LANDING_DEFLECTION_TOL, a bracket below
+        LANDING_TIME_TOL or LANDING_MAX_ITER trials.  Each sub-step sees a smooth
+        force (the clip F = max(0, ...) in contact is only a kink; lift-off is
+        continuous), so the step keeps RK4's order.  Every other step is the plain
+        RK4 step, bit for bit.  A landing and a lift-off within one step are not
+        seen (the step is plain RK4).  The C++ loop does the same arithmetic.
+        """
+        x1 = rk4_step(f, t0, x, h)
+        nq = self.nq
+        d0 = self._deflection(x[:nq], t0)
+        if d0 == 0.0:
+            return x1
+        d1 = self._deflection(x1[:nq], t0 + h)
+        if not ((d0 > 0.0 and d1 < 0.0) or (d0 < 0.0 and d1 > 0.0)):
+            return x1
+        contact = self._contact
+        before = not d0 > 0.0  # held airborne (landing) / in contact (lift-off)
+        contact[0] = before
+        try:
+            xa = rk4_step(f, t0, x, h)
+            a, b = 0.0, h
+            fa, fb = d0, self._deflection(xa[:nq], t0 + h)
+            if not ((fa > 0.0 and fb < 0.0) or (fa < 0.0 and fb > 0.0)):
+                return x1
+            tau, xc, side = b, xa, 0
+            for _ in range(LANDING_MAX_ITER):
+                tau = (a * fb - b * fa) / (fb - fa)
+                xc = rk4_step(f, t0, x, tau)
+                fc = self._deflection(xc[:nq], t0 + tau)
+                if fc != 0.0 and (fc > 0.0) == (fa > 0.0):
+                    a, fa = tau, fc
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
+                elif fc != 0.0:
+                    b, fb = tau, fc
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
+                if not abs(fc) >= LANDING_DEFLECTION_TOL or b - a < LANDING_TIME_TOL:
+                    break
+            contact[0] = not before
+            return rk4_step(f, t0 + tau, xc, h - tau)
+        finally:
+            contact[0] = None
 
     def _make_rhs(self):
         n, nq = self.nv, self.nq
@@ -162,11 +279,12 @@ class RideFormulation(native.NativeLoop, FormulationBase):
             pin.constraintDynamics,
             np.empty,
         )
+        contact = self._contact
 
         def rhs(t: float, x: np.ndarray) -> np.ndarray:
             q, v = x[:nq], x[nq:n2]
             zr, zrd = road_at(t)
-            tau, power, f = forces(q, v, zr, zrd)
+            tau, power, f = forces(q, v, zr, zrd, contact[0])
             out = empty(n2 + 3)
             out[:nq] = v
             out[nq:n2] = dynamics(model, pd, q, v, tau, cms, cds)
