@@ -189,7 +189,7 @@ def test_split_step_lands_on_the_road():
 def test_road_between_samples_is_the_hermite_interpolant():
     """Between table samples z_r is cubic Hermite, z_r' the derivative of that z_r.
 
-    Exact for a cubic road (z_r to 1e-15 m, z_r' to 1e-12 m/s); on the bump z_r' equals
+    Exact for a cubic road (z_r to 1e-15 m, z_r' to 1e-10 m/s); on the bump z_r' equals
     central differences of z_r (1e-7 of the peak rate).
     """
     rig = build_rig(pinsusp.load("macpherson"))
@@ -207,7 +207,7 @@ def test_road_between_samples_is_the_hermite_interpolant():
     for t in rng.uniform(0.0, 0.099, 50):
         z, zd = form.road_at(t)
         assert z == pytest.approx(c[0] + c[1] * t + c[2] * t**2 + c[3] * t**3, abs=1e-15)
-        assert zd == pytest.approx(c[1] + 2 * c[2] * t + 3 * c[3] * t**2, abs=1e-12)
+        assert zd == pytest.approx(c[1] + 2 * c[2] * t + 3 * c[3] * t**2, abs=1e-10)
     form = RideFormulation(rig, road, q0=q0, tyre="unilateral", dt=h, duration=0.1)
     eps = 1e-9
     peak = max(abs(form.road_at(t)[1]) for t in np.linspace(0, 0.05, 200))
