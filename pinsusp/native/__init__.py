@@ -244,7 +244,10 @@ def ride_kernel(
     spring and strut damper on the slide joint, the travel stops on the spring length
     L = slide_design - l7 + q_slide (both suspensions: the strut's or the leg's slide),
     and the bilateral or unilateral vertical tyre at p8 against the road r(t) tabulated
-    every ``road_dt`` (h/2 for an RK4 step h, so every stage time is a sample). None (the
+    every ``road_dt`` (h/2 for an RK4 step h, so every stage time is a sample; cubic
+    Hermite between samples), its run splitting a step at the unilateral tyre's landing
+    or lift-off as :meth:`~pinsusp.ride.formulation.RideFormulation.road_at` and
+    ``_landing_step`` do. None (the
     Python loop runs) when the native loops are off, for bushed corners (the rig's
     bushings are not handed to the kernel), or an unsupported model.
 

@@ -147,8 +147,10 @@ namespace pinsusp_native
       FRAME_SPRING_DAMPER = 1,
       // vertical tyre at frame a against a road of height r(t) (world z):
       // f_z = k (rest + r(t) - z_a) - c (z_a' - r'(t)), rest = free height on a flat road;
-      // r, r' tabulated every road_dt from t = 0 (empty: flat road at 0), held after the end.
-      // With road_dt = h/2 every RK4 stage time of a fixed step h is a sample.
+      // r, r' tabulated every road_dt from t = 0 (empty: flat road at 0), held after the end;
+      // between samples the cubic Hermite interpolant of (r, r') and its derivative.
+      // With road_dt = h/2 every RK4 stage time of a fixed step h is a sample (off-grid
+      // times come only from the landing split of run_configuration).
       // unilateral (pinsusp.ride.forces): with d = z_a - r(t) - rest, in contact (d < 0)
       // f_z = max(0, -k d - c d'), else 0; it dissipates (-k d - f_z) d' (the clipped
       // damper force included), its potential is 1/2 k min(d, 0)^2.
@@ -359,12 +361,13 @@ namespace pinsusp_native
     const Element * unilateral_tyre() const;
     // Its deflection d = z_a - r(t) - rest (m) at q, time t (forward kinematics included).
     double tyre_deflection(const Element & el, const VectorXd & q, double t);
-    // The landing split of a step [t0, t1] that starts airborne (d > 0) and ends in contact
-    // (d < 0) for the unilateral tyre `el` (pinsusp.ride.formulation, the same arithmetic):
-    // the landing time t0 + tau* (d = 0) by the Illinois method on trial RK4 steps of size
-    // tau from x (tyre held airborne), then x advanced t0 -> t0 + tau* (airborne) and
-    // t0 + tau* -> t1 (held in contact).  Returns false (x unchanged) when the airborne
-    // trial over the whole step does not end in contact.
+    // The landing split of a step [t0, t1] whose deflection d of the unilateral tyre `el`
+    // changes sign (a landing, d > 0 to d < 0, or a lift-off; pinsusp.ride.formulation
+    // RideFormulation._landing_step, the same arithmetic): the time t0 + tau* of d = 0 by the
+    // Illinois method on trial RK4 steps of size tau from x (the tyre held on the start's
+    // side), then x advanced t0 -> t0 + tau* (held so) and t0 + tau* -> t1 (held on the
+    // end's side).  Returns false (x unchanged) when the held trial over the whole step
+    // shows no sign change.
     template<class Rhs>
     bool landing_step(
       const Element & el, VectorXd & x, double t0, double t1, double dt, Rhs && f,

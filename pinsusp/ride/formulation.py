@@ -8,7 +8,11 @@ time), accelerations from ``pin.constraintDynamics`` with the rig's forces at
 the road height of each Runge-Kutta stage, projection onto the loop closures
 after each step (:func:`pinsusp.dynamics.configuration.project`).
 For a fixed-step run the road is tabulated at h/2, so that every RK4 stage time
-is a sample (other times are evaluated directly).  With ideal joints the RK4 loop
+is a sample; between samples it is the cubic Hermite interpolant of the (z_r, z_r')
+samples (:meth:`RideFormulation.road_at`).  With the unilateral tyre a step across
+which the tyre deflection changes sign (a landing, where the force jumps, or a
+lift-off) is split at the sign change (:meth:`RideFormulation._landing_step`), so
+that RK4 keeps its order; every other step is the plain RK4 step.  With ideal joints the RK4 loop
 runs in C++ (``native_rk4``, :func:`pinsusp.native.ride_kernel`: the same state,
 forces, road table and projection) for the bilateral and the unilateral tyre, with
 or without travel stops; bushed corners run in the Python loop (the rig's bushings
@@ -217,17 +221,28 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         """One RK4 step of the unilateral tyre, split at a landing (``fixed_step``).
 
         The tyre force jumps at a landing (from 0 to -ct d' > 0, d' < 0), so that a
-        plain RK4 step across it is first order.  A step that starts airborne
-        (d > 0) and ends in contact (d < 0) is taken again as two RK4 steps, t0 ->
-        t0 + tau* with the tyre held airborne and t0 + tau* -> t0 + h held in contact,
-        where d(t0 + tau*) = 0: the Illinois method (regula falsi that halves the
-        kept end's value when one end is kept twice) on trial RK4 steps of size tau
-        from x (held airborne), to |d| < LANDING_DEFLECTION_TOL, a bracket below
-        LANDING_TIME_TOL or LANDING_MAX_ITER trials.  Each sub-step sees a smooth
-        force (the clip F = max(0, ...) in contact is only a kink; lift-off is
-        continuous), so the step keeps RK4's order.  Every other step is the plain
-        RK4 step, bit for bit.  A landing and a lift-off within one step are not
-        seen (the step is plain RK4).  The C++ loop does the same arithmetic.
+        plain RK4 step across it is first order; at a lift-off the force is already
+        clipped to 0, but the dissipation -kt d d' of the clipped tyre has a kink.  A
+        step whose deflection d changes sign (d at t0 and at the plain step's end of
+        opposite signs) is taken again as two RK4 steps, t0 -> t0 + tau* with the tyre
+        held on the start's side (airborne for a landing) and t0 + tau* -> t0 + h held
+        on the end's side, where d(t0 + tau*) = 0: the Illinois method (regula falsi
+        that halves the kept end's value when one end is kept twice) on trial RK4
+        steps of size tau from x (held as the first part), to |d| <
+        LANDING_DEFLECTION_TOL, a bracket below LANDING_TIME_TOL or LANDING_MAX_ITER
+        trials.  Each part sees smooth forces (the clip F = max(0, ...) in contact is
+        only a kink), so the step keeps RK4's order.  Every other step is the plain
+        RK4 step, bit for bit.  A landing and a lift-off within one step are not seen.
+        The C++ loop (``Solver::landing_step``) does the same arithmetic.
+
+        Args:
+            f: the rhs (t, x) -> dx/dt.
+            t0: the step's start (s).
+            x: the state at t0.
+            h: the step (s).
+
+        Returns:
+            The state at t0 + h (before ``end_step``).
         """
         x1 = rk4_step(f, t0, x, h)
         nq = self.nq

@@ -138,10 +138,10 @@ def default_step(lin: LinearModel, tyre: str = "bilateral") -> float:
     the unilateral tyre, h <= :data:`UNILATERAL_MAX_DEFAULT_DT`).  RK4's error on a mode
     of rate |lambda| grows as (|lambda| h)^5 per step: the report's MPS tyre damper
     (8e4 N s/m) makes a real pole at about -2049 1/s, which h = 1e-3 s integrates stably
-    but inaccurately.  The unilateral tyre's landing is a jump of the force (ct |d'|),
-    across which RK4 is no longer fourth order: the smaller cap brings the DWB's 50 mm
-    bump below the energy-balance target (docs/ride.md).  A divisor of 1e-3 s keeps the
-    time grid on whole milliseconds.
+    but inaccurately.  The unilateral tyre's landing is a jump of the force (ct |d'|):
+    the cap was set when RK4 was first order across it (it brought the DWB's 50 mm bump
+    below the energy-balance target); the ride's landing split now keeps the order
+    (docs/ride.md).  A divisor of 1e-3 s keeps the time grid on whole milliseconds.
     """
     n = max(1, math.ceil(MAX_DEFAULT_DT * fastest_pole(lin) / STEP_POLE_PRODUCT - 1e-9))
     if tyre == "unilateral":
