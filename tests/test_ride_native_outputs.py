@@ -4,7 +4,8 @@ For both suspensions, the bilateral and the unilateral tyre, with and without tr
 stops, over a bump that lifts the wheel off (and, with the stops, drives the spring onto
 them): every CSV column, every number of the ``pinsusp ride --json`` payload (settings,
 metrics with the lift-off time, duration and events, the energy terms), and every
-recorded state.  Tolerances: states 1e-10 (absolute, SI), every JSON number
+recorded state.  Tolerances: states 1e-10 (absolute, SI; the works W_damp, W_road and the clock
+1e-10 + 1e-12 of their size, see WORK_RTOL), every JSON number
 rtol 1e-7 + atol 1e-12 (SI), every CSV column 1e-10 of its peak; the lift-off
 counts and times exactly (the two loops clip the same stages).
 """
@@ -32,6 +33,12 @@ pytestmark = pytest.mark.skipif(not native.available(), reason="C++ extension no
 MODELS = ("macpherson", "double_wishbone")
 TYRES = ("bilateral", "unilateral")
 STATE_ATOL = 1e-10
+#: The accumulated works (W_damp, W_road, J) of the states, relative: the landing split puts
+#: a landing at the root of the tyre deflection, so rounding differences of the two loops'
+#: kinematics (about 1e-15 m) shift it by about 5e-16 s, and the work integral just after
+#: it by P x 5e-16 s: 3.4e-10 J of 4936 J after the MPS's 100 mm bump landing with stops
+#: (P about 5.5e5 W, the report's tyre damper); the state moves by 5e-12.
+WORK_RTOL = 1e-12
 JSON_RTOL, JSON_ATOL = 1e-7, 1e-12
 CSV_RTOL_OF_PEAK = 1e-10
 #: Numbers that are measured, not computed: wall times and the speed ratio.
@@ -87,8 +94,9 @@ def _csv(res, path) -> tuple[list[str], np.ndarray]:
 def _assert_same_outputs(nat, py, tmp_path):
     assert (nat.settings["loop"], py.settings["loop"]) == ("native", "python")
     assert nat.trajectory.states.shape == py.trajectory.states.shape
-    np.testing.assert_allclose(nat.trajectory.states, py.trajectory.states, rtol=0,
-                               atol=STATE_ATOL)  # fmt: skip
+    sn, sp = nat.trajectory.states, py.trajectory.states
+    np.testing.assert_allclose(sn[:, :-3], sp[:, :-3], rtol=0, atol=STATE_ATOL)
+    np.testing.assert_allclose(sn[:, -3:], sp[:, -3:], rtol=WORK_RTOL, atol=STATE_ATOL)
     a, b = dict(_numbers(_payload(nat))), dict(_numbers(_payload(py)))
     assert a.keys() == b.keys()
     for key, vb in b.items():
