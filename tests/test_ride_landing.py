@@ -92,7 +92,10 @@ def test_balance_converges_at_fourth_order_across_a_landing():
 
 @pytest.mark.skipif(not native.available(), reason="C++ extension not built")
 def test_native_and_python_split_the_same_landing(rig_lin, monkeypatch):
-    """A hard landing (80 mm bump) in both loops: states to 1e-10, lift-off counts and times equal.
+    """A hard landing (80 mm bump) in both loops: states 1e-10, lift-off counts and times equal.
+
+    The works W_damp, W_road to 1e-10 + 1e-12 relative (tests/test_ride_native_outputs.py,
+    WORK_RTOL).
 
     Both loops locate the landing by the same Illinois iteration on the same trial
     steps, with the same Hermite road between samples: a missed or differently placed
@@ -107,8 +110,10 @@ def test_native_and_python_split_the_same_landing(rig_lin, monkeypatch):
     assert (nat.settings["loop"], py.settings["loop"]) == ("native", "python")
     assert nat.metrics["lift_off"] == py.metrics["lift_off"]
     assert nat.metrics["lift_off"]["events"] >= 1
-    np.testing.assert_allclose(nat.trajectory.states, py.trajectory.states, rtol=0,
-                               atol=STATE_ATOL)  # fmt: skip
+    sn, sp = nat.trajectory.states, py.trajectory.states
+    np.testing.assert_allclose(sn[:, :-3], sp[:, :-3], rtol=0, atol=STATE_ATOL)
+    # the works: the landing time moves with the loops' 1e-15 m rounding of d (P x 5e-16 s)
+    np.testing.assert_allclose(sn[:, -3:], sp[:, -3:], rtol=1e-12, atol=STATE_ATOL)
     assert _balance(nat) == pytest.approx(_balance(py), rel=1e-6)
 
 
