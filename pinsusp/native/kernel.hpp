@@ -147,8 +147,10 @@ namespace pinsusp_native
       FRAME_SPRING_DAMPER = 1,
       // vertical tyre at frame a against a road of height r(t) (world z):
       // f_z = k (rest + r(t) - z_a) - c (z_a' - r'(t)), rest = free height on a flat road;
-      // r, r' tabulated every road_dt from t = 0 (empty: flat road at 0), held after the end.
-      // With road_dt = h/2 every RK4 stage time of a fixed step h is a sample.
+      // r, r' tabulated every road_dt from t = 0 (empty: flat road at 0), held after the end;
+      // between samples the cubic Hermite interpolant of (r, r') and its derivative.
+      // With road_dt = h/2 every RK4 stage time of a fixed step h is a sample (off-grid
+      // times come only from the landing split of run_configuration).
       // unilateral (pinsusp.ride.forces): with d = z_a - r(t) - rest, in contact (d < 0)
       // f_z = max(0, -k d - c d'), else 0; it dissipates (-k d - f_z) d' (the clipped
       // damper force included), its potential is 1/2 k min(d, 0)^2.
@@ -355,6 +357,24 @@ namespace pinsusp_native
     RunResult run_configuration(
       const VectorXd & x0, int n_steps, double dt, int every, bool projection,
       double position_tol, double velocity_tol, long first_step = 0);
+    // The first unilateral VERTICAL_TYRE element, or nullptr.
+    const Element * unilateral_tyre() const;
+    // Its deflection d = z_a - r(t) - rest (m) at q, time t (forward kinematics included).
+    double tyre_deflection(const Element & el, const VectorXd & q, double t);
+    // The landing split of a step [t0, t1] whose deflection d of the unilateral tyre `el`
+    // changes sign (a landing, d > 0 to d < 0, or a lift-off; pinsusp.ride.formulation
+    // RideFormulation._landing_step, the same arithmetic): the time t0 + tau* of d = 0 by the
+    // Illinois method on trial RK4 steps of size tau from x (the tyre held on the start's
+    // side), then x advanced t0 -> t0 + tau* (held so) and t0 + tau* -> t1 (held on the
+    // end's side).  Returns false (x unchanged) when the held trial over the whole step
+    // shows no sign change.
+    template<class Rhs>
+    bool landing_step(
+      const Element & el, VectorXd & x, double t0, double t1, double dt, Rhs && f,
+      VectorXd & k1, VectorXd & k2, VectorXd & k3, VectorXd & k4, VectorXd & xs);
+    // The unilateral tyre's contact override: 0 by the deflection's sign (d >= 0 airborne),
+    // -1 held airborne, +1 held in contact (the landing split's sub-steps).
+    int contact_mode = 0;
     // ts: the time of each row (empty: t = 0), for time-dependent potentials.
     RowMatrixXd records(
       const RowMatrixXd & qs, const RowMatrixXd & vs, int knuckle_joint,
