@@ -203,7 +203,6 @@ def test_text_tables_write_no_negative_zero(capsys):
         assert not [w for w in out.split() if w.startswith("-") and float(w) == 0.0]
 
 
-
 _SWEEP_ERRORS = [
     (["--travel", "nan", "0.1"], "argument --travel: not a finite number: 'nan'"),
     (["--rack", "0.1", "inf"], "argument --rack: not a finite number: 'inf'"),

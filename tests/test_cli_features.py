@@ -384,6 +384,7 @@ def test_ride_help_limits_are_the_enforced_ones(capsys):
     assert cli_ride.MAX_ROWS == ride_sim.MAX_ROWS
     assert cli_ride.MAX_DEFAULT_DT == ride_sim.MAX_DEFAULT_DT
     assert cli_ride.STEP_POLE_PRODUCT == ride_sim.STEP_POLE_PRODUCT
+    assert cli_ride.UNILATERAL_STEP_POLE_PRODUCT == ride_sim.UNILATERAL_STEP_POLE_PRODUCT
     assert cli_ride.MAX_STEPS == integrators.MAX_STEPS
     assert cli_ride.MIN_DT_FRACTION == integrators.MIN_DT_FRACTION
     with pytest.raises(SystemExit):

@@ -581,20 +581,20 @@ def test_quarter_car_frf_at_low_frequency_and_against_its_modes():
 
 @pytest.mark.parametrize("tyre", ["bilateral", "unilateral"])
 def test_default_step_is_the_longest_millisecond_divisor_resolving_the_fastest_pole(lin, tyre):
-    """The default step h = 1e-3 / n with the least n giving |lambda_max| h <= 0.5.
+    """The default step h = 1e-3 / n, the least n giving |lambda_max| h <= 0.5 (unilateral 0.25).
 
-    Capped at 1e-3 s (n >= 1), and at 1/3 ms with the unilateral tyre; n - 1 would break
-    the bound (the step is the longest such divisor).
+    Capped at 1e-3 s (n >= 1); n - 1 would break the bound (the step is the longest such
+    divisor): MPS 0.2 ms / 1/9 ms, DWB 1 ms for both tyres (fastest poles ~2049 and ~183 1/s).
     """
     h = sim.default_step(lin, tyre)
     w = sim.fastest_pole(lin)
+    product = 0.25 if tyre == "unilateral" else 0.5
     n = round(sim.MAX_DEFAULT_DT / h)
     assert h == pytest.approx(sim.MAX_DEFAULT_DT / n, rel=1e-15)
-    assert w * h <= sim.STEP_POLE_PRODUCT
-    n_min = 3 if tyre == "unilateral" else 1
-    assert n >= n_min
-    if n > n_min:
-        assert w * sim.MAX_DEFAULT_DT / (n - 1) > sim.STEP_POLE_PRODUCT
+    assert w * h <= product
+    assert n >= 1
+    if n > 1:
+        assert w * sim.MAX_DEFAULT_DT / (n - 1) > product
 
 
 @pytest.mark.parametrize(

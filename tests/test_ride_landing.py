@@ -4,9 +4,10 @@ The unilateral tyre force jumps at a landing (0 -> -ct d' > 0), so a plain RK4 s
 across it is first order; :class:`~pinsusp.ride.formulation.RideFormulation` (and the C++
 loop) split such a step at the root of the deflection, d = 0.  Runs: the 80 mm x 0.5 m
 bump at 10 m/s (one hard landing for either suspension) and an ISO 8608 class H road at
-20 m/s (seed 1: 6 lift-offs for the MPS, 7 for the DWB in 1 s), default steps (MPS 0.2
-ms, DWB 1/3 ms).  Energy balance = max |H - H0 - W_road + W_damp| / (int |F_tyre z_r'|
-dt + W_damp) (``metrics["energy_balance"]["relative"]``).
+20 m/s (seed 1: 6 lift-offs for the MPS, 7 for the DWB in 1 s), default steps with the
+unilateral tyre (MPS 1/9 ms, DWB 1 ms).  Energy balance =
+max |H - H0 - W_road + W_damp| / (int |F_tyre z_r'| dt + W_damp)
+(``metrics["energy_balance"]["relative"]``).
 """
 
 from __future__ import annotations
@@ -25,11 +26,6 @@ from pinsusp.ride.simulate import RideFormulation, initial_state, ride
 MODELS = ("macpherson", "double_wishbone")
 #: The issue's target at the default step.
 BALANCE_TARGET = 1e-5
-#: The MPS's bound at its default step 0.2 ms (measured 1.8e-5 on the bump, 1.2e-5 on the
-#: class H road; 3.9e-4 and 1.4e-4 without the split): what is left is RK4's fourth-order
-#: error on the landing's transient of the report's tyre damper (the real pole near -2049
-#: 1/s, |lambda| h = 0.41), see test_balance_converges_at_fourth_order_across_a_landing.
-MPS_DEFAULT_STEP_BOUND = 2.5e-5
 STATE_ATOL = 1e-10
 
 
@@ -54,24 +50,29 @@ def _balance(res) -> float:
 
 @pytest.mark.parametrize("road, duration", [(_bump, 0.3), (_rough, 1.0)], ids=["bump", "iso-H"])
 def test_balance_at_the_default_step_with_landings(rig_lin, road, duration):
-    """Energy balance at the default step: DWB <= 1e-5, MPS <= 2.5e-5, with >= 1 landing.
+    """Energy balance at the default step <= 1e-5 (the issue's target), with >= 1 landing.
 
-    Without the split the class H road gives 1.2e-5 (DWB) and 1.4e-4 (MPS), the bump
-    3.9e-4 (MPS); with it 3e-8 / 1.2e-8 (DWB) and 1.2e-5 / 1.8e-5 (MPS: the fourth-order
-    remainder of MPS_DEFAULT_STEP_BOUND; 1e-5 needs h <= 1/6 ms there).
+    Measured at the unilateral default step (MPS 1/9 ms, DWB 1 ms), 2 s bump / 1 s class H:
+    MPS 1.8e-6 / 3.3e-6.  At the bilateral rule's 0.2 ms the MPS gave 1.8e-5 / 1.2e-5 with
+    the split and 3.9e-4 / 1.4e-4 without it (RK4's fourth-order error on the transient of
+    the report's tyre damper, real pole near -2049 1/s, after each landing).
     """
-    model, rig, lin = rig_lin
+    _, rig, lin = rig_lin
     res = ride(rig, road(), duration=duration, tyre="unilateral", lin=lin)
     assert res.trajectory.error is None
     assert res.metrics["lift_off"]["events"] >= 1
-    bound = MPS_DEFAULT_STEP_BOUND if model == "macpherson" else BALANCE_TARGET
-    assert _balance(res) <= bound, _balance(res)
+    assert _balance(res) <= BALANCE_TARGET, _balance(res)
 
 
-def test_mps_balance_meets_the_target_at_one_seventh_of_a_millisecond():
-    """The MPS bump at h = 1/7 ms (on the millisecond grid): balance <= 1e-5 (measured 6e-6)."""
-    rig = build_rig(pinsusp.load("macpherson"))
-    res = ride(rig, _bump(), duration=0.3, dt=1e-3 / 7, tyre="unilateral")
+def test_balance_on_a_class_g_road_at_the_default_step(rig_lin):
+    """Class G at 20 m/s, 1 s (seed 1: 14 MPS landings): balance <= 1e-5 at the default step.
+
+    Measured 4.6e-6 (MPS, 1/9 ms); 4.8e-5 at 0.2 ms and 7.6e-4 without the split there.
+    """
+    _, rig, lin = rig_lin
+    road = make_road("iso8608", road_class="G", speed=20.0, seed=1)
+    res = ride(rig, road, duration=1.0, tyre="unilateral", lin=lin)
+    assert res.metrics["lift_off"]["events"] >= 1
     assert _balance(res) <= BALANCE_TARGET, _balance(res)
 
 

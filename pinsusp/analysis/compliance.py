@@ -182,7 +182,6 @@ def _angles(c, q: np.ndarray, prob) -> dict:
     """Toe, camber, steer and positions at q (kc conventions), scalars."""
     import pinocchio as pin
 
-
     pin.forwardKinematics(prob.model, prob.pd, q)
     m = prob.pd.oMi[c.joint_id]
     cols = corner_metrics(
@@ -350,7 +349,6 @@ def _columns(r: Rig, prob, qs: np.ndarray, q0: np.ndarray) -> dict:
     """Toe, camber, steer and displacements of many states (one vectorised metrics call)."""
     import pinocchio as pin
 
-
     c = r.constants
     allq = np.vstack([q0[None], qs])
     n = len(allq)
@@ -382,7 +380,6 @@ def _material(prob, r: Rig, q: np.ndarray) -> np.ndarray:
 def _gradients(r: Rig, prob, load: str, st) -> dict:
     """d(outputs)/d(load) at zero load, from the KKT sensitivity (analytic)."""
     import pinocchio as pin
-
 
     prob.evaluate(st.q, st.mu, 0.0)
     dq = st.tangent()[: prob.nv]

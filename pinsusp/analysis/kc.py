@@ -205,7 +205,6 @@ def run_kc(
     """
     (t_lo, t_hi), (r_lo, r_hi) = check_sweep_settings(travel, rack, steps, start)
     if susp.geometry.bushings or fy or fx:
-
         return run_kc_compliant(
             susp, travel=(t_lo, t_hi), rack=(r_lo, r_hi), steps=int(steps), start=start,
             half_track=half_track, fy=float(fy), fx=float(fx),
@@ -216,7 +215,6 @@ def run_kc(
     q_design = pin.neutral(susp.model)
     eq = None
     if start == "equilibrium":
-
         eq = static_equilibrium(susp, data, rack=0.0)
         q_start = eq.q
     else:

@@ -446,5 +446,3 @@ def _check_range(name: str, rng) -> tuple[float, float]:
     if not lo < hi:
         raise InputError(f"{name} range must have MIN < MAX, got {lo!r} {hi!r}")
     return lo, hi
-
-

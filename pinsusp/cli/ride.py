@@ -23,6 +23,7 @@ MIN_DT_FRACTION = 1e-12  # pinsusp.dynamics.integrators.MIN_DT_FRACTION
 MAX_ROWS = 10**7  # pinsusp.ride.simulate.MAX_ROWS
 MAX_DEFAULT_DT = 1e-3  # pinsusp.ride.simulate.MAX_DEFAULT_DT
 STEP_POLE_PRODUCT = 0.5  # pinsusp.ride.simulate.STEP_POLE_PRODUCT
+UNILATERAL_STEP_POLE_PRODUCT = 0.25  # pinsusp.ride.simulate.UNILATERAL_STEP_POLE_PRODUCT
 
 
 def add_rig_arguments(sp: argparse.ArgumentParser) -> None:
@@ -250,8 +251,8 @@ def register(sub) -> None:
         default=None,
         help=f"RK4 step (s; default: {MAX_DEFAULT_DT:g} / n, the longest such step with "
         f"|lambda| h <= {STEP_POLE_PRODUCT:g} for the linearised rig's fastest pole lambda "
-        "and, with --tyre unilateral, at most 1/3 ms; printed; at least duration x "
-        f"{MIN_DT_FRACTION:g})",
+        f"({UNILATERAL_STEP_POLE_PRODUCT:g} with --tyre unilateral); printed; at least "
+        f"duration x {MIN_DT_FRACTION:g})",
     )
     sp.add_argument("--every", type=pos_int, default=1, help="record every N-th step")
     sp.add_argument(

@@ -150,9 +150,7 @@ def make_formulation(
             )
         from pinsusp.dynamics.bushed import BushedConfiguration
 
-        return BushedConfiguration(
-            susp, damper=damper, s0=s0, y0=y0, stabilisation=stabilisation
-        )
+        return BushedConfiguration(susp, damper=damper, s0=s0, y0=y0, stabilisation=stabilisation)
     if formulation == "lagrange":
         from pinsusp import lagrange
 

@@ -63,7 +63,7 @@ BUSHING_JOINTS = ("bush_x", "bush_y", "bush_z", "bush_rx", "bush_ry")
 #: ``inertiafromgeom="false"`` keeps MuJoCo from inventing masses from the visual shapes.
 #: The Pinocchio model parsed from the file is the same with or without it (tested).
 MUJOCO_EXTENSION = (
-    '  <mujoco>\n'
+    "  <mujoco>\n"
     '    <compiler boundmass="1e-9" boundinertia="1e-12" inertiafromgeom="false"/>\n'
     "  </mujoco>"
 )

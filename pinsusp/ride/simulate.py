@@ -3,7 +3,8 @@
 :func:`ride` integrates :class:`~pinsusp.ride.formulation.RideFormulation` (RK4 with
 projection; the C++ loop where the formulation has one) and measures the run.  Its
 default step (:func:`default_step`) is chosen from the linearised rig's fastest pole,
-so that RK4 resolves it (|lambda| h <= :data:`STEP_POLE_PRODUCT`), and capped at
+so that RK4 resolves it (|lambda| h <= :data:`STEP_POLE_PRODUCT`, or
+:data:`UNILATERAL_STEP_POLE_PRODUCT` with the unilateral tyre), and capped at
 :data:`MAX_DEFAULT_DT`.
 """
 
@@ -33,7 +34,7 @@ __all__ = [
     "NATIVE_ROAD_SAMPLES",
     "ROAD_BLOCK",
     "STEP_POLE_PRODUCT",
-    "UNILATERAL_MAX_DEFAULT_DT",
+    "UNILATERAL_STEP_POLE_PRODUCT",
     "RideFormulation",
     "RideResult",
     "check_ride_times",
@@ -122,8 +123,10 @@ RK4_STABLE = 2.78
 MAX_DEFAULT_DT = 1e-3
 #: |lambda| h of the fastest pole at the default step (:func:`default_step`).
 STEP_POLE_PRODUCT = 0.5
-#: The longest default step with the unilateral tyre (s): 1e-3 / 3.
-UNILATERAL_MAX_DEFAULT_DT = 1e-3 / 3
+#: |lambda| h of the fastest pole at the default step with the unilateral tyre: each landing
+#: starts a transient of the fastest (tyre) mode with the full damper force, which the
+#: bilateral tyre never has from rest.
+UNILATERAL_STEP_POLE_PRODUCT = 0.25
 
 
 def fastest_pole(lin: LinearModel) -> float:
@@ -134,19 +137,17 @@ def fastest_pole(lin: LinearModel) -> float:
 def default_step(lin: LinearModel, tyre: str = "bilateral") -> float:
     """The default RK4 step (s): the longest :data:`MAX_DEFAULT_DT` / n resolving the poles.
 
-    n is the least integer with |lambda_max| h <= :data:`STEP_POLE_PRODUCT` (and, with
-    the unilateral tyre, h <= :data:`UNILATERAL_MAX_DEFAULT_DT`).  RK4's error on a mode
-    of rate |lambda| grows as (|lambda| h)^5 per step: the report's MPS tyre damper
-    (8e4 N s/m) makes a real pole at about -2049 1/s, which h = 1e-3 s integrates stably
-    but inaccurately.  The unilateral tyre's landing is a jump of the force (ct |d'|):
-    the cap was set when RK4 was first order across it (it brought the DWB's 50 mm bump
-    below the energy-balance target); the ride's landing split now keeps the order
-    (docs/ride.md).  A divisor of 1e-3 s keeps the time grid on whole milliseconds.
+    n is the least integer with |lambda_max| h <= :data:`STEP_POLE_PRODUCT` (with the
+    unilateral tyre :data:`UNILATERAL_STEP_POLE_PRODUCT`).  RK4's error on a mode of rate
+    |lambda| grows as (|lambda| h)^5 per step: the report's MPS tyre damper (8e4 N s/m)
+    makes a real pole at about -2049 1/s, which h = 1e-3 s integrates stably but
+    inaccurately.  The unilateral tyre's landing is a jump of the force (ct |d'|); the
+    ride splits the step there (fourth order again, docs/ride.md), and what is left is
+    the ordinary RK4 error on the tyre mode's transient after each landing, hence the
+    smaller product.  A divisor of 1e-3 s keeps the time grid on whole milliseconds.
     """
-    n = max(1, math.ceil(MAX_DEFAULT_DT * fastest_pole(lin) / STEP_POLE_PRODUCT - 1e-9))
-    if tyre == "unilateral":
-        n = max(n, round(MAX_DEFAULT_DT / UNILATERAL_MAX_DEFAULT_DT))
-    return MAX_DEFAULT_DT / n
+    product = UNILATERAL_STEP_POLE_PRODUCT if tyre == "unilateral" else STEP_POLE_PRODUCT
+    return MAX_DEFAULT_DT / max(1, math.ceil(MAX_DEFAULT_DT * fastest_pole(lin) / product - 1e-9))
 
 
 def initial_state(rig: Rig, lin: LinearModel, road: Road, *, initial: str = "equilibrium"):
