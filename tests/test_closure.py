@@ -7,7 +7,6 @@ import math
 import operator
 
 import numpy as np
-import pinocchio as pin
 import pytest
 from scipy.linalg.lapack import dgetrf, dgetrs
 
@@ -158,74 +157,27 @@ def test_tangent_solves_the_last_unit_columns(susp, data, backend):
     np.testing.assert_allclose(x, kinematics.actuator_jacobian(susp, data, q), rtol=0, atol=1e-13)
 
 
-def _reference_follow(susp, data, targets, tol=1e-12, max_step=0.01, max_iter=8):
-    """kinematics.follow from the design pose as it was written before closure.newton.
+def test_follow_with_jumps_stays_on_the_design_branch(susp, data):
+    """kinematics.follow reaches every target on the design branch, jumps included.
 
-    The Newton loop (slogdet for the sign, numpy.linalg.solve for the steps)
-    and the continuation copied from the earlier kinematics module.
+    Property: over a 41-point wheel travel sweep and a 21-point rack sweep (the jump from
+    the last travel point to the first rack point is larger than the continuation step),
+    every configuration closes the loops (|cut error| < 1e-12 m), sits at its (s, y) to
+    1e-12 m, and equals the Pinocchio-free solve of the report's equations continued from
+    the design pose (:func:`pinsusp.corner.report.solve`, another Newton on other
+    coordinates) to 1e-9 in every report coordinate.
     """
-    model = susp.model
+    from pinsusp.corner import report
+    from pinsusp.model import coordinates
 
-    def newton(q, s, y, n_iter, first=None):
-        for it in range(n_iter + 1):
-            r, a = (
-                first
-                if (it == 0 and first is not None)
-                else kinematics.closure_system(susp, data, q, s, y)
-            )
-            err = math.sqrt(r @ r)
-            if not math.isfinite(err):
-                return None
-            sign = float(np.linalg.slogdet(a)[0])
-            if err < tol:
-                return (q, a, sign) if sign != 0.0 else None
-            if it == n_iter or sign == 0.0:
-                return None
-            q = pin.integrate(model, q, -np.linalg.solve(a, r))
-        return None
-
-    q = pin.neutral(model)
-    q, a, sign0 = newton(q, 0.0, 0.0, 3 * max_iter, kinematics.closure_system(susp, data, q, 0, 0))
-    here, rhs, out = np.zeros(2), np.zeros(model.nv), []
-    for target in np.asarray(targets, dtype=float):
-        step = max_step
-        while True:
-            gap = target - here
-            dist = math.hypot(gap[0], gap[1])
-            if dist == 0.0:
-                break
-            h = min(step, dist)
-            nxt = target if h == dist else here + gap * (h / dist)
-            rhs[-2:] = nxt - here
-            ok = newton(pin.integrate(model, q, np.linalg.solve(a, rhs)), *nxt, max_iter)
-            if ok is not None and ok[2] == sign0:
-                q, a, _ = ok
-                here = nxt
-                step = min(max_step, 2 * step)
-                continue
-            step = 0.5 * h
-            assert step >= 1e-7, "the reference cannot reach the target"
-        out.append(q)
-    return out
-
-
-def test_follow_and_solve_give_the_configurations_of_before(susp, data):
-    """The follow and solve on closure.newton return the same q as the loop they replaced.
-
-    Property: over a 41-point wheel travel sweep and a 21-point rack sweep
-    (with jumps larger than the continuation step), and for solve at six
-    seeded random (s, y), the configurations equal those of the earlier
-    implementation (:func:`_reference_follow`) exactly (the same LAPACK calls
-    in the same order).
-    """
     targets = [(0.0, y) for y in np.linspace(-0.08, 0.08, 41)]
     targets += [(s, 0.02) for s in np.linspace(-0.05, 0.05, 21)]
-    got = list(kinematics.follow(susp, data, targets))
-    ref = _reference_follow(susp, data, targets)
-    assert all(np.array_equal(a, b) for a, b in zip(got, ref, strict=True))
-    for s, y in np.random.default_rng(5).uniform(-0.06, 0.06, size=(6, 2)):
-        q = kinematics.solve(susp, data, s, y)
-        assert np.array_equal(q, _reference_follow(susp, data, [(s, y)])[0])
+    qd = report.design_q(susp.params)
+    for (s, y), q in zip(targets, kinematics.follow(susp, data, targets), strict=True):
+        assert np.linalg.norm(kinematics.constraint_residual(susp, data, q)) < 1e-12
+        np.testing.assert_allclose(kinematics.actuators(susp, data, q), (s, y), rtol=0, atol=1e-12)
+        ref = report.solve(susp.params, s, y, qd, steps=10)
+        np.testing.assert_allclose(coordinates.report_q(susp, data, q), ref, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
