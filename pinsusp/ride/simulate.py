@@ -62,7 +62,7 @@ def check_ride_times(duration: float, dt: float, every: int = 1) -> int:
     rows = n // max(int(every), 1)  # after the initial row
     if rows > MAX_ROWS:
         raise InputError(
-            f"duration={duration!r} s at dt={dt!r} s records {rows:.3g} rows, more than the "
+            f"duration={duration!r} s at dt={dt:.6g} s records {rows:.3g} rows, more than the "
             f"limit of {MAX_ROWS:.0e} (the time histories are kept): raise --every or --dt"
         )
     return n
