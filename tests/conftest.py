@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import pytest
 
 import pinsusp
@@ -63,3 +64,25 @@ def cli(capsys):
         return CliRun(code, out.out, out.err)
 
     return run
+
+
+@pytest.fixture(scope="session")
+def fourth_order():
+    """Check RK4's order on three runs of one case at h = 1e-4, 5e-5, 2.5e-5 s.
+
+    Returns ``check(trajectories) -> energy errors``: ``trajectories`` maps each step to its
+    trajectory; the max |H(t) - H(0)| (checks column 2) and the final state's distance to the
+    2.5e-5 s run must both fall >= 12 x when h halves from 1e-4 to 5e-5 s (RK4's asymptotic
+    ratio is 16).
+    """
+
+    def check(trs: dict) -> dict:
+        de = {h: np.max(np.abs(tr.checks[:, 2] - tr.checks[0, 2])) for h, tr in trs.items()}
+        assert de[1e-4] / de[5e-5] >= 12.0, de
+        ref = trs[2.5e-5].states[-1]
+        e1 = np.linalg.norm(trs[1e-4].states[-1] - ref)
+        e2 = np.linalg.norm(trs[5e-5].states[-1] - ref)
+        assert e1 / e2 >= 12.0, (e1, e2)
+        return de
+
+    return check

@@ -79,7 +79,7 @@ def test_outputs_name_the_bushing_coordinates(susp):
     np.testing.assert_array_equal(tr.s, tr.report_q[:, 5])
 
 
-def test_energy_converges_at_fourth_order_through_simulate(susp):
+def test_energy_converges_at_fourth_order_through_simulate(susp, fourth_order):
     """Spring-only energy error converges at 4th order or better through simulate().
 
     Bushing damping off: the max |H(t) - H(0)| over 0.05 s falls >= 12 x when the RK4 step
@@ -91,12 +91,7 @@ def test_energy_converges_at_fourth_order_through_simulate(susp):
     trs = {h: simulate(susp, duration=0.05, dt=h).trajectory for h in (1e-4, 5e-5, 2.5e-5)}
     for tr in trs.values():
         assert tr.error is None
-    de = {h: np.max(np.abs(tr.checks[:, 2] - tr.checks[0, 2])) for h, tr in trs.items()}
-    assert de[1e-4] / de[5e-5] >= 12.0, de
-    ref = trs[2.5e-5].states[-1]
-    e1 = np.linalg.norm(trs[1e-4].states[-1] - ref)
-    e2 = np.linalg.norm(trs[5e-5].states[-1] - ref)
-    assert e1 / e2 >= 12.0, (e1, e2)
+    fourth_order(trs)
 
 
 def test_adaptive_radau_and_rk4_agree(susp):

@@ -66,7 +66,7 @@ def test_native_kernel_declines_bushed_models(susp):
     assert _fall(susp, 1e-4, 0.001).meta["loop"] == "python"
 
 
-def test_energy_and_state_converge_at_fourth_order(susp):
+def test_energy_and_state_converge_at_fourth_order(susp, fourth_order):
     """Energy and state converge at fourth order.
 
     Spring only (bushing damping off): the max energy error over 0.05 s and the final
@@ -76,12 +76,7 @@ def test_energy_and_state_converge_at_fourth_order(susp):
     """
     assert 0.3 / linear_modes(susp)["omega_max"] > 1e-4
     trs = {h: _fall(susp, h) for h in (1e-4, 5e-5, 2.5e-5)}
-    de = {h: np.max(np.abs(tr.checks[:, 2] - tr.checks[0, 2])) for h, tr in trs.items()}
-    assert de[1e-4] / de[5e-5] >= 12.0, de
-    ref = trs[2.5e-5].states[-1]
-    e1 = np.linalg.norm(trs[1e-4].states[-1] - ref)
-    e2 = np.linalg.norm(trs[5e-5].states[-1] - ref)
-    assert e1 / e2 >= 12.0, (e1, e2)
+    de = fourth_order(trs)
     assert de[5e-5] <= 1e-6 * abs(trs[5e-5].checks[0, 2]) + 1e-4
 
 

@@ -173,9 +173,12 @@ def add_steps_argument(
     sp.add_argument("--steps", type=sweep_points, default=default, metavar=metavar, help=help)
 
 
-def add_model_arguments(sp: argparse.ArgumentParser) -> None:
+def add_model_arguments(
+    sp: argparse.ArgumentParser,
+    model_help: str = "macpherson, double_wishbone, or a .toml/.json hardpoint file",
+) -> None:
     """The positional ``model`` and ``--json``, shared by every command."""
-    sp.add_argument("model", help="macpherson, double_wishbone, or a .toml/.json hardpoint file")
+    sp.add_argument("model", help=model_help)
     sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from pinsusp.cli.common import (
+    add_model_arguments,
     add_rack_argument,
     add_steps_argument,
     add_travel_argument,
@@ -149,8 +150,7 @@ def register(sub) -> None:
         "(METRIC=CONST@LO:HI in mm, or METRIC=FILE.csv with travel_mm,value rows), with a "
         "penalty wherever the linkage does not assemble over the whole sweep ranges.",
     )
-    sp.add_argument("model", help="macpherson, double_wishbone, or a .toml hardpoint file")
-    sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_model_arguments(sp)
     sp.add_argument(
         "--vary",
         type=_vary,

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import sys
 
-from pinsusp.cli.common import add_steps_argument, add_travel_argument, emit, positive
+from pinsusp.cli.common import (
+    add_model_arguments,
+    add_steps_argument,
+    add_travel_argument,
+    emit,
+    positive,
+)
 
 __all__ = ["register"]
 
@@ -102,8 +108,7 @@ def register(sub) -> None:
         "coordinates of the file. Default: at the static equilibrium of each perturbed corner "
         "(ride height solved again), static toe not reset by the tie-rod length.",
     )
-    sp.add_argument("model", help="macpherson, double_wishbone, or a .toml hardpoint file")
-    sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_model_arguments(sp)
     sp.add_argument("--metrics", nargs="+", metavar="METRIC", help="metrics (default all)")
     sp.add_argument(
         "--coordinates",

@@ -8,6 +8,7 @@ import sys
 from pinsusp.cli.common import (
     RACK_DEFAULT,
     TRAVEL_DEFAULT,
+    add_model_arguments,
     add_rack_argument,
     add_steps_argument,
     add_travel_argument,
@@ -134,8 +135,7 @@ def register(sub) -> None:
         "Sobol/Morris indices and figures. MODEL is a hardpoint file (or registry name) or a "
         "study file (TOML with a 'model' key); options override the study file.",
     )
-    sp.add_argument("model", help="hardpoint file, macpherson/double_wishbone, or a study file")
-    sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_model_arguments(sp, "hardpoint file, macpherson/double_wishbone, or a study file")
     sp.add_argument("--samples", type=pos_int, help="samples (Sobol: base samples N; "
                     "Morris: trajectories), default 1000")  # fmt: skip
     sp.add_argument(
