@@ -108,11 +108,11 @@ class Sweeper:
         #: system(q) -> (r, a): fills the residual ``r`` and ``a`` = d r / dv at q for
         #: :attr:`target` (the ``evaluate`` of :func:`pinsusp.model.closure.newton`).
         self.system = self._make_system()
+        #: the rig's M g (N): every body's mass (the Python rate and the kernel's use it)
+        self._mass_g = sum(i.mass for i in model.inertias) * -float(model.gravity.linear[2])
         #: workspace of the rig's wheel rate (:meth:`_make_rig_rate`).
         self.rig_data = model.createData()
         self._rig_rate = self._make_rig_rate()
-        #: the rig's M g (N): every body's mass, as the Python rate sums it
-        self._mass_g = sum(i.mass for i in model.inertias) * -float(model.gravity.linear[2])
         self._native = None  # the C++ kernel: built at the first run
 
     def _make_system(self):
@@ -179,7 +179,7 @@ class Sweeper:
             )
         ]
         f8, row_y = susp.frames["p8"], self.nc + 1
-        mass_g = sum(inertia.mass for inertia in model.inertias) * -float(model.gravity.linear[2])
+        mass_g = self._mass_g
         zero = np.zeros(self.nv)
         dgetrs = self._dgetrs
         gravity, fk = pin.computeGeneralizedGravity, pin.forwardKinematics
