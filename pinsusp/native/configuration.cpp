@@ -22,11 +22,8 @@ namespace pinsusp_native
     return power;
   }
 
-  VectorXd Solver::rhs(double t, const VectorXd & x)
+  void Solver::state_rate(const VectorXd & x, double t, VectorXd & a, VectorXd & out)
   {
-    if (x.size() != m_.configuration_size())
-      throw std::invalid_argument("state has the wrong size");
-    VectorXd out(m_.configuration_size()), a(nv_);
     const VectorXd q = x.head(nv_), v = x.segment(nv_, nv_);
     const double power = acceleration(q, v, a, t);
     out.head(nv_) = v;
@@ -37,6 +34,14 @@ namespace pinsusp_native
       out[2 * nv_ + 1] = road_power_;
       out[2 * nv_ + 2] = 1.0;
     }
+  }
+
+  VectorXd Solver::rhs(double t, const VectorXd & x)
+  {
+    if (x.size() != m_.configuration_size())
+      throw std::invalid_argument("state has the wrong size");
+    VectorXd out(m_.configuration_size()), a(nv_);
+    state_rate(x, t, a, out);
     return out;
   }
 
@@ -110,16 +115,7 @@ namespace pinsusp_native
     std::vector<VectorXd> rec;
     VectorXd x = x0, k1(nx), k2(nx), k3(nx), k4(nx), xs(nx), a(n);
     auto f = [&](const VectorXd & s, double t, VectorXd & out) {
-      const VectorXd q = s.head(n), v = s.segment(n, n);
-      const double power = acceleration(q, v, a, t);
-      out.head(n) = v;
-      out.segment(n, n) = a;
-      out[2 * n] = power;
-      if (m_.road_state)
-      {
-        out[2 * n + 1] = road_power_;
-        out[2 * n + 2] = 1.0;
-      }
+      state_rate(s, t, a, out);
       return true;
     };
     const Element * tyre = unilateral_tyre();

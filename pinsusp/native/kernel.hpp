@@ -351,7 +351,10 @@ namespace pinsusp_native
     const VectorXd & lambda() const { return data_.lambda_c; }
     // sum over the tyres of F r'(t) (W) at the last forces() call: the road's power.
     double road_power() const { return road_power_; }
-    // dx/dt of x = [q, v, W] at time t: [v, q'', P].
+    // dx/dt of x = [q, v, W] (ride: [q, v, W, W_road, t]) at time t into out (sized), with
+    // a (nv) the acceleration workspace: [v, q'', P] (ride: and the road's power, 1).
+    void state_rate(const VectorXd & x, double t, VectorXd & a, VectorXd & out);
+    // The same, allocated: what one-call rhs users (scipy's adaptive integrator) get.
     VectorXd rhs(double t, const VectorXd & x);
     // n_steps RK4 steps from x0 at t = first_step * dt (chunks: pass the steps already done).
     RunResult run_configuration(
