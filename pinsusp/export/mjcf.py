@@ -451,7 +451,7 @@ def mjcf_xml(
     fm = force_model(susp)
     fe = susp.geometry.forces
     top, low = SPRING_SITES[susp.kind]
-    z_free = fm.p8y_reference + fm.tyre_offset
+    z_free = fm.p8_free_height
     cs, ct = (fm.cs, fm.ct) if damper else (0.0, 0.0)
     source = escape(susp.source).replace("--", "- -")  # XML comments cannot hold "--"
     header = (

@@ -68,6 +68,11 @@ class ForceModel:
     p8y_reference: float
     spring_rest_q: float
 
+    @property
+    def p8_free_height(self) -> float:
+        """Height (world z = Y0, m) of the contact point p8 at zero tyre force."""
+        return self.tyre_offset + self.p8y_reference
+
     def spring_length(self, q: np.ndarray) -> float:
         """Spring length L (m) at configuration q."""
         return self.slide_design + q[self.slide_index] - self.l7
@@ -113,7 +118,7 @@ def force_function(susp, data, *, damper: bool):
     model, pd, fid = susp.model, data.pin, fm.p8_frame
     jacobian, placement = pin.computeFrameJacobian, pin.updateFramePlacement
     kt, ct, ks, cs = fm.kt, fm.ct, fm.ks, fm.cs
-    y_free = fm.tyre_offset + fm.p8y_reference  # p8 height (Y0, m) at zero tyre force
+    y_free = fm.p8_free_height
     rest, i = fm.spring_rest_q, fm.slide_index
 
     def spring_and_tyre(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:

@@ -206,7 +206,7 @@ class StaticProblem:
         self.nc = 3 * len(self.cuts)
         self.m = self.nc + (1 if self.rack_row else 0) + (1 if self.hold_y else 0)
         self.z_ref = float(susp.chart.p8_reference[1])
-        self.y_free = self.fm.tyre_offset + self.z_ref
+        self.y_free = self.fm.p8_free_height
         self._setup_points()
 
     # ------------------------------------------------------------ kinematics

@@ -136,7 +136,7 @@ def _force_spec(susp) -> dict:
         "cs": fm.cs,
         "kt": fm.kt,
         "ct": fm.ct,
-        "y_free": fm.tyre_offset + fm.p8y_reference,
+        "y_free": fm.p8_free_height,
         "rack_index": susp.joint_q["rack_s"],
         "p8_reference_z": float(susp.chart.p8_reference[1]),
     }
@@ -267,7 +267,7 @@ def ride_kernel(
     model, fm = rig.susp.model, rig.fm
     p8 = model.frames[fm.p8_frame]
     p8_spec = (int(p8.parentJoint), *_se3_parts(p8.placement))
-    z_free = fm.tyre_offset + fm.p8y_reference
+    z_free = fm.p8_free_height
     elements = [
         {"kind": "joint_spring_damper", "index": int(fm.slide_index), "k": fm.ks, "c": fm.cs,
          "rest": fm.spring_rest_q},

@@ -125,7 +125,7 @@ def ride_force_function(
     ct = fm.ct if damper else 0.0
     ks = fm.ks
     cs = fm.cs if damper else 0.0
-    z_free = fm.tyre_offset + fm.p8y_reference
+    z_free = fm.p8_free_height
     rest, i = fm.spring_rest_q, fm.slide_index
     unilateral = tyre == "unilateral"
     stop = stops if stops is not None and stops.active else None

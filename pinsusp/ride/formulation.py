@@ -117,7 +117,7 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         self._record_parts: list[dict] = []
         self._dt = dt
         self._road_dt = None if dt is None else 0.5 * dt
-        self._z_free = rig.fm.tyre_offset + rig.fm.p8y_reference
+        self._z_free = rig.fm.p8_free_height
         self._contact: list[bool | None] = [None]  # the tyre's contact override
         if tyre == "unilateral":
             self.fixed_step = self._landing_step
