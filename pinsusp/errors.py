@@ -4,7 +4,10 @@ Every error that a user can cause (a bad model name, an unreachable pose, a
 bad time step, a malformed file) or that a run can meet (a diverging
 integration) is a :class:`PinsuspError`.  The command line turns
 :class:`InputError` subclasses into exit code 2 and every other
-:class:`PinsuspError` into exit code 1, each with a one-line message.
+:class:`PinsuspError` into exit code 1, each with a one-line message.  An
+interruption (Ctrl-C, or SIGTERM, which the command line turns into Ctrl-C) of
+a long run is an :class:`InterruptedRunError`: code tests ``isinstance``, never the
+message.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from __future__ import annotations
 __all__ = [
     "DivergenceError",
     "InputError",
+    "InterruptedRunError",
     "ModelFileError",
     "OutputError",
     "PinsuspError",
@@ -72,3 +76,33 @@ class DivergenceError(SimulationError):
 
 class SingularityError(SimulationError):
     """The actuator coordinates (s, y) stop being coordinates (dead centre)."""
+
+
+class InterruptedRunError(SimulationError):
+    """A long run was stopped by Ctrl-C (or SIGTERM on the command line) and kept its rows.
+
+    The message reads ``interrupted at t = ... s (Ctrl-C); ...`` (see
+    :meth:`at`); the command line prints it as one line and exits 1.
+
+    Attributes:
+        t: simulation time (s) of the last step done (None: not a time-stepped run).
+        rows: rows (records, samples, chunks) kept up to the interruption.
+        partial: the partial result, where the driver has it (e.g. a
+            :class:`~pinsusp.dynamics.integrators.Trajectory`), else None.
+    """
+
+    def __init__(
+        self, message: str, *, t: float | None = None, rows: int = 0, partial: object = None
+    ) -> None:
+        super().__init__(message, t=t)
+        self.rows = rows
+        self.partial = partial
+
+    @classmethod
+    def at(
+        cls, t: float, *, kept: str = "the rows up to it are kept", rows: int = 0,
+        partial: object = None,
+    ) -> InterruptedRunError:  # fmt: skip
+        """The interruption at time ``t`` (s): ``interrupted at t = <t> s (Ctrl-C); <kept>``."""
+        return cls(f"interrupted at t = {t:.6g} s (Ctrl-C); {kept}", t=t, rows=rows,
+                   partial=partial)  # fmt: skip
