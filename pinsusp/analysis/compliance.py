@@ -368,15 +368,6 @@ def _columns(r: Rig, prob, qs: np.ndarray, q0: np.ndarray) -> dict:
     return out
 
 
-def _material(prob, r: Rig, q: np.ndarray) -> np.ndarray:
-    """The knuckle point at the unloaded contact point C, at q (world, m)."""
-    import pinocchio as pin
-
-    pin.forwardKinematics(prob.model, prob.pd, q)
-    m = prob.pd.oMi[r.knuckle]
-    return m.rotation @ r.contact_local + m.translation
-
-
 def _gradients(r: Rig, prob, load: str, st) -> dict:
     """d(outputs)/d(load) at zero load, from the KKT sensitivity (analytic)."""
     import pinocchio as pin

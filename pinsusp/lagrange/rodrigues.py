@@ -74,12 +74,6 @@ def _rodrigues_parts(c: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     return u, n, dn
 
 
-def _rodrigues_first(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """R(c) and dR/dc (the first two outputs of :func:`rodrigues_derivatives`)."""
-    u, n, dn = _rodrigues_parts(c)
-    return u * n, u * dn + (-2.0 * u * u) * c[:, None, None] * n
-
-
 def knuckle_angular_velocity_matrix(c: np.ndarray, r_ref: np.ndarray | None = None) -> np.ndarray:
     """The 3x3 map from c'_dot to the knuckle's angular velocity in {0}.
 
