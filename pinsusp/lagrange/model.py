@@ -255,17 +255,6 @@ class LagrangeModel:
         """Centres of mass of the point masses (``body_names``) in {0} (m), (points, 3)."""
         return self._dyn(q, np.zeros(self.n), r_ref)["pos"]
 
-    def body_jacobians(self, q, r_ref=None) -> dict:
-        """Exact body Jacobians and their derivatives.
-
-        Returns:
-            dict with ``Jv`` (points, 3, n) = d COM / dq, ``Hv`` (points, 3, n, n)
-            its derivatives, ``Jw`` (rotating bodies, 3, n) with omega = Jw q'
-            ({0} axes, rad/s) and ``dJw`` (rotating bodies, 3, n, n) = dJw/dq.
-        """
-        d = self._dyn(q, np.zeros(self.n), r_ref)
-        return {k: d[k] for k in ("Jv", "Hv", "Jw", "dJw")}
-
     def mass_matrix(self, q, r_ref=None) -> np.ndarray:
         """Mass matrix M(q) of Eq. 2.6 (n x n; kg, kg m, kg m^2)."""
         d = self._dyn(q, np.zeros(self.n), r_ref)

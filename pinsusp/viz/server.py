@@ -136,10 +136,6 @@ class LiveViewer:
             with contextlib.suppress(Exception):
                 self._loop.close(all_fds=True)
 
-    def clients(self) -> int:
-        """Number of browser pages connected now."""
-        return 0 if self._bridge is None else len(self._bridge.websocket_pool)
-
     def close(self, timeout: float = 10.0) -> None:
         """Stop the server and free its ports (waits at most ``timeout`` s)."""
         vis = getattr(self, "visualizer", None)
@@ -192,7 +188,7 @@ def _bridge_class(owner: LiveViewer):
                     ),
                     (r"/", QuietSocket, {"bridge": self}),
                 ],
-                log_function=lambda handler: None,
+                log_function=lambda _handler: None,
             )
             listen = app.listen
 
