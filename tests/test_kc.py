@@ -446,7 +446,7 @@ def test_cli_outputs(cli, tmp_path):
     assert rows[0][:3] == ["sweep", "s", "y"] and len(rows) == 11
     assert {r[0] for r in rows[1:]} == {"travel", "rack"}
     pngs = sorted(p for p in (tmp_path / "plots").glob("*.png") if "kc_sheet" not in p.name)
-    assert len(pngs) == 2 * len(kc_metrics._PLOTTED) == len(payload["plots"])
+    assert len(pngs) == 2 * len(kc_metrics.PLOTTED_METRICS) == len(payload["plots"])
     for ext in ("png", "pdf"):  # the K&C sheet, one page per corner
         sheet = tmp_path / "plots" / f"{payload['model']}_kc_sheet.{ext}"
         assert sheet.stat().st_size > 10000 and str(sheet) in payload["sheet"]

@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import pinsusp
-from pinsusp.corner.hardpoint_file import _parse
+from pinsusp.corner.hardpoint_reader import parse_document
 from pinsusp.errors import ModelFileError
 from pinsusp.model.variant import VariantBuilder, variant_from_document
 from pinsusp.study.coords import apply_offsets, resolve
@@ -68,7 +68,7 @@ def test_variant_equals_load_of_the_same_document(name, tmp_path):
     path = ROOT / "models" / f"{name}.toml"
     base = pinsusp.load(path)
     builder = VariantBuilder(base)
-    doc = _parse(path)
+    doc = parse_document(path)
     coords = resolve(doc, "all")
     offsets = np.random.default_rng(7).uniform(-3e-3, 3e-3, len(coords))
     vdoc = apply_offsets(doc, coords, offsets)
@@ -87,7 +87,7 @@ def test_variant_kc_equals_load_kc(tmp_path):
 
     path = ROOT / "models" / "macpherson.toml"
     builder = VariantBuilder(pinsusp.load(path))
-    doc = _parse(path)
+    doc = parse_document(path)
     coords = resolve(doc, "tie_rod_inner.z") + resolve(doc, "strut_top.y")
     vdoc = apply_offsets(doc, coords, [2e-3, -1e-3])
     a = run_kc(variant_from_document(builder, vdoc), steps=11)
@@ -100,4 +100,4 @@ def test_variant_of_another_kind_is_refused():
     """A double wishbone document cannot be built on a MacPherson base (clear error)."""
     builder = VariantBuilder(pinsusp.load(ROOT / "models" / "macpherson.toml"))
     with pytest.raises(ModelFileError, match="does not match the base"):
-        variant_from_document(builder, _parse(ROOT / "models" / "double_wishbone.toml"))
+        variant_from_document(builder, parse_document(ROOT / "models" / "double_wishbone.toml"))

@@ -23,18 +23,18 @@ import pinocchio as pin
 from pinsusp.analysis.equilibrium import static_equilibrium
 from pinsusp.analysis.kc_compliant import run_kc_compliant
 from pinsusp.analysis.kc_metrics import (
-    _BY_NAME,
+    METRIC_BY_NAME,
     METRICS,
     KCConstants,
     KCResult,
     Metric,
     Sweep,
-    _check_range,
-    _with_changes,
+    check_range,
     corner_metrics,
     kc_constants,
+    with_changes,
 )
-from pinsusp.analysis.sweeper import Sweeper, _Raw, rig_wheel_rates
+from pinsusp.analysis.sweeper import RawSweep, Sweeper, rig_wheel_rates
 from pinsusp.errors import InputError, UnreachableError
 from pinsusp.io import atomic_write, fixed
 from pinsusp.model.kinematics import actuators
@@ -64,7 +64,7 @@ __all__ = [
 MAX_POINTS = 10_000
 
 
-def _columns(sweeper: Sweeper, raw: _Raw, ref: dict | None) -> dict[str, np.ndarray]:
+def _columns(sweeper: Sweeper, raw: RawSweep, ref: dict | None) -> dict[str, np.ndarray]:
     c = sweeper.c
     cols = corner_metrics(
         c, raw.rot, raw.trans, raw.twist, raw.q[:, c.slide_index], raw.x[:, c.slide_index, :]
@@ -81,7 +81,7 @@ def _columns(sweeper: Sweeper, raw: _Raw, ref: dict | None) -> dict[str, np.ndar
                 for k in ("wheel_centre_z", "wheel_centre_x", "wheel_centre_y", "contact_y")
             },
         }
-    return _with_changes(cols, y, s, ref)
+    return with_changes(cols, y, s, ref)
 
 
 def metrics_at(
@@ -156,7 +156,7 @@ def check_sweep_settings(travel, rack, steps, start: str) -> tuple[tuple, tuple]
             integer from 2 to :data:`MAX_POINTS`, or ``start`` neither ``"equilibrium"``
             nor ``"design"``.
     """
-    ranges = _check_range("travel", travel), _check_range("rack", rack)
+    ranges = check_range("travel", travel), check_range("rack", rack)
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 2:
         raise InputError(f"steps must be an integer of at least 2, got {steps!r}")
     if steps > MAX_POINTS:
@@ -321,17 +321,17 @@ def summary_text(result: KCResult, *, rows: int = 9) -> str:
         "steering_ratio": "steer/s",
     }
     for sw in (result.travel, result.rack):
-        xm = _BY_NAME[sw.abscissa]
+        xm = METRIC_BY_NAME[sw.abscissa]
         n = len(sw.columns[sw.abscissa])
         idx = np.unique(np.linspace(0, n - 1, min(rows, n)).round().astype(int))
         head = [f"{sw.abscissa} ({xm.display_unit})"] + [
-            f"{short.get(c, c)} ({_BY_NAME[c].display_unit})" for c in table_cols
+            f"{short.get(c, c)} ({METRIC_BY_NAME[c].display_unit})" for c in table_cols
         ]
         lines += ["", f"{sw.name} sweep ({n} points; every column in the CSV/JSON):"]
         lines.append(" ".join(f"{h:>14s}" for h in head))
         for i in idx:
             vals = [sw.columns[sw.abscissa][i] * xm.scale] + [
-                sw.columns[c][i] * _BY_NAME[c].scale for c in table_cols
+                sw.columns[c][i] * METRIC_BY_NAME[c].scale for c in table_cols
             ]
             lines.append(" ".join(fixed(v, "14.4f") for v in vals))
     return "\n".join(lines)

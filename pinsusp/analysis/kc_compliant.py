@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from pinsusp.analysis.compliance import rig
-from pinsusp.analysis.kc_metrics import KCResult, Sweep, _with_changes, corner_metrics, kc_constants
+from pinsusp.analysis.kc_metrics import KCResult, Sweep, corner_metrics, kc_constants, with_changes
 from pinsusp.errors import InputError, UnreachableError
 
 __all__ = ["run_kc_compliant"]
@@ -152,7 +152,7 @@ def _columns(hs: _HeldSweeper, states, targets, ref):
     if ref is None:
         ref = {"y": y[0], **{k: cols[k][0] for k in
                ("wheel_centre_z", "wheel_centre_x", "wheel_centre_y", "contact_y")}}  # fmt: skip
-    return _with_changes(cols, y, s, ref), qs
+    return with_changes(cols, y, s, ref), qs
 
 
 def run_kc_compliant(

@@ -83,12 +83,16 @@ from pinsusp.model.forces import force_model
 __all__ = [
     "CONVENTIONS",
     "METRICS",
+    "METRIC_BY_NAME",
+    "PLOTTED_METRICS",
     "KCConstants",
     "KCResult",
     "Metric",
     "Sweep",
+    "check_range",
     "corner_metrics",
     "kc_constants",
+    "with_changes",
 ]
 
 
@@ -152,9 +156,10 @@ METRICS: tuple[Metric, ...] = (
     Metric("contact_y", "m", "mm", 1e3, "contact point y (chassis ISO, from o1)"),
     Metric("contact_z", "m", "mm", 1e3, "contact point z (chassis ISO, from o1)"),
 )
-_BY_NAME = {m.name: m for m in METRICS}
+#: Every output column's :class:`Metric`, by column name.
+METRIC_BY_NAME = {m.name: m for m in METRICS}
 #: Columns plotted against each sweep's abscissa.
-_PLOTTED = tuple(m.name for m in METRICS[3:23])
+PLOTTED_METRICS = tuple(m.name for m in METRICS[3:23])
 
 
 # ------------------------------------------------------------- constants
@@ -337,8 +342,15 @@ def corner_metrics(
     }
 
 
-def _with_changes(cols: dict, y: np.ndarray, s: np.ndarray, ref: dict) -> dict:
-    """Add s, y and the changes from the reference pose (dict of scalars)."""
+def with_changes(cols: dict, y: np.ndarray, s: np.ndarray, ref: dict) -> dict:
+    """The sweep's columns with s, y and the changes from the reference pose added.
+
+    Args:
+        cols: the :func:`corner_metrics` columns of the sweep's points.
+        y: wheel travel at each point (m).
+        s: rack travel at each point (m).
+        ref: the same columns at the reference pose (dict of scalars).
+    """
     out = {"s": s, "y": y, "travel": y - ref["y"]}
     out["wheel_centre_travel"] = cols["wheel_centre_z"] - ref["wheel_centre_z"]
     out["wheel_centre_recession"] = -(cols["wheel_centre_x"] - ref["wheel_centre_x"])
@@ -439,7 +451,12 @@ CONVENTIONS = (
 )
 
 
-def _check_range(name: str, rng) -> tuple[float, float]:
+def check_range(name: str, rng: tuple[float, float]) -> tuple[float, float]:
+    """(MIN, MAX) of a travel or rack sweep range, as floats (m).
+
+    Raises:
+        InputError: a bound is not finite, or MIN >= MAX (the message names ``name``).
+    """
     lo, hi = (float(v) for v in rng)
     if not (math.isfinite(lo) and math.isfinite(hi)):
         raise InputError(f"{name} range must be finite numbers of metres, got {lo!r} {hi!r}")

@@ -40,11 +40,11 @@ from pinsusp.errors import UnreachableError
 from pinsusp.model import closure, kinematics
 from pinsusp.model.forces import force_model
 
-__all__ = ["Sweeper", "rig_wheel_rates"]
+__all__ = ["RawSweep", "Sweeper", "rig_wheel_rates"]
 
 
 @dataclass
-class _Raw:
+class RawSweep:
     """Per-point data of a sweep: q, knuckle pose (4 x 4), its joint Jacobian, J_q_theta."""
 
     q: np.ndarray
@@ -151,7 +151,7 @@ class Sweeper:
 
         return system
 
-    def _record(self, k: int, q: np.ndarray, f, raw: _Raw) -> np.ndarray:
+    def _record(self, k: int, q: np.ndarray, f, raw: RawSweep) -> np.ndarray:
         """Store pose, twist and J_q_theta at q (the evaluated point, A's factors f)."""
         x = closure.tangent(f, out=raw.x[k])
         model, pd, jid = self.susp.model, self.data.pin, self.c.joint_id
@@ -216,7 +216,7 @@ class Sweeper:
             self._native = native.sweep_kernel(self.susp) or False
         return self._native or None
 
-    def _run_native(self, targets: np.ndarray, q0: np.ndarray, raw: _Raw) -> _Raw:
+    def _run_native(self, targets: np.ndarray, q0: np.ndarray, raw: RawSweep) -> RawSweep:
         """:meth:`run` through the kernel: its fast path, the robust solves here.
 
         The kernel records from the point it is given and continues until a target
@@ -250,7 +250,7 @@ class Sweeper:
             k = k_next
             q = self._kin.solve(self.susp, self.data, s, y, raw.q[k - 1].copy())
 
-    def run(self, targets: np.ndarray, q0: np.ndarray) -> _Raw:
+    def run(self, targets: np.ndarray, q0: np.ndarray) -> RawSweep:
         """Solve every target in order, continuing from ``q0``.
 
         Args:
@@ -266,7 +266,7 @@ class Sweeper:
         targets = np.asarray(targets, dtype=float)
         n = len(targets)
         nq, nv = self.susp.model.nq, self.nv
-        raw = _Raw(
+        raw = RawSweep(
             np.empty((n, nq)),
             np.empty((n, 4, 4)),
             np.empty((n, 6, nv)),

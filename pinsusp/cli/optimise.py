@@ -69,7 +69,7 @@ def _run(optimise, doc, where, targets, args, progress):
 def _finish(args, doc, where, targets, res) -> None:
     from pathlib import Path
 
-    from pinsusp.analysis.kc_metrics import _BY_NAME
+    from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
     from pinsusp.io import atomic_write
     from pinsusp.study.coords import resolve
     from pinsusp.study.optimise import rewrite_document
@@ -81,7 +81,7 @@ def _finish(args, doc, where, targets, res) -> None:
     if args.plot:
         curves = []
         for t in targets:
-            m = _BY_NAME[t.metric]
+            m = METRIC_BY_NAME[t.metric]
             tgt = None if t.travel_mm is None else (t.travel_mm, t.curve)
             curves.append(
                 (
@@ -127,7 +127,7 @@ def _finish(args, doc, where, targets, res) -> None:
         for c, o, v in zip(res.coordinates, res.offsets, res.values, strict=True):
             lines.append(f"  {c:26s} {o * 1e3:+9.3f} mm -> {v * 1e3:10.3f} mm")
         for t in targets:
-            m = _BY_NAME[t.metric]
+            m = METRIC_BY_NAME[t.metric]
             if t.value is not None:
                 lines.append(
                     f"  {t.metric}: target {t.value:g} {m.display_unit}, before "

@@ -15,7 +15,7 @@ from pinsusp.cli.common import (
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
 
-__all__ = ["MAX_ROWS", "add_rig_arguments", "make_rig", "register"]
+__all__ = ["MAX_ROWS", "add_rig_arguments", "make_parents", "make_rig", "register"]
 
 # the limits only (constants; no heavy import at parser build time)
 MAX_STEPS = 10**9  # pinsusp.dynamics.integrators.MAX_STEPS
@@ -108,7 +108,7 @@ def make_rig(args):
     return build_rig(susp, params), (stops if stops.active else None)
 
 
-def _make_parents(folder: str) -> None:
+def make_parents(folder: str) -> None:
     """Create the parents of an output folder (the folder itself is checked by check_writable)."""
     import contextlib
     from pathlib import Path
@@ -132,7 +132,7 @@ def _cmd_ride(args) -> int:
     if args.csv is not None:
         check_writable(args.csv)
     if args.plots is not None:
-        _make_parents(args.plots)
+        make_parents(args.plots)
         check_writable(args.plots, directory=True)
     if args.html is not None:
         check_writable(args.html)

@@ -170,8 +170,6 @@ __all__ = [
     "report_params",
 ]
 
-# the former private name of :func:`pinsusp.corner.hardpoint_reader.parse_document`
-_parse = parse_document
 
 _TOP_KEYS = (
     "kind",

@@ -22,9 +22,9 @@ from pinsusp.corner.params import (
     SuspensionParams,
     inertia_diag_in_frame0,
 )
-from pinsusp.lagrange.rodrigues import _EYE3, _SYM_PAIRS
+from pinsusp.lagrange.rodrigues import EYE3, SYM_PAIRS
 
-__all__ = []
+__all__ = ["derive"]
 
 
 class _Packed:
@@ -72,7 +72,7 @@ class _Body:
     carried: list  # sympy 3x3 rotation relative to design, or None if isotropic
 
 
-def _derive(params: SuspensionParams):
+def derive(params: SuspensionParams):
     """Derive and compile the model of one suspension (sympy; 2-4 s)."""
     kind = params.kind
     names = report.coordinate_names(kind)
@@ -86,7 +86,7 @@ def _derive(params: SuspensionParams):
     ]
     d2w_sym = {
         (k, m): [[sp.Symbol(f"DDW{k}{m}_{a}{b}", real=True) for b in range(3)] for a in range(3)]
-        for k, m in _SYM_PAIRS
+        for k, m in SYM_PAIRS
     }
 
     def d2w(k, m):
@@ -245,7 +245,7 @@ def _derive(params: SuspensionParams):
     else:  # pragma: no cover - guarded by build()
         raise TypeError(type(params).__name__)
     for i, i0 in enumerate(body.inertia0):
-        if np.allclose(i0, i0[0, 0] * _EYE3):
+        if np.allclose(i0, i0[0, 0] * EYE3):
             body.carried[i] = None
 
     # ---- derivatives
@@ -268,7 +268,7 @@ def _derive(params: SuspensionParams):
     def flat(x):
         return list(np.array(x, dtype=object).ravel())
 
-    d2w_flat = [d2w_sym[pair][a][b] for pair in _SYM_PAIRS for a in range(3) for b in range(3)]
+    d2w_flat = [d2w_sym[pair][a][b] for pair in SYM_PAIRS for a in range(3) for b in range(3)]
     chart_args = [w_sym[a][b] for a in range(3) for b in range(3)]
     chart_args += [dw_sym[k][a][b] for k in range(3) for a in range(3) for b in range(3)]
     npt, nrot = len(pos), len(jw)
@@ -302,7 +302,7 @@ def _derive(params: SuspensionParams):
     rod = [us * e for e in report.rodrigues(cs).ravel() * (1 + sum(c * c for c in cs))]
     rod = [sp.expand(sp.cancel(e)) for e in rod]
     rod_d = [dc(e, k) for k in range(3) for e in rod]
-    rod_dd = [dc(dc(e, k), m) for k, m in _SYM_PAIRS for e in rod]
+    rod_dd = [dc(dc(e, k), m) for k, m in SYM_PAIRS for e in rod]
     rod1 = sp.lambdify([*cs, us], rod + rod_d, modules="math", cse=True)
     rod2 = sp.lambdify([*cs, us], rod + rod_d + rod_dd, modules="math", cse=True)
     return SimpleNamespace(

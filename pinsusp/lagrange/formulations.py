@@ -19,9 +19,9 @@ from pinsusp.lagrange.model import (
     RECENTRE_THRESHOLD,
     STABILISATIONS,
     LagrangeModel,
-    _sigma_min,
+    actuator_sigma_min,
 )
-from pinsusp.lagrange.rodrigues import _C, _IS, _IY
+from pinsusp.lagrange.rodrigues import C_SLICE, S_INDEX, Y_INDEX
 
 __all__ = [
     "LagrangeActuator",
@@ -151,7 +151,7 @@ class LagrangeConfiguration(FormulationBase):
         """(s, y, report q) at state x."""
         q, _, rr = self.split(x)
         rq = self.lm.to_report_q(q, rr)
-        return float(rq[_IS]), float(rq[_IY]), rq
+        return float(rq[S_INDEX]), float(rq[Y_INDEX]), rq
 
     def loads(self, t: float, x: np.ndarray) -> np.ndarray:
         """Multipliers lambda per eta block ((m/3) x 3, N, {0} axes), see ``load_names``."""
@@ -243,7 +243,7 @@ class LagrangeActuator(FormulationBase):
         """
         th, _, q_last, rr = self.split(x)
         q = q_last.copy()
-        q[_IS], q[_IY] = th
+        q[S_INDEX], q[Y_INDEX] = th
         if guard:
             _check_finite(t, x)
         try:
@@ -260,7 +260,7 @@ class LagrangeActuator(FormulationBase):
             ) from None
         if not guard:
             return q, j_eta, rr, math.nan
-        sig = _sigma_min(j_eta, q[_C])
+        sig = actuator_sigma_min(j_eta, q[C_SLICE])
         jump = float(np.max(np.abs(q - q_last)[self.lm._ip]))
         if jump > self.max_passive_step:
             raise SingularityError(
@@ -283,7 +283,7 @@ class LagrangeActuator(FormulationBase):
         q, _, rr = self.lm.recentre(
             self.q0, np.zeros(self.lm.n), None, threshold=self.recentre_threshold
         )
-        return self.pack(q[[_IS, _IY]], np.zeros(2), q, rr, 0.0)
+        return self.pack(q[[S_INDEX, Y_INDEX]], np.zeros(2), q, rr, 0.0)
 
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         """dx/dt = [theta', theta'' (Eq. 2.18), 0, 0, damper power]."""
@@ -334,4 +334,4 @@ class LagrangeActuator(FormulationBase):
     def sigma_min(self, t: float, x: np.ndarray) -> float:
         """Smallest singular value of [J_eta; ds/dq; dy/dq] at state x (see LagrangeModel)."""
         q, _, _, j_eta, _ = self._state(t, x)
-        return _sigma_min(j_eta, q[_C])
+        return actuator_sigma_min(j_eta, q[C_SLICE])

@@ -21,13 +21,13 @@ from pinsusp.corner.params import (
     SuspensionParams,
 )
 from pinsusp.errors import InputError, UnreachableError
-from pinsusp.lagrange.derivation import _derive
+from pinsusp.lagrange.derivation import derive
 from pinsusp.lagrange.rodrigues import (
-    _C,
-    _EPS_SKEW,
-    _EYE3,
-    _IS,
-    _IY,
+    C_SLICE,
+    EPS_SKEW,
+    EYE3,
+    S_INDEX,
+    Y_INDEX,
     knuckle_angular_velocity_matrix,
 )
 
@@ -37,6 +37,7 @@ __all__ = [
     "RECENTRE_THRESHOLD",
     "STABILISATIONS",
     "LagrangeModel",
+    "actuator_sigma_min",
     "build",
 ]
 
@@ -52,7 +53,7 @@ RECENTRE_THRESHOLD = 1.0
 
 
 def _as_rref(r_ref) -> np.ndarray:
-    return _EYE3 if r_ref is None else np.asarray(r_ref, dtype=float).reshape(3, 3)
+    return EYE3 if r_ref is None else np.asarray(r_ref, dtype=float).reshape(3, 3)
 
 
 def _orthonormalise(r: np.ndarray) -> np.ndarray:
@@ -74,12 +75,12 @@ def _augmented(j_eta: np.ndarray) -> np.ndarray:
     n = j_eta.shape[1]
     a = np.zeros((n, n))
     a[: n - 2] = j_eta
-    a[n - 2, _IS] = 1.0
-    a[n - 1, _IY] = 1.0
+    a[n - 2, S_INDEX] = 1.0
+    a[n - 1, Y_INDEX] = 1.0
     return a
 
 
-def _sigma_min(j_eta: np.ndarray, c: np.ndarray) -> float:
+def actuator_sigma_min(j_eta: np.ndarray, c: np.ndarray) -> float:
     """Smallest singular value of [J_eta; ds/dq; dy/dq] in the chart centred at the pose.
 
     The c' columns are mapped to a chart centred at the current orientation
@@ -89,7 +90,7 @@ def _sigma_min(j_eta: np.ndarray, c: np.ndarray) -> float:
     """
     a = _augmented(j_eta)
     cx = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
-    a[:, _C] = a[:, _C] @ (_EYE3 + cx + np.outer(c, c))
+    a[:, C_SLICE] = a[:, C_SLICE] @ (EYE3 + cx + np.outer(c, c))
     return float(np.linalg.svd(a, compute_uv=False)[-1])
 
 
@@ -122,7 +123,7 @@ class LagrangeModel:
 
     def __init__(self, params: SuspensionParams) -> None:
         t0 = time.perf_counter()
-        g = _derive(params)
+        g = derive(params)
         self.generation_time_s = time.perf_counter() - t0
         self._g = g
         self.params = params
@@ -131,8 +132,8 @@ class LagrangeModel:
         self.n = g.n
         self.m = g.m
         self.design_q = np.array(g.q_design, dtype=float)
-        self.actuator_indices = (_IS, _IY)
-        self.passive_indices = tuple(i for i in range(self.n) if i not in (_IS, _IY))
+        self.actuator_indices = (S_INDEX, Y_INDEX)
+        self.passive_indices = tuple(i for i in range(self.n) if i not in (S_INDEX, Y_INDEX))
         self.spring_index = g.spring_index
         if self.kind == "macpherson":
             self.constraint_names = ("eta1_strut_top", "eta3_contact_point", "eta4_tie_rod")
@@ -150,13 +151,13 @@ class LagrangeModel:
         self._inertia0 = np.array(g.body.inertia0)
         self._carried = tuple(g.carried_index)
         self._ip = np.array(self.passive_indices)
-        self._ia = np.array([_IS, _IY])
+        self._ia = np.array([S_INDEX, Y_INDEX])
         self._mrows = np.repeat(self._masses, 3)
 
     # -- compiled kinematics -------------------------------------------------------
     def _kin(self, q, r_ref) -> dict:
         q = np.asarray(q, dtype=float)
-        c = q[_C].tolist()
+        c = q[C_SLICE].tolist()
         w = np.array(self._g.rod1(*c, 1.0 / (1.0 + c[0] ** 2 + c[1] ** 2 + c[2] ** 2)))
         w = w.reshape(4, 3, 3)
         if r_ref is not None:
@@ -165,7 +166,7 @@ class LagrangeModel:
 
     def _dyn(self, q, qd, r_ref) -> dict:
         q = np.asarray(q, dtype=float)
-        c = q[_C].tolist()
+        c = q[C_SLICE].tolist()
         w = np.array(self._g.rod2(*c, 1.0 / (1.0 + c[0] ** 2 + c[1] ** 2 + c[2] ** 2)))
         w = w.reshape(10, 3, 3)
         if r_ref is not None:
@@ -194,7 +195,7 @@ class LagrangeModel:
                 # d I_world/dq_k = sum_d Jw[d, k] ([e_d]x I - I [e_d]x): zero if isotropic
                 e_rows, w_rows = [], []
                 for b in self._carried:
-                    dd = _EPS_SKEW @ iw[b] - iw[b] @ _EPS_SKEW  # (3, 3, 3)
+                    dd = EPS_SKEW @ iw[b] - iw[b] @ EPS_SKEW  # (3, 3, 3)
                     e_rows.append(jw[b].T @ dd @ jw[b])  # (3, n, n)
                     w_rows.append(jw[b])
                 e_all = np.concatenate(e_rows).reshape(-1, n * n)
@@ -207,14 +208,14 @@ class LagrangeModel:
         p = self.params
         g = p.g * (self._masses @ d["Jv"][:, 1, :])
         g[self.spring_index] += p.ks * (q[self.spring_index] - p.l7 - p.l0)
-        g[_IY] += p.kt * (q[_IY] - p.m5 * p.g / p.kt)
+        g[Y_INDEX] += p.kt * (q[Y_INDEX] - p.m5 * p.g / p.kt)
         return g
 
     def _potential(self, q, d) -> float:
         p = self.params
         vg = p.g * float(self._masses @ d["pos"][:, 1])
         vs = 0.5 * p.ks * (q[self.spring_index] - p.l7 - p.l0) ** 2
-        vt = 0.5 * p.kt * (q[_IY] - p.m5 * p.g / p.kt) ** 2
+        vt = 0.5 * p.kt * (q[Y_INDEX] - p.m5 * p.g / p.kt) ** 2
         return vg + vs + vt
 
     # -- public API: terms -----------------------------------------------------------
@@ -299,13 +300,15 @@ class LagrangeModel:
         qd = np.asarray(qd, dtype=float)
         f = np.zeros(self.n)
         f[self.spring_index] = -self.params.cs * qd[self.spring_index]
-        f[_IY] = -self.params.ct * qd[_IY]
+        f[Y_INDEX] = -self.params.ct * qd[Y_INDEX]
         return f
 
     def damper_power(self, qd) -> float:
         """Power dissipated by the dampers, cs L'^2 + ct y'^2 (W)."""
         qd = np.asarray(qd, dtype=float)
-        return float(self.params.cs * qd[self.spring_index] ** 2 + self.params.ct * qd[_IY] ** 2)
+        return float(
+            self.params.cs * qd[self.spring_index] ** 2 + self.params.ct * qd[Y_INDEX] ** 2
+        )
 
     # -- public API: dynamics -----------------------------------------------------------
     def forward_dynamics(
@@ -362,8 +365,8 @@ class LagrangeModel:
 
     def _jq(self, j_eta: np.ndarray) -> np.ndarray:
         out = np.zeros((self.n, 2))
-        out[_IS, 0] = 1.0
-        out[_IY, 1] = 1.0
+        out[S_INDEX, 0] = 1.0
+        out[Y_INDEX, 1] = 1.0
         out[self._ip] = -np.linalg.solve(j_eta[:, self._ip], j_eta[:, self._ia])
         return out
 
@@ -371,12 +374,12 @@ class LagrangeModel:
         """Smallest singular value of [J_eta; ds/dq; dy/dq] (n x n) at q.
 
         Evaluated in the report's coordinates with the knuckle chart centred at
-        the current orientation (c' = 0; see :func:`_sigma_min`), so that it is
+        the current orientation (c' = 0; see :func:`actuator_sigma_min`), so that it is
         a function of the physical configuration (chart independent).  Mixed
         units (m/m, m/rad).
         """
         q = np.asarray(q, dtype=float)
-        return _sigma_min(self._kin(q, r_ref)["J_eta"], q[_C])
+        return actuator_sigma_min(self._kin(q, r_ref)["J_eta"], q[C_SLICE])
 
     def actuator_terms(self, q, qd, r_ref=None, *, damper: bool = False, tau=None) -> dict:
         """The actuator-space reduction, Eqs. 2.12-2.18, at a configuration on eta = 0.
@@ -426,7 +429,7 @@ class LagrangeModel:
             "G_theta": g_th,
             "tau_theta": tau_th,
             "theta_dd": np.linalg.solve(m_th, tau_th - vel - g_th),
-            "min_singular_value": _sigma_min(j_eta, q[_C]) if sigma is None else sigma,
+            "min_singular_value": actuator_sigma_min(j_eta, q[C_SLICE]) if sigma is None else sigma,
             "T": t["T"],
             "V": t["V"],
         }
@@ -463,10 +466,10 @@ class LagrangeModel:
                 the guess, or a singular J_eta_phi).
         """
         q = np.array(q_guess, dtype=float)
-        s0, y0 = q[_IS], q[_IY]
+        s0, y0 = q[S_INDEX], q[Y_INDEX]
         for k in range(1, steps + 1):
-            q[_IS] = s0 + (s - s0) * k / steps
-            q[_IY] = y0 + (y - y0) * k / steps
+            q[S_INDEX] = s0 + (s - s0) * k / steps
+            q[Y_INDEX] = y0 + (y - y0) * k / steps
             q, _ = self._newton(q, r_ref, tol=tol, max_iter=max_iter)
         return q
 
@@ -488,10 +491,10 @@ class LagrangeModel:
                 break
             q[ip] -= step
         raise UnreachableError(
-            f"loop closure does not converge at s={q[_IS]:.6g} m, y={q[_IY]:.6g} m "
+            f"loop closure does not converge at s={q[S_INDEX]:.6g} m, y={q[Y_INDEX]:.6g} m "
             f"(|eta| = {res:.3g} m)",
-            s=float(q[_IS]),
-            y=float(q[_IY]),
+            s=float(q[S_INDEX]),
+            y=float(q[Y_INDEX]),
         )
 
     def initial_configuration(self, s: float = 0.05, y: float = 0.05) -> np.ndarray:
@@ -502,18 +505,18 @@ class LagrangeModel:
     def to_report_q(self, q, r_ref=None) -> np.ndarray:
         """The report's coordinates of a chart configuration (c may be +-inf, never clipped)."""
         q = np.array(q, dtype=float)
-        q[_C] = report.rodrigues_from_matrix(_as_rref(r_ref) @ report.rodrigues(q[_C]))
+        q[C_SLICE] = report.rodrigues_from_matrix(_as_rref(r_ref) @ report.rodrigues(q[C_SLICE]))
         return q
 
     def from_report_q(self, q_report, r_ref=None) -> np.ndarray:
         """Chart coordinates relative to r_ref of a (finite) report configuration."""
         q = np.array(q_report, dtype=float)
-        q[_C] = report.rodrigues_from_matrix(_as_rref(r_ref).T @ report.rodrigues(q[_C]))
+        q[C_SLICE] = report.rodrigues_from_matrix(_as_rref(r_ref).T @ report.rodrigues(q[C_SLICE]))
         return q
 
     def knuckle_rotation(self, q, r_ref=None) -> np.ndarray:
         """The knuckle rotation 0_2R = r_ref @ rodrigues(c') (3x3)."""
-        return _as_rref(r_ref) @ report.rodrigues(np.asarray(q, dtype=float)[_C])
+        return _as_rref(r_ref) @ report.rodrigues(np.asarray(q, dtype=float)[C_SLICE])
 
     def recentre(
         self, q, qd, r_ref=None, *, threshold: float = RECENTRE_THRESHOLD, force: bool = False
@@ -537,13 +540,13 @@ class LagrangeModel:
         q = np.array(q, dtype=float)
         qd = np.array(qd, dtype=float)
         rr = np.array(_as_rref(r_ref), dtype=float)
-        c = q[_C]
+        c = q[C_SLICE]
         if not force and float(np.linalg.norm(c)) <= threshold:
             return q, qd, rr
-        omega = knuckle_angular_velocity_matrix(c, rr) @ qd[_C]
+        omega = knuckle_angular_velocity_matrix(c, rr) @ qd[C_SLICE]
         r_new = _orthonormalise(rr @ report.rodrigues(c))
-        q[_C] = 0.0
-        qd[_C] = 0.5 * (r_new.T @ omega)
+        q[C_SLICE] = 0.0
+        qd[C_SLICE] = 0.5 * (r_new.T @ omega)
         return q, qd, r_new
 
 

@@ -10,24 +10,35 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "C_SLICE",
+    "EPS_SKEW",
+    "EYE3",
+    "SYM_PAIRS",
+    "S_INDEX",
+    "Y_INDEX",
     "knuckle_angular_velocity_matrix",
     "rodrigues_derivatives",
 ]
 
-_C = slice(2, 5)  # Rodrigues parameters in q (both suspensions)
-_IS, _IY = 5, 7  # actuator coordinates s, y
-_EYE3 = np.eye(3)
+#: The Rodrigues parameters c' in the report coordinates q (both suspensions).
+C_SLICE = slice(2, 5)
+#: The actuator coordinates s (rack) and y (wheel travel) in q.
+S_INDEX, Y_INDEX = 5, 7
+#: The 3 x 3 identity.
+EYE3 = np.eye(3)
 _EPS = np.zeros((3, 3, 3))
 _EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
 _EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
-_EPS_SKEW = _EPS.transpose(1, 0, 2)  # [v]x[a, c] = sum_d _EPS_SKEW[d, a, c] v_d
-_SYM_PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
-_PAIR_K = np.array([k for k, _ in _SYM_PAIRS])
-_PAIR_L = np.array([m for _, m in _SYM_PAIRS])
+#: The cross-product matrix as a tensor: [v]x[a, c] = sum_d EPS_SKEW[d, a, c] v_d.
+EPS_SKEW = _EPS.transpose(1, 0, 2)
+#: The index pairs (k, l), k <= l, of a symmetric 3 x 3 second derivative.
+SYM_PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+_PAIR_K = np.array([k for k, _ in SYM_PAIRS])
+_PAIR_L = np.array([m for _, m in SYM_PAIRS])
 # d2N/(dc_k dc_l) = -2 delta_kl I + 2 (e_k e_l^T + e_l e_k^T), a constant
-_D2N = -2.0 * _EYE3[:, :, None, None] * _EYE3 + 2.0 * (
-    _EYE3[:, None, :, None] * _EYE3[None, :, None, :]
-    + _EYE3[None, :, :, None] * _EYE3[:, None, None, :]
+_D2N = -2.0 * EYE3[:, :, None, None] * EYE3 + 2.0 * (
+    EYE3[:, None, :, None] * EYE3[None, :, None, :]
+    + EYE3[None, :, :, None] * EYE3[:, None, None, :]
 )
 
 
@@ -47,7 +58,7 @@ def rodrigues_derivatives(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     c = np.asarray(c, dtype=float)
     u, n, dn = _rodrigues_parts(c)
     du = -2.0 * c * u * u
-    d2u = -2.0 * u * u * _EYE3 + 8.0 * u**3 * np.outer(c, c)
+    d2u = -2.0 * u * u * EYE3 + 8.0 * u**3 * np.outer(c, c)
     r = u * n
     dr = u * dn + du[:, None, None] * n
     d2r = (
@@ -64,11 +75,11 @@ def _rodrigues_parts(c: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     cc = float(c @ c)
     u = 1.0 / (1.0 + cc)
     cx = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
-    n = (1.0 - cc) * _EYE3 + 2.0 * np.outer(c, c) + 2.0 * cx
+    n = (1.0 - cc) * EYE3 + 2.0 * np.outer(c, c) + 2.0 * cx
     # dN/dc_k = -2 c_k I + 2 (e_k c^T + c e_k^T) + 2 [e_k]x, with [e_k]x = -eps[k]
     dn = (
-        -2.0 * c[:, None, None] * _EYE3
-        + 2.0 * (_EYE3[:, :, None] * c[None, None, :] + c[None, :, None] * _EYE3[:, None, :])
+        -2.0 * c[:, None, None] * EYE3
+        + 2.0 * (EYE3[:, :, None] * c[None, None, :] + c[None, :, None] * EYE3[:, None, :])
         - 2.0 * _EPS
     )
     return u, n, dn
@@ -85,5 +96,5 @@ def knuckle_angular_velocity_matrix(c: np.ndarray, r_ref: np.ndarray | None = No
     """
     c = np.asarray(c, dtype=float)
     cx = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
-    a = 2.0 * (_EYE3 + cx) / (1.0 + float(c @ c))
+    a = 2.0 * (EYE3 + cx) / (1.0 + float(c @ c))
     return a if r_ref is None else np.asarray(r_ref, dtype=float) @ a

@@ -29,6 +29,7 @@ from pinsusp.corner.geometry import Body, SuspensionGeometry, spring_mount_lengt
 __all__ = [
     "BUSHING_JOINTS",
     "COLOURS",
+    "FRAME0_RPY",
     "ISO_R_FRAME0",
     "JOINT_NAMES",
     "MUJOCO_EXTENSION",
@@ -85,7 +86,7 @@ COLOURS = {
 
 
 #: rpy of {0} in the chassis (R = Rz(pi/2) Rx(pi/2) = ISO_R_FRAME0), written exactly.
-_FRAME0_RPY = f"{np.pi / 2!r} 0 {np.pi / 2!r}"
+FRAME0_RPY = f"{np.pi / 2!r} 0 {np.pi / 2!r}"
 
 
 def _num(x: float) -> str:
@@ -232,7 +233,7 @@ class _Tree:
         parent, child = self.links[j.parent], self.links[j.child]
         if j.parent == "chassis":
             # pi/2 is a constant, not a solve result: full precision keeps world z = Y0 to 1e-16.
-            origin = f'<origin xyz="0 0 0" rpy="{_FRAME0_RPY}"/>'
+            origin = f'<origin xyz="0 0 0" rpy="{FRAME0_RPY}"/>'
         else:
             origin = f'<origin xyz="{_vec(child.origin - parent.origin)}" rpy="0 0 0"/>'
         lines = [f'  <joint name="{j.name}" type="{j.kind}">', f"    {origin}"]

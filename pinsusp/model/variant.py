@@ -38,7 +38,7 @@ from pinsusp.corner.hardpoint_file import geometry_from_document, report_params
 from pinsusp.errors import ModelFileError
 from pinsusp.model.coordinates import make_chart
 from pinsusp.model.suspension import Suspension, check_assembly, cut_constraints
-from pinsusp.model.urdf import _FRAME0_RPY, urdf_tree
+from pinsusp.model.urdf import FRAME0_RPY, urdf_tree
 
 __all__ = ["VariantBuilder", "variant_from_document"]
 
@@ -55,7 +55,7 @@ def _rv(v) -> np.ndarray:
     return np.array([_r(c) for c in v])
 
 
-_RPY0 = np.array([float(t) for t in _FRAME0_RPY.split()])
+_RPY0 = np.array([float(t) for t in FRAME0_RPY.split()])
 
 
 class VariantBuilder:

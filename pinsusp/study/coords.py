@@ -74,7 +74,7 @@ def model_document(model: str) -> tuple[dict, str]:
     Raises:
         UnknownModelError, ModelFileError: no such model or an invalid file.
     """
-    from pinsusp.corner.hardpoint_file import _parse
+    from pinsusp.corner.hardpoint_reader import parse_document
     from pinsusp.errors import UnknownModelError
     from pinsusp.model.suspension import MODEL_NAMES
 
@@ -91,7 +91,7 @@ def model_document(model: str) -> tuple[dict, str]:
             f"unknown model {model!r}; valid names: {', '.join(MODEL_NAMES)} "
             "(or a path to a .toml/.json hardpoint file)"
         )
-    doc = _parse(path)
+    doc = parse_document(path)
     from pinsusp.corner.hardpoint_file import geometry_from_document
 
     geometry_from_document(doc, where=str(path), stem=path.stem)  # validate once, here

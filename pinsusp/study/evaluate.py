@@ -59,9 +59,9 @@ def start_metrics() -> list[str]:
 
 
 def _plotted() -> tuple[str, ...]:
-    from pinsusp.analysis.kc_metrics import _PLOTTED
+    from pinsusp.analysis.kc_metrics import PLOTTED_METRICS
 
-    return _PLOTTED
+    return PLOTTED_METRICS
 
 
 def document_hash(doc: dict) -> str:

@@ -72,15 +72,15 @@ def parse_target(text: str) -> Target:
     Raises:
         InputError: bad syntax, unknown metric, unreadable file.
     """
-    from pinsusp.analysis.kc_metrics import _BY_NAME
+    from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
 
     metric, sep, rhs = text.partition("=")
     metric, rhs = metric.strip(), rhs.strip()
     if not sep or not rhs:
         raise InputError(f"bad target {text!r}: write METRIC=VALUE, METRIC=CONST@LO:HI or "
                          "METRIC=FILE.csv")  # fmt: skip
-    if metric not in _BY_NAME or metric in ("s", "y", "travel"):
-        valid = [m for m in _BY_NAME if m not in ("s", "y", "travel")]
+    if metric not in METRIC_BY_NAME or metric in ("s", "y", "travel"):
+        valid = [m for m in METRIC_BY_NAME if m not in ("s", "y", "travel")]
         raise InputError(f"unknown target metric {metric!r}; valid: {', '.join(valid)}")
     if re.fullmatch(_NUM, rhs):
         return Target(metric, text, value=float(rhs))
@@ -143,12 +143,12 @@ class OptimiseResult:
 
 
 def _residuals(res, targets) -> np.ndarray:
-    from pinsusp.analysis.kc_metrics import _BY_NAME
+    from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
 
     out = []
     travel_mm = res.travel.columns["travel"] * 1e3
     for t in targets:
-        k = _BY_NAME[t.metric].scale
+        k = METRIC_BY_NAME[t.metric].scale
         if t.value is not None:
             out.append(res.at_start[t.metric] * k - t.value)
         else:

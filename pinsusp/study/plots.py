@@ -20,13 +20,13 @@ __all__ = ["bands", "before_after", "display", "gsa_bars", "heatmap", "histogram
 
 def display(column: str) -> tuple[float, str]:
     """(scale, unit) turning a study column's SI value into display units."""
-    from pinsusp.analysis.kc_metrics import _BY_NAME
+    from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
 
     parts = column.split(".")
     metric = parts[1] if parts[0] in ("start", "travel", "rack", "curve") else parts[0]
     if parts[0] == "curve":
         metric = parts[2]
-    m = _BY_NAME.get(metric)
+    m = METRIC_BY_NAME.get(metric)
     if m is None:
         return 1.0, ""
     if parts[-1] == "slope":
@@ -194,19 +194,19 @@ def curve_sensitivity(res, path: Path, title: str, *, top: int = 4) -> Path:
 
     Display units per mm of the coordinate against wheel travel from the start pose (mm).
     """
-    from pinsusp.analysis.kc_metrics import _BY_NAME
+    from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
 
     names = list(res.curves)
     fig, axes = plt.subplots(1, len(names), figsize=(3.9 * len(names), 3.3), squeeze=False)
     x = res.travel * 1e3
     for ax, m in zip(axes[0], names, strict=True):
-        d = res.curves[m] * _BY_NAME[m].scale * 1e-3  # per mm
+        d = res.curves[m] * METRIC_BY_NAME[m].scale * 1e-3  # per mm
         order = np.argsort(-np.nanmax(np.abs(d), axis=1))[:top]
         for j in order:
             ax.plot(x, d[j], lw=1.3, label=res.coordinates[j])
         ax.axhline(0.0, color="0.6", lw=0.8)
         ax.set_xlabel("wheel travel from the start pose (mm)")
-        ax.set_ylabel(f"d {m} / d coordinate ({_BY_NAME[m].display_unit}/mm)")
+        ax.set_ylabel(f"d {m} / d coordinate ({METRIC_BY_NAME[m].display_unit}/mm)")
         ax.set_title(m.replace("_", " "), fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)

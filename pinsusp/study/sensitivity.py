@@ -64,17 +64,17 @@ class SensitivityResult:
 
     def display(self) -> tuple[np.ndarray, list[str]]:
         """Derivatives in display units per mm (lengths) and the row units."""
-        from pinsusp.analysis.kc_metrics import _BY_NAME
+        from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
 
-        scale = np.array([_BY_NAME[m].scale for m in self.metrics])[:, None]
+        scale = np.array([METRIC_BY_NAME[m].scale for m in self.metrics])[:, None]
         per = np.array([1e-3 if c.endswith((".x", ".y", ".z")) else 1.0 for c in self.coordinates])
         return self.derivatives * scale * per[None, :], [
-            _BY_NAME[m].display_unit for m in self.metrics
+            METRIC_BY_NAME[m].display_unit for m in self.metrics
         ]
 
     def as_dict(self) -> dict:
         """JSON-ready dict (SI per SI, plus display units per mm)."""
-        from pinsusp.analysis.kc_metrics import _BY_NAME
+        from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
 
         disp, units = self.display()
         return {
@@ -84,7 +84,7 @@ class SensitivityResult:
             "coordinates": self.coordinates,
             "steps": self.steps,
             "metrics": self.metrics,
-            "units": {m: f"{_BY_NAME[m].unit}/m" for m in self.metrics},
+            "units": {m: f"{METRIC_BY_NAME[m].unit}/m" for m in self.metrics},
             "derivatives": {
                 m: dict(zip(self.coordinates, self.derivatives[i].tolist(), strict=True))
                 for i, m in enumerate(self.metrics)
@@ -148,7 +148,7 @@ def local_sensitivity(
     Raises:
         InputError: bad names, step or ``at``; a perturbed corner that fails.
     """
-    from pinsusp.analysis.kc_metrics import _BY_NAME
+    from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
 
     if at not in ("equilibrium", "design"):
         raise InputError(f"--at must be equilibrium or design, got {at!r}")
@@ -162,7 +162,7 @@ def local_sensitivity(
     valid = start_metrics()
     metrics = list(metrics or valid)
     for m in list(metrics) + list(curve_metrics):
-        if m not in _BY_NAME or (m in metrics and m not in valid):
+        if m not in METRIC_BY_NAME or (m in metrics and m not in valid):
             raise InputError(f"unknown metric {m!r}; valid: {', '.join(valid)}")
     base = settings or KCSettings()
     settings = KCSettings(travel=base.travel, rack=base.rack, steps=base.steps, start=at)

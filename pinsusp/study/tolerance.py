@@ -223,15 +223,15 @@ def run_study(
     """
     import json
 
-    from pinsusp.analysis.kc_metrics import _check_range
+    from pinsusp.analysis.kc_metrics import check_range
     from pinsusp.io import atomic_write, check_writable, json_value
     from pinsusp.study import plots as pl
     from pinsusp.study.gsa import analyse
     from pinsusp.study.runner import run_samples
 
     s = spec.settings
-    _check_range("travel", s.travel)
-    _check_range("rack", s.rack)
+    check_range("travel", s.travel)
+    check_range("rack", s.rack)
     if s.start not in ("equilibrium", "design") or s.steps < 3:
         raise InputError("sweeps: start must be equilibrium or design and steps at least 3")
     ev, coords, tols, x = prepare(spec)

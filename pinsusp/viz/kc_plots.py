@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pinsusp.analysis.kc_metrics import _BY_NAME, _PLOTTED, KCResult
+from pinsusp.analysis.kc_metrics import METRIC_BY_NAME, PLOTTED_METRICS, KCResult
 from pinsusp.io import save_figure
 from pinsusp.viz.plots import plt
 
@@ -22,7 +22,7 @@ def write_plots(result: KCResult, folder) -> list:
     paths = []
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for sw in (result.travel, result.rack):
-        xm = _BY_NAME[sw.abscissa]
+        xm = METRIC_BY_NAME[sw.abscissa]
         xv = sw.columns[sw.abscissa] * xm.scale
         xlabel = (
             f"wheel travel from the {result.start} pose ({xm.display_unit}, bump +)"
@@ -34,8 +34,8 @@ def write_plots(result: KCResult, folder) -> list:
             if sw.name == "travel"
             else f"wheel travel y = {result.start_y * 1e3:.2f} mm"
         )
-        for name in _PLOTTED:
-            m = _BY_NAME[name]
+        for name in PLOTTED_METRICS:
+            m = METRIC_BY_NAME[name]
             ax.clear()
             ax.plot(xv, sw.columns[name] * m.scale, lw=1.4)
             ax.axvline(

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pinsusp.analysis.kc_metrics import _BY_NAME, KCResult
+from pinsusp.analysis.kc_metrics import METRIC_BY_NAME, KCResult
 from pinsusp.io import save_figure
 from pinsusp.viz.plots import plt
 
@@ -46,7 +46,7 @@ def draw_sheet(fig, kcr: KCResult, comp=None) -> None:
     tr = kcr.travel.columns
     x = tr["travel"] * 1e3
     xl = "wheel travel (mm, bump +)"
-    bs = _BY_NAME["bump_steer"]
+    bs = METRIC_BY_NAME["bump_steer"]
     _curve(
         axes[0, 0],
         x,
@@ -95,7 +95,7 @@ def draw_sheet(fig, kcr: KCResult, comp=None) -> None:
     rk = kcr.rack.columns
     xs = rk["s"] * 1e3
     xr = "rack travel s (mm)"
-    sr = _BY_NAME["steering_ratio"]
+    sr = METRIC_BY_NAME["steering_ratio"]
     _curve(
         axes[2, 0],
         xs,

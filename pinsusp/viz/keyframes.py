@@ -37,8 +37,10 @@ __all__ = [
     "FPS",
     "MAX_KEYS",
     "Keyframes",
+    "key_rows",
     "keyframes_from_result",
     "read_csv_keyframes",
+    "validate_speed",
 ]
 
 #: Animation keys per second of playback (three.js interpolates in between).
@@ -67,7 +69,8 @@ class Keyframes:
         return len(self.t)
 
 
-def _validate_speed(speed: float) -> float:
+def validate_speed(speed: float) -> float:
+    """The playback speed as a float; InputError unless a positive finite number."""
     if isinstance(speed, bool) or not isinstance(speed, (int, float)):
         raise InputError(f"speed must be a positive finite factor of real time, got {speed!r}")
     if not (math.isfinite(speed) and speed > 0):
@@ -75,7 +78,7 @@ def _validate_speed(speed: float) -> float:
     return float(speed)
 
 
-def _key_rows(t: np.ndarray, speed: float) -> np.ndarray:
+def key_rows(t: np.ndarray, speed: float) -> np.ndarray:
     """Rows of the recorded times nearest to a grid of FPS keys per playback second."""
     n = len(t)
     if n <= 2:
@@ -105,7 +108,7 @@ def keyframes_from_result(
         InputError: a bad speed, or a run of another formulation.
         SimulationError: the run recorded no state.
     """
-    speed = _validate_speed(speed)
+    speed = validate_speed(speed)
     tr = result.trajectory
     nq, nv = susp.model.nq, susp.model.nv
     if result.space != "configuration" or result.formulation != "pinocchio":
@@ -118,7 +121,7 @@ def keyframes_from_result(
     if tr.states.shape[1] != nq + nv + 1:  # pragma: no cover - defensive
         raise InputError(f"states have {tr.states.shape[1]} columns, expected {nq + nv + 1}")
     t = np.asarray(tr.t, dtype=float)
-    rows = _key_rows(t, speed)
+    rows = key_rows(t, speed)
     return Keyframes(t[rows], np.array(tr.states[rows, :nq], dtype=float), "simulation")
 
 
@@ -186,7 +189,7 @@ def read_csv_keyframes(
         ModelFileError: an unreadable file, not a pinsusp trajectory, a
             trajectory of the other model, or a malformed row.
     """
-    speed = _validate_speed(speed)
+    speed = validate_speed(speed)
     p = str(path)
     rows = _read_csv_rows(path)
     if not rows:
@@ -260,7 +263,7 @@ def read_csv_keyframes(
         return q_prev
 
     q_prev = None
-    idx = _key_rows(t, speed)
+    idx = key_rows(t, speed)
     qs = np.empty((len(idx), susp.model.nq))
     for j, k in enumerate(idx):
         s, y = float(vals[k, 1]), float(vals[k, 2])

@@ -21,7 +21,8 @@ import pinocchio as pin
 from pinsusp.io import atomic_write, check_writable
 from pinsusp.viz import viewer as vw
 from pinsusp.viz._meshcat import Animation, mg, tf
-from pinsusp.viz.keyframes import _key_rows
+from pinsusp.viz.keyframes import key_rows, validate_speed
+from pinsusp.viz.scene import SCENE_ROOT, SPECULAR
 
 __all__ = ["export_ride_html"]
 
@@ -44,13 +45,13 @@ def export_ride_html(res, path: str | os.PathLike, *, speed: float = 1.0) -> dic
         InputError: a bad speed or an unwritable path.
     """
     check_writable(path)
-    speed = vw._validate_speed(speed)
+    speed = validate_speed(speed)
     rig = res.linear.rig
     susp = rig.susp
     nq = susp.model.nq
     # the trajectory's rows (a thinned subset of res.t on long runs) carry the states
     t_all = np.asarray(res.trajectory.t, dtype=float)
-    rows = _key_rows(t_all, speed)
+    rows = key_rows(t_all, speed)
     t = t_all[rows]
     q = np.asarray(res.trajectory.states[rows, :nq], dtype=float)
     zr = np.interp(t, np.asarray(res.t, dtype=float), np.asarray(res.series["road"]))
@@ -70,7 +71,7 @@ def export_ride_html(res, path: str | os.PathLike, *, speed: float = 1.0) -> dic
     )
     x, y, z = (float(c) for c in cam["position"] * 1.3)
     vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
-    root = vis[vw._ROOT]
+    root = vis[SCENE_ROOT]
     root.set_transform(tf.translation_matrix(-cam["centre"]))
 
     def post_pose(k: int) -> np.ndarray:
@@ -80,12 +81,12 @@ def export_ride_html(res, path: str | os.PathLike, *, speed: float = 1.0) -> dic
 
     for j, part in enumerate(parts):
         material = mg.MeshPhongMaterial(
-            color=vw._hex(part.rgba), opacity=float(part.rgba[3]), specular=vw._SPECULAR,
+            color=vw.rgba_hex(part.rgba), opacity=float(part.rgba[3]), specular=SPECULAR,
             shininess=30,
         )  # fmt: skip
-        root[part.name].set_object(vw._meshcat_geometry(part), material)
+        root[part.name].set_object(vw.meshcat_geometry(part), material)
         pose = post_pose(0) @ poses[0, j] if part.name == "ground" else poses[0, j]
-        root[part.name].set_transform(vw._meshcat_pose(part, pose))
+        root[part.name].set_transform(vw.meshcat_pose(part, pose))
     road = res.road
     line = road is not None and road.speed is not None
     if line:
@@ -104,7 +105,7 @@ def export_ride_html(res, path: str | os.PathLike, *, speed: float = 1.0) -> dic
                     if not part.moving and part.name != "ground":
                         continue
                     pose = post_pose(k) @ poses[k, j] if part.name == "ground" else poses[k, j]
-                    m = vw._meshcat_pose(part, pose)
+                    m = vw.meshcat_pose(part, pose)
                     if part.shape == "helix":
                         scale = float(np.linalg.norm(m[:3, 2]))
                         m = m.copy()

@@ -24,6 +24,8 @@ from pinsusp.model.urdf import COLOURS
 __all__ = [
     "GROUND_COLOUR",
     "GROUND_SIZE",
+    "SCENE_ROOT",
+    "SPECULAR",
     "SPRING_COLOUR",
     "Part",
     "camera_view",
@@ -38,10 +40,11 @@ GROUND_COLOUR = (0.85, 0.83, 0.76, 1.0)
 #: Ground plane size in x and y (m), centred under the design contact point.
 GROUND_SIZE = (1.0, 0.8)
 
-_ROOT = "pinsusp"
+#: The MeshCat path under which the scene is drawn.
+SCENE_ROOT = "pinsusp"
 #: Phong (per-pixel) shading with a faint highlight; three.js's Lambert shades per
 #: vertex, which leaves wedges of light on the tyre's flat faces.
-_SPECULAR = 0x000000
+SPECULAR = 0x000000
 _GROUND_THICKNESS = 0.004  # m
 
 

@@ -64,15 +64,15 @@ from pinsusp.viz.keyframes import (
     FPS,
     MAX_KEYS,
     Keyframes,
-    _validate_speed,
     keyframes_from_result,
     read_csv_keyframes,
+    validate_speed,
 )
 from pinsusp.viz.scene import (
-    _ROOT,
-    _SPECULAR,
     GROUND_COLOUR,
     GROUND_SIZE,
+    SCENE_ROOT,
+    SPECULAR,
     SPRING_COLOUR,
     Part,
     camera_view,
@@ -101,10 +101,13 @@ __all__ = [
     "find_free_port",
     "has_display",
     "keyframes_from_result",
+    "meshcat_geometry",
+    "meshcat_pose",
     "part_poses",
     "port_is_free",
     "read_csv_keyframes",
     "recording_visualizer",
+    "rgba_hex",
     "scene_parts",
     "static_html",
     "stdout_to_stderr",
@@ -121,7 +124,8 @@ def recording_visualizer():
     return meshcat.Visualizer(window=window), window
 
 
-def _hex(rgba) -> int:
+def rgba_hex(rgba) -> int:
+    """The 0xRRGGBB colour of an RGBA tuple (components in [0, 1]; alpha dropped)."""
     r, g, b = (round(255 * float(c)) for c in rgba[:3])
     return (r << 16) | (g << 8) | b
 
@@ -150,7 +154,8 @@ def _helix_mesh(part: Part) -> tuple[np.ndarray, np.ndarray]:
     return verts, faces
 
 
-def _meshcat_geometry(part: Part):
+def meshcat_geometry(part: Part):
+    """The MeshCat geometry drawing a scene part (cylinder, sphere, helix mesh or box)."""
     if part.shape == "cylinder":
         return mg.Cylinder(part.length, part.radius)
     if part.shape == "sphere":
@@ -164,7 +169,8 @@ def _meshcat_geometry(part: Part):
 _Y_TO_Z = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
 
 
-def _meshcat_pose(part: Part, pose: np.ndarray) -> np.ndarray:
+def meshcat_pose(part: Part, pose: np.ndarray) -> np.ndarray:
+    """The MeshCat transform of a part at a Pinocchio pose (4 x 4; cylinders turned y -> z)."""
     return pose @ _Y_TO_Z if part.shape == "cylinder" else pose
 
 
@@ -192,7 +198,7 @@ def draw(
         ``{"parts": part names, "frames": number of keys, "playback_s":
         length of the animation (s)}``.
     """
-    speed = _validate_speed(speed)
+    speed = validate_speed(speed)
     parts = scene_parts(susp)
     if keys is None:
         keys = Keyframes(np.zeros(1), pin.neutral(susp.model)[None, :], "design pose")
@@ -208,14 +214,14 @@ def draw(
     )
     x, y, z = (float(c) for c in cam["position"])  # "rotated" is the y-up frame: (x, z, -y)
     vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
-    root = vis[_ROOT]
+    root = vis[SCENE_ROOT]
     root.set_transform(tf.translation_matrix(-cam["centre"]))
     for j, part in enumerate(parts):
         material = mg.MeshPhongMaterial(
-            color=_hex(part.rgba), opacity=float(part.rgba[3]), specular=_SPECULAR, shininess=30
+            color=rgba_hex(part.rgba), opacity=float(part.rgba[3]), specular=SPECULAR, shininess=30
         )
-        root[part.name].set_object(_meshcat_geometry(part), material)
-        root[part.name].set_transform(_meshcat_pose(part, poses[0, j]))
+        root[part.name].set_object(meshcat_geometry(part), material)
+        root[part.name].set_transform(meshcat_pose(part, poses[0, j]))
     if len(keys) > 1:
         anim = Animation(default_framerate=FPS)
         t0 = float(keys.t[0])
@@ -224,7 +230,7 @@ def draw(
                 for j, part in enumerate(parts):
                     if not part.moving:
                         continue
-                    m = _meshcat_pose(part, poses[k, j])
+                    m = meshcat_pose(part, poses[k, j])
                     if part.shape == "helix":  # position + quaternion + a z scale
                         scale = float(np.linalg.norm(m[:3, 2]))
                         m = m.copy()
