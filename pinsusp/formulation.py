@@ -24,10 +24,12 @@ class FormulationBase:
 
     Attributes:
         native_rk4: None (the Python RK4 loop), or a callable
-            ``(x0, n_steps, dt, every) -> (recorded states, their step numbers,
-            steps done, error or None)`` running n_steps of the fixed-step RK4
-            loop (with ``end_step``) in compiled code; the driver calls it once
-            per chunk, step numbers local to the chunk.
+            ``(x0, n_steps, dt, every, first_step) -> (recorded states, their step
+            numbers, steps done, error or None)`` running n_steps of the fixed-step
+            RK4 loop (with ``end_step``) in compiled code from step ``first_step``
+            (the chunk's start: its stage times are (first_step + k) dt, and an
+            error's time is the run's); the driver calls it once per chunk, step
+            numbers local to the chunk.
         fixed_step: None (the classical RK4 step), or the formulation's own
             fixed step ``(f, t0, x, h) -> x(t0 + h)`` of the Python RK4 loop (before
             ``end_step``), e.g. the ride's step split at a tyre landing.
@@ -40,11 +42,14 @@ class FormulationBase:
     fixed_step: Callable[..., Any] | None = None
     coordinate_history: Callable[..., list[dict]] | None = None
 
-    def batch_records(self, states) -> tuple[Any, Callable[[int], Any]] | None:
+    def batch_records(self, states, times=None) -> tuple[Any, Callable[[int], Any]] | None:
         """Checks and outputs of a block of recorded states in one pass, or None.
 
         Args:
             states: the recorded states, one row per state.
+            times: their times (s), from the step numbers
+                (:func:`pinsusp.dynamics.recorder.step_times`): a formulation whose
+                forces depend on time reads them here, never from an integrated clock.
 
         Returns:
             None (the driver then calls ``checks``/``outputs`` per state), or

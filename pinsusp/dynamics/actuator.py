@@ -310,14 +310,15 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         self.theta0 = np.array([s0, y0], dtype=float)
         self._kernel = native.kernel(susp, damper=self.damper)
 
-    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int,
+                     first_step: int = 0):  # fmt: skip
         """The C++ RK4 loop's raw result (:class:`pinsusp.native.NativeLoop`)."""
         return self._kernel.run_actuator(
             x0, n_steps, dt, every, self.tol, self.min_singular_value,
-            self.coords.native_switch_ratio,
+            self.coords.native_switch_ratio, first_step=first_step,
         )  # fmt: skip
 
-    def batch_records(self, states: np.ndarray):
+    def batch_records(self, states: np.ndarray, times: np.ndarray | None = None):
         """Checks and outputs of recorded states in one kernel call, or None without it.
 
         A state recorded at a step's end carries its own configuration as anchor

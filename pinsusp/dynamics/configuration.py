@@ -329,13 +329,15 @@ class PinocchioConfiguration(native.NativeLoop, FormulationBase):
         #: dx/dt, chosen once: the kernel's (one C++ call) or the chart's Python closure.
         self._rhs = self.state.make_rhs(acceleration) if self._kernel is None else self._kernel.rhs
 
-    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int,
+                     first_step: int = 0):  # fmt: skip
         """The C++ RK4 loop's raw result (:class:`pinsusp.native.NativeLoop`)."""
         return self._kernel.run_configuration(
-            x0, n_steps, dt, every, self.stabilisation, self.position_tol, self.velocity_tol
-        )
+            x0, n_steps, dt, every, self.stabilisation, self.position_tol, self.velocity_tol,
+            first_step=first_step,
+        )  # fmt: skip
 
-    def batch_records(self, states: np.ndarray):
+    def batch_records(self, states: np.ndarray, times: np.ndarray | None = None):
         """Checks and outputs of recorded states in one kernel call, or None without it.
 
         Returns:

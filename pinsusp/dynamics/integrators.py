@@ -29,7 +29,6 @@ decimals of dt (:func:`~pinsusp.dynamics.recorder.step_times`).
 from __future__ import annotations
 
 import math
-import re
 import signal
 import sys
 import threading
@@ -125,8 +124,10 @@ class Formulation(Protocol):
     fixed_step: Callable[..., Any] | None
     coordinate_history: Callable[..., list[dict]] | None
 
-    def batch_records(self, states: np.ndarray) -> tuple[Any, Callable[[int], Any]] | None:
-        """(checks of every state, outputs(n)) of recorded states in one pass, or None."""
+    def batch_records(
+        self, states: np.ndarray, times: np.ndarray | None = None
+    ) -> tuple[Any, Callable[[int], Any]] | None:
+        """(checks of every state, outputs(n)) of recorded states at ``times``, or None."""
 
 
 @dataclass
@@ -344,24 +345,16 @@ class _Chunks:
         self.size = max(self.every, want - want % self.every)
 
 
-_AT_T = re.compile(r"t = \S+ s")
-
-
-def _shifted(err: SimulationError, k0: int, dt: float) -> SimulationError:
-    """A native chunk's error with the chunk's local time made global."""
-    if k0 == 0 or err.t is None:
-        return err
-    t = float(step_times([round(err.t / dt) + k0], dt)[0])
-    return type(err)(_AT_T.sub(f"t = {t:.6g} s", str(err), count=1), t=t)
-
-
 def _rk4_chunks(form, x0, n_steps, dt, every, progress, stop, chunks):
     """Fixed-step RK4 in chunks; yields (times, states) of each chunk's recorded steps.
 
     The native loop (``form.native_rk4``) is called once per chunk with the
-    last state; a chunk is a multiple of ``every`` steps, so the recorded steps
-    are those of one call over the whole run, and the states are bit-identical
-    (the kernel's time enters only its messages).
+    last state and the chunk's first step number k0; a chunk is a multiple of
+    ``every`` steps, so the recorded steps are those of one call over the whole
+    run, and the states are bit-identical.  Both loops take step k from
+    (k - 1) dt to k dt, these times formed from the step number (so a
+    time-dependent force, the ride's road, reads the same times in both loops
+    and in every chunking), and a native error's time is the run's.
     """
     native_run = form.native_rk4
     f, end = form.rhs, form.end_step
@@ -374,17 +367,15 @@ def _rk4_chunks(form, x0, n_steps, dt, every, progress, stop, chunks):
         w0 = time.perf_counter()
         err = None
         if native_run is not None:
-            recorded, ks, done, err = native_run(x, n, dt, every)
+            recorded, ks, done, err = native_run(x, n, dt, every, k0)
             ks = [k0 + k for k in ks]
             recorded = list(recorded)
-            if err is not None:
-                err = _shifted(err, k0, dt)
         else:
             recorded, ks, done = [], [], 0
             try:
                 for k in range(1, n + 1):
-                    t = (k0 + k) * dt
-                    x = end(t, step(f, t - dt, x, dt))
+                    t = (k0 + k) * dt  # the C++ loop's (first_step + k) * dt, bit for bit
+                    x = end(t, step(f, (k0 + k - 1) * dt, x, dt))
                     done = k
                     if k % every == 0 or k == n:
                         recorded.append(x)

@@ -152,7 +152,7 @@ class Recorder:
     # -- evaluation ---------------------------------------------------------------
     def _evaluate(self, times, states: list[np.ndarray]):
         """(checks, outputs(n), loads(n)) of a block of states."""
-        batch = None if self._batch is None else self._batch(np.array(states))
+        batch = None if self._batch is None else self._batch(np.array(states), np.asarray(times))
         if batch is not None:
             checks, outputs = batch
             return checks, outputs, None

@@ -388,7 +388,7 @@ class NativeLoop:
     """Mixin of the Pinocchio formulations: ``native_rk4`` through their kernel.
 
     A class sets ``self._kernel`` (:func:`kernel`, or None) and implements
-    ``_native_call(x0, n_steps, dt, every)`` returning the kernel's tuple
+    ``_native_call(x0, n_steps, dt, every, first_step)`` returning the kernel's tuple
     (states, step numbers, steps done, status, t, (reason, values)); ``self.susp``
     names the joints in messages.
     """
@@ -400,6 +400,8 @@ class NativeLoop:
         """The C++ RK4 loop, or None for the Python loop (:mod:`pinsusp.dynamics.integrators`)."""
         return None if self._kernel is None else self._native_loop
 
-    def _native_loop(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
-        states, ks, done, code, t, details = self._native_call(x0, n_steps, dt, every)
+    def _native_loop(self, x0: np.ndarray, n_steps: int, dt: float, every: int,
+                     first_step: int = 0):  # fmt: skip
+        states, ks, done, code, t, details = self._native_call(x0, n_steps, dt, every,
+                                                               first_step)  # fmt: skip
         return list(states), ks, done, status_error(code, t, details, self.susp.model.names)

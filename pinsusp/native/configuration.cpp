@@ -138,6 +138,10 @@ namespace pinsusp_native
         if (landing_step(*tyre, xl, t0, t, dt, f, k1, k2, k3, k4, xs))
           x = xl;
       }
+      // the clock is the step's time (first_step + k) dt, not the RK4 sum of its stages
+      // (whose last bit follows a landing split): RideFormulation.end_step does the same
+      if (m_.road_state)
+        x[nx - 1] = t;
       if (projection)
       {
         VectorXd q = x.head(n), v = x.segment(n, n);

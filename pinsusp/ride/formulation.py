@@ -3,8 +3,9 @@
 :class:`RideFormulation` implements the Formulation protocol of
 :func:`pinsusp.dynamics.integrators.run` on the rig model: state
 x = [q, v, W_damp, W_road, t] (the dampers' dissipated work and the road's work
-int F_tyre z_r' dt, J, and the clock, so that the recorded states carry their
-time), accelerations from ``pin.constraintDynamics`` with the rig's forces at
+int F_tyre z_r' dt, J, and the clock, set to the step's time k dt after each step:
+row and road times come from the step number, never from an integrated clock),
+accelerations from ``pin.constraintDynamics`` with the rig's forces at
 the road height of each Runge-Kutta stage, projection onto the loop closures
 after each step (:func:`pinsusp.dynamics.configuration.project`).
 For a fixed-step run the road is tabulated at h/2, so that every RK4 stage time
@@ -146,17 +147,19 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         z, zd = self.road(k / tab[0])
         tab[2], tab[3], tab[4] = start, z, zd
 
-    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int):
+    def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int,
+                     first_step: int = 0):  # fmt: skip
         """The C++ RK4 loop's raw result (:class:`pinsusp.native.NativeLoop`).
 
-        The chunk starts at the step of the state's clock x0[-1] (the road is read at
-        the global stage times); dt must be the step the road was tabulated for.
+        The chunk starts at step ``first_step`` (the driver's step count, never the
+        state's clock): the road is read at the run's stage times (first_step + k) dt;
+        dt must be the step the road was tabulated for.
         """
         if dt != self._dt:
             raise InputError(f"the ride's road is tabulated for dt={self._dt!r} s, not {dt!r} s")
         return self._kernel.run_configuration(
             x0, n_steps, dt, every, "projection", self.position_tol, self.velocity_tol,
-            first_step=round(float(x0[-1]) / dt),
+            first_step=first_step,
         )  # fmt: skip
 
     def _sample(self, kr: int) -> tuple[float, float]:
@@ -320,7 +323,12 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         return np.concatenate((self.q0, self.v0, (0.0, 0.0, 0.0)))
 
     def end_step(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Project (q, v) onto the loop closures and their tangent space."""
+        """Project (q, v) onto the loop closures and their tangent space; set the clock to t.
+
+        The clock x[-1] is set to the step's time t = k dt (the driver's, from the step
+        number; the C++ loop does the same), not left as the RK4 sum of dt/6-weighted
+        stages, whose last bit depends on where a landing split the step.
+        """
         nq, nv = self.nq, self.nv
         if not math.isfinite(x.sum()):
             raise DivergenceError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
@@ -332,10 +340,8 @@ class RideFormulation(native.NativeLoop, FormulationBase):
             position_tol=self.position_tol,
             velocity_tol=self.velocity_tol,
         )
-        if q is x[:nq] and v is x[nq : nq + nv]:
-            return x
         out = x.copy()
-        out[:nq], out[nq : nq + nv] = q, v
+        out[:nq], out[nq : nq + nv], out[-1] = q, v, t
         return out
 
     def energy(self, t: float, x: np.ndarray) -> tuple[float, float]:
@@ -370,12 +376,13 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         s = u[names.index("rack")] if "rack" in names else self.rig.params.rack_position
         return float(s), float(u[names.index("travel")]), q.copy()
 
-    def batch_records(self, states: np.ndarray):
+    def batch_records(self, states: np.ndarray, times: np.ndarray):
         """Checks, outputs and the ride's time histories of recorded states in one pass.
 
         The histories are appended to :attr:`records` (arrays per state: t, road,
         road_rate, body_acceleration, u, tyre_force): the driver calls this once per
-        chunk of recorded states, in order.
+        chunk of recorded states, in order.  The rows' times (and the road's) are the
+        driver's ``times`` (from the step numbers), not the states' clock.
 
         Returns:
             (checks, outputs) as :func:`pinsusp.dynamics.integrators.run` expects.
@@ -393,7 +400,7 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         rec["u"] = np.empty((n, nu))
         zb_ref = rig.fm.p8y_reference
         for k, x in enumerate(states):
-            q, v, t = x[:nq], x[nq:n2], float(x[-1])
+            q, v, t = x[:nq], x[nq:n2], float(times[k])
             zr, zrd = self.road_at(t)
             tau, _, f = self.forces(q, v, zr, zrd)
             z8 = pd.oMf[fid].translation[2]
