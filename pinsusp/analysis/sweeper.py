@@ -16,7 +16,7 @@ fold check and records; where it fails at a point the kernel returns, this
 module runs the robust solve there exactly as the Python loop does and calls
 the kernel again from the solved point, so both paths give the same points
 (tests/test_native_sweep.py).  The kernel's model is built from the Python
-``pin.Model`` once per :class:`Sweeper` (about 0.15 ms), at its first run, so
+``pin.Model`` once per :class:`Sweeper` (its cost: docs/development.md), at its first run, so
 it matches a variant updated in place; the model is immutable and each run has
 its own workspace.  Otherwise (no extension, ``PINSUSP_NATIVE=0``, a model the
 kernel does not rebuild) the Python loop runs.

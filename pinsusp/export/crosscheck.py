@@ -46,8 +46,8 @@ __all__ = [
 #: MuJoCo's own default equality softness (solref, solimp).
 MUJOCO_DEFAULT_SOLREF = (0.02, 1.0)
 MUJOCO_DEFAULT_SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
-#: pinsusp's RK4 step for the reference free fall (s): halving it changes s and y by
-#: less than 1e-7 m over 0.5 s (measured: 3e-8 m MPS, 1.1e-7 m DWB between 5e-4 and 2.5e-4).
+#: pinsusp's RK4 step for the reference free fall (s): small enough that halving it changes
+#: s and y far less than the MuJoCo differences the crosscheck reports (docs/mjcf.md).
 REFERENCE_DT = 2.5e-4
 
 

@@ -135,7 +135,7 @@ class SuspensionData:
         pin: ``pin.Data`` of the model.
         constraint_datas: one ``RigidConstraintData`` per constraint model.
         constraint_data_list: the same objects in a Python list (iterating a
-            Pinocchio ``StdVec`` from Python costs about 13 us, a list 1 us).
+            Pinocchio ``StdVec`` from Python is far slower than a list: docs/development.md).
     """
 
     pin: pin.Data

@@ -2,9 +2,9 @@
 
 The fixed-step RK4 runs of :class:`~pinsusp.dynamics.configuration.PinocchioConfiguration`
 and :class:`~pinsusp.dynamics.actuator.PinocchioActuator` spend most of their time in
-Python between Pinocchio calls (1-2 us per call against 6-10 us for a whole
-``constraintDynamics``).  ``pinsusp.native._native`` runs the same loops in C++: the
-same right-hand sides, the same projection, the same actuator-space
+Python between Pinocchio calls (docs/validation.md, "Coordinate partitioning", times a
+Python right-hand side against a bare ``constraintDynamics``).  ``pinsusp.native._native``
+runs the same loops in C++: the same right-hand sides, the same projection, the same actuator-space
 kinematics and reduction, and the same state layout, so the Python checks and
 outputs read its states unchanged.  It is compiled once at install time (``setup.py``,
 ``docs/benchmark-install.md``) and linked by soname to ``libpinocchio_default.so``, the
@@ -147,7 +147,7 @@ def sweep_kernel(susp):
 
     The sweep reads the linkage, the chart (rack index, p8 reference), gravity and the slide
     spring (rate and rest length) only, so bushings in the file do not matter here.
-    Built from the arrays of the Python ``pin.Model`` (about 0.15 ms for the MPS), so it
+    Built from the arrays of the Python ``pin.Model`` (its cost: docs/development.md), so it
     matches a variant updated in place (:mod:`pinsusp.model.variant`) when built after it.
     """
     if not enabled():

@@ -22,8 +22,8 @@
 // spaces need nv = nc + 2.  The forces are a list of elements described by data
 // (ElementSpec: joint spring-damper, spring-damper between two frames with preload,
 // vertical tyre against a tabulated road r(t), bilateral or unilateral, bushing, travel stops
-// on a joint length); the legacy description gives the
-// slide spring-damper and the flat-road tyre, with the arithmetic of before.
+// on a joint length); the legacy description (ForceSpec) gives the
+// slide spring-damper and the flat-road tyre (default_elements).
 //
 // Split: Model is immutable once built (shared by every run); Solver owns the mutable
 // workspace (pin::Data, constraint datas, scratch), one per run, so two runs on two

@@ -240,7 +240,8 @@ namespace pinsusp_native
       const double z = pin::updateFramePlacement(model_, data_, el.a).translation()[2];
       double r, rdot;
       road(s, t, r, rdot);
-      const VectorXd jz = jac6_.row(2).transpose(); // contiguous: the same dot as before
+      // a contiguous copy of the strided row: jz.dot(v) then sums in Eigen's vectorised order
+      const VectorXd jz = jac6_.row(2).transpose();
       if (s.unilateral) // the arithmetic of pinsusp.ride.forces, operation by operation
       {
         const double d = z - r - s.rest;

@@ -102,7 +102,7 @@ def evaluate_rows(evaluator, first: int, x: np.ndarray) -> dict:
             else:
                 out[name].append(values[name])
     # numbers as arrays (a curve column: rows x n), built where the rows were computed: the
-    # driver then only wraps them (a chunk's table costs it ~1 ms instead of ~10 ms)
+    # driver then only wraps them instead of converting lists of Python numbers
     out["sample"] = np.asarray(out["sample"], dtype=np.int64)
     for name in evaluator.input_names:
         out[f"in.{name}"] = np.asarray(out[f"in.{name}"], dtype=float)
@@ -220,7 +220,7 @@ def _client(scheduler: str | None, workers: int | None):
     if scheduler is None:
         n = workers or os.cpu_count() or 1
         # no dashboard, so no use for the workers' statistical profiler, which samples the
-        # task thread's stack every 10 ms (about 5 % of a sample's time, measured)
+        # task thread's stack every 10 ms (dask's default interval), a cost for nothing
         with dask.config.set({"distributed.worker.profile.enabled": False}):
             cluster = LocalCluster(
                 n_workers=n,
