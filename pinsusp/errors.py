@@ -12,6 +12,10 @@ message.
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
 __all__ = [
     "DivergenceError",
     "InputError",
@@ -23,6 +27,7 @@ __all__ = [
     "SingularityError",
     "UnknownModelError",
     "UnreachableError",
+    "interruption_at",
 ]
 
 
@@ -63,11 +68,28 @@ class SimulationError(PinsuspError, RuntimeError):
 
     Attributes:
         t: simulation time (s) at which the run stopped, if known.
+        reword: the message for another time ``t`` (s), for an error whose time
+            is local to a chunk of a run (:meth:`at_time`); None: the message holds.
     """
 
-    def __init__(self, message: str, *, t: float | None = None) -> None:
+    def __init__(
+        self,
+        message: str,
+        *,
+        t: float | None = None,
+        reword: Callable[[float], str] | None = None,
+    ) -> None:
         super().__init__(message)
         self.t = t
+        self.reword = reword
+
+    def at_time(self, t: float) -> SimulationError:
+        """The same error at time ``t`` (s), its message reworded where it names a time."""
+        new = copy.copy(self)
+        if self.reword is not None:
+            new.args = (self.reword(t),)
+        new.t = t
+        return new
 
 
 class DivergenceError(SimulationError):
@@ -106,3 +128,20 @@ class InterruptedRunError(SimulationError):
         """The interruption at time ``t`` (s): ``interrupted at t = <t> s (Ctrl-C); <kept>``."""
         return cls(f"interrupted at t = {t:.6g} s (Ctrl-C); {kept}", t=t, rows=rows,
                    partial=partial)  # fmt: skip
+
+
+@contextmanager
+def interruption_at(t: float, *, kept: str = "nothing written") -> Iterator[None]:
+    """Turn a KeyboardInterrupt (Ctrl-C) inside the block into an :class:`InterruptedRunError`.
+
+    For the work around a run's stepping loop (which stops with its own
+    InterruptedRunError at the time reached): preparing a run is ``t = 0``.
+
+    Args:
+        t: the simulation time (s) the block stands at.
+        kept: what is kept, for the message.
+    """
+    try:
+        yield
+    except KeyboardInterrupt:
+        raise InterruptedRunError.at(t, kept=kept) from None

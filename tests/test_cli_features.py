@@ -377,16 +377,7 @@ def test_ride_plot_rows_keep_every_peak():
 
 
 def test_ride_help_limits_are_the_enforced_ones(capsys):
-    """The limits ``ride --help`` states are the ones the ride and the driver enforce."""
-    from pinsusp.cli import ride as cli_ride
-    from pinsusp.dynamics import integrators
-
-    assert cli_ride.MAX_ROWS == ride_sim.MAX_ROWS
-    assert cli_ride.MAX_DEFAULT_DT == ride_sim.MAX_DEFAULT_DT
-    assert cli_ride.STEP_POLE_PRODUCT == ride_sim.STEP_POLE_PRODUCT
-    assert cli_ride.UNILATERAL_STEP_POLE_PRODUCT == ride_sim.UNILATERAL_STEP_POLE_PRODUCT
-    assert cli_ride.MAX_STEPS == integrators.MAX_STEPS
-    assert cli_ride.MIN_DT_FRACTION == integrators.MIN_DT_FRACTION
+    """The limits ``ride --help`` states are the ones the ride enforces (pinsusp.limits')."""
     with pytest.raises(SystemExit):
         main(["ride", "--help"])
     text = " ".join(capsys.readouterr().out.split())
@@ -504,13 +495,10 @@ def test_sweep_point_bound_holds_on_every_command(tmp_path, capfd, argv):
     The bound lives in the library (pinsusp.analysis.kc.check_sweep_settings, also run by
     the study's settings), so optimise (which once died of a 36 GB allocation), study
     (whose samples all failed, exit 0) and sensitivity say it on one line, exit 2, and
-    write nothing; the CLI's copy of the bound equals the library's.
+    write nothing (the CLI and the library read the one bound, pinsusp.limits.KC_MAX_POINTS).
     """
-    from pinsusp.analysis import kc as kc_lib
-    from pinsusp.cli import kc as kc_cli
     from pinsusp.cli import main
 
-    assert kc_cli.MAX_POINTS == kc_lib.MAX_POINTS == 10_000
     out = tmp_path / "out"
     extra = ["--out", str(out)] if argv[0] == "study" else []
     extra += ["--output", str(tmp_path / "x.toml")] if argv[0] == "optimise" else []

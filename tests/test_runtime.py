@@ -16,12 +16,11 @@ import pytest
 
 import pinsusp
 from pinsusp.cli import main
-from pinsusp.cli import simulate as cli_simulate
 from pinsusp.dynamics import integrators
 from pinsusp.dynamics.actuator import PinocchioActuator
 from pinsusp.dynamics.configuration import PinocchioConfiguration
 from pinsusp.dynamics.partition import PinocchioPartitioned
-from pinsusp.dynamics.recorder import ENERGY_BALANCE_BOUND_PERCENT, step_times
+from pinsusp.dynamics.recorder import step_times
 from pinsusp.dynamics.simulate import simulate, write_csv
 from pinsusp.errors import (
     DivergenceError,
@@ -56,14 +55,7 @@ def test_step_limits_refused_before_any_work(capsys, argv, needle):
 
 
 def test_limits_are_stated_in_help(capsys):
-    """`simulate --help` states the step limits, and they are the driver's.
-
-    Property: the CLI's copies of the limits (it defers heavy imports) equal
-    pinsusp.dynamics.integrators.MAX_STEPS and MIN_DT_FRACTION.
-    """
-    assert cli_simulate.MAX_STEPS == integrators.MAX_STEPS == 10**9
-    assert cli_simulate.MIN_DT_FRACTION == integrators.MIN_DT_FRACTION == 1e-12
-    assert cli_simulate.ENERGY_BALANCE_BOUND_PERCENT == ENERGY_BALANCE_BOUND_PERCENT
+    """`simulate --help` states the step limits (pinsusp.limits', which the driver reads)."""
     with pytest.raises(SystemExit):
         main(["simulate", "--help"])
     out = " ".join(capsys.readouterr().out.split())

@@ -37,6 +37,7 @@ from pinsusp.analysis.kc_metrics import (
 from pinsusp.analysis.sweeper import RawSweep, Sweeper, rig_wheel_rates
 from pinsusp.errors import InputError, UnreachableError
 from pinsusp.io import atomic_write, fixed
+from pinsusp.limits import KC_MAX_POINTS, KC_RACK_DEFAULT, KC_TRAVEL_DEFAULT
 from pinsusp.model.kinematics import actuators
 from pinsusp.model.suspension import create_data
 
@@ -59,9 +60,9 @@ __all__ = [
 ]
 
 
-#: The most points a sweep may have (a few kB and up to 1 ms each: at most ~10 s); every
-#: caller (kc, compliance, sensitivity, optimise, study) gets this bound.
-MAX_POINTS = 10_000
+#: The most points a sweep may have (:data:`pinsusp.limits.KC_MAX_POINTS`); every caller
+#: (kc, compliance, sensitivity, optimise, study) gets this bound.
+MAX_POINTS = KC_MAX_POINTS
 
 
 def _columns(sweeper: Sweeper, raw: RawSweep, ref: dict | None) -> dict[str, np.ndarray]:
@@ -169,8 +170,8 @@ def check_sweep_settings(travel, rack, steps, start: str) -> tuple[tuple, tuple]
 def run_kc(
     susp,
     *,
-    travel: tuple[float, float] = (-0.08, 0.08),
-    rack: tuple[float, float] = (-0.05, 0.05),
+    travel: tuple[float, float] = KC_TRAVEL_DEFAULT,
+    rack: tuple[float, float] = KC_RACK_DEFAULT,
     steps: int = 201,
     start: str = "equilibrium",
     half_track: float | None = None,

@@ -8,12 +8,15 @@ or the command's text.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from pinsusp.errors import InputError
+from pinsusp.limits import KC_MAX_POINTS, KC_RACK_DEFAULT, KC_TRAVEL_DEFAULT, MAX_EVERY
 
 __all__ = [
     "MAX_POINTS",
@@ -28,17 +31,20 @@ __all__ = [
     "finite_float",
     "non_negative",
     "one_line",
+    "output_folder",
     "port",
     "pos_int",
     "positive",
+    "remove_created_folders",
+    "stride",
     "sweep_points",
 ]
 
-#: The K&C sweeps' defaults and bound: pinsusp.analysis.kc's ``run_kc`` travel and rack
-#: ranges (m) and ``MAX_POINTS`` (copies: the parser is built without the analysis layer).
-TRAVEL_DEFAULT = (-0.08, 0.08)
-RACK_DEFAULT = (-0.05, 0.05)
-MAX_POINTS = 10_000
+#: The K&C sweeps' defaults and bound (m, m, points): pinsusp.limits' (one definition,
+#: which pinsusp.analysis.kc's ``run_kc`` reads too).
+TRAVEL_DEFAULT = KC_TRAVEL_DEFAULT
+RACK_DEFAULT = KC_RACK_DEFAULT
+MAX_POINTS = KC_MAX_POINTS
 
 
 class Parser(argparse.ArgumentParser):
@@ -116,6 +122,14 @@ def pos_int(text: str) -> int:
     return val
 
 
+def stride(text: str) -> int:
+    """A recording stride ``--every N``: a whole number, 1 to :data:`pinsusp.limits.MAX_EVERY`."""
+    n = pos_int(text)
+    if n > MAX_EVERY:
+        raise argparse.ArgumentTypeError(f"at most {MAX_EVERY:.0e} steps: {text!r}")
+    return n
+
+
 def port(text: str) -> int:
     """A TCP port number, 1-65535."""
     try:
@@ -180,6 +194,57 @@ def add_model_arguments(
     """The positional ``model`` and ``--json``, shared by every command."""
     sp.add_argument("model", help=model_help)
     sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+#: Folders :func:`output_folder` created in this command (removed again, if still empty,
+#: when the command fails: an interrupted or failed run leaves no empty --plots folder).
+_CREATED: list[Path] = []
+
+
+def output_folder(path: str, *, parents: bool = False) -> Path:
+    """Check (early) that an output folder can be written, creating it if it is missing.
+
+    The folders created here are remembered: :func:`remove_created_folders` (called
+    by :func:`pinsusp.cli.main` when a command fails) removes those left empty.
+
+    Args:
+        path: the folder.
+        parents: also create its missing parent folders.
+
+    Raises:
+        OutputError: an empty path, a file in the way, an unwritable place.
+    """
+    from pinsusp.io import check_writable
+
+    p = Path(path)
+    missing = []
+    if str(path):
+        q = p
+        while not q.exists() and q.parent != q and len(missing) < 64:
+            missing.append(q)
+            q = q.parent
+    if parents:
+        for folder in reversed(missing[1:]):
+            with contextlib.suppress(OSError):  # check_writable names the failure
+                folder.mkdir()
+                _CREATED.append(folder)
+    check_writable(path, directory=True)  # not p: Path("") is "."
+    if missing:
+        _CREATED.append(p)
+    return p
+
+
+def remove_created_folders(*, keep: bool = False) -> None:
+    """Remove the folders :func:`output_folder` created that are still empty (newest first).
+
+    Args:
+        keep: forget them instead (the command succeeded).
+    """
+    while _CREATED:
+        folder = _CREATED.pop()
+        if not keep:
+            with contextlib.suppress(OSError):  # not empty: it holds what was written
+                folder.rmdir()
 
 
 def one_line(exc: BaseException) -> str:

@@ -9,21 +9,34 @@ from pinsusp.cli.common import (
     emit,
     finite_float,
     non_negative,
-    pos_int,
+    output_folder,
     positive,
+    stride,
 )
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
+from pinsusp.limits import (
+    MAX_STEPS,
+    MAX_TYRE_DAMPING,
+    MIN_DT_FRACTION,
+    RIDE_MAX_DEFAULT_DT,
+    RIDE_MAX_ROWS,
+    STEP_POLE_PRODUCT,
+    UNILATERAL_STEP_POLE_PRODUCT,
+)
 
-__all__ = ["MAX_ROWS", "add_rig_arguments", "make_parents", "make_rig", "register"]
+__all__ = ["add_rig_arguments", "make_parents", "make_rig", "register", "tyre_damping"]
 
-# the limits only (constants; no heavy import at parser build time)
-MAX_STEPS = 10**9  # pinsusp.dynamics.integrators.MAX_STEPS
-MIN_DT_FRACTION = 1e-12  # pinsusp.dynamics.integrators.MIN_DT_FRACTION
-MAX_ROWS = 10**7  # pinsusp.ride.simulate.MAX_ROWS
-MAX_DEFAULT_DT = 1e-3  # pinsusp.ride.simulate.MAX_DEFAULT_DT
-STEP_POLE_PRODUCT = 0.5  # pinsusp.ride.simulate.STEP_POLE_PRODUCT
-UNILATERAL_STEP_POLE_PRODUCT = 0.25  # pinsusp.ride.simulate.UNILATERAL_STEP_POLE_PRODUCT
+
+def tyre_damping(text: str) -> float:
+    """A tyre damping ct (N s/m): finite, from 0 to :data:`pinsusp.limits.MAX_TYRE_DAMPING`."""
+    val = non_negative(text)
+    if val > MAX_TYRE_DAMPING:
+        raise argparse.ArgumentTypeError(
+            f"at most {MAX_TYRE_DAMPING:g} N s/m (a tyre's own damping is a few hundred to a "
+            f"few thousand N s/m): {text!r}"
+        )
+    return val
 
 
 def add_rig_arguments(sp: argparse.ArgumentParser) -> None:
@@ -54,7 +67,7 @@ def add_rig_arguments(sp: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--tyre-damping",
-        type=non_negative,
+        type=tyre_damping,
         default=None,
         metavar="CT",
         help="tyre damper ct (N s/m; default: rig.tyre_damping of the file, else the model's)",
@@ -109,34 +122,19 @@ def make_rig(args):
 
 
 def make_parents(folder: str) -> None:
-    """Create the parents of an output folder (the folder itself is checked by check_writable)."""
-    import contextlib
-    from pathlib import Path
+    """Check an output folder early, creating it and its missing parents.
 
-    with contextlib.suppress(OSError):
-        Path(folder).parent.mkdir(parents=True, exist_ok=True)
+    :func:`pinsusp.cli.common.output_folder` with ``parents``: a failed command
+    removes the folders it created that are still empty.
+    """
+    output_folder(folder, parents=True)
 
 
-def _cmd_ride(args) -> int:
-    import sys
-
-    from pinsusp.io import check_writable
-    from pinsusp.ride.export import write_ride_csv
+def _road(args):
+    """The road profile of the parsed road options."""
     from pinsusp.ride.road import make_road
-    from pinsusp.ride.simulate import check_ride_times, ride
-    from pinsusp.ride.text import ride_text, rig_payload
 
-    # before any work (a default step, chosen from the rig's poles, is checked again)
-    check_ride_times(args.duration, MAX_DEFAULT_DT if args.dt is None else args.dt, args.every)
-    check_distinct(csv=args.csv, plots=args.plots, html=args.html)
-    if args.csv is not None:
-        check_writable(args.csv)
-    if args.plots is not None:
-        make_parents(args.plots)
-        check_writable(args.plots, directory=True)
-    if args.html is not None:
-        check_writable(args.html)
-    road = make_road(
+    return make_road(
         args.road,
         height=args.height,
         length=args.length,
@@ -153,7 +151,32 @@ def _cmd_ride(args) -> int:
         csv_path=args.profile,
         duration=args.duration,
     )
-    rig, stops = make_rig(args)
+
+
+def _cmd_ride(args) -> int:
+    import sys
+
+    from pinsusp.errors import interruption_at
+    from pinsusp.io import check_writable
+
+    # Ctrl-C (or SIGTERM) before the first step: an interruption at t = 0 (the run has its own)
+    with interruption_at(0.0):
+        from pinsusp.ride.export import write_ride_csv
+        from pinsusp.ride.simulate import check_ride_times, ride
+        from pinsusp.ride.text import ride_text, rig_payload
+
+        # before any work (a default step, chosen from the rig's poles, is checked again)
+        dt = RIDE_MAX_DEFAULT_DT if args.dt is None else args.dt
+        check_ride_times(args.duration, dt, args.every)
+        check_distinct(csv=args.csv, plots=args.plots, html=args.html)
+        if args.csv is not None:
+            check_writable(args.csv)
+        if args.plots is not None:
+            make_parents(args.plots)
+        if args.html is not None:
+            check_writable(args.html)
+        road = _road(args)
+        rig, stops = make_rig(args)
     res = ride(
         rig,
         road,
@@ -243,18 +266,18 @@ def register(sub) -> None:
         type=positive,
         default=2.0,
         help=f"duration (s, default 2; at most {MAX_STEPS:.0e} steps of dt and "
-        f"{MAX_ROWS:.0e} recorded rows)",
+        f"{RIDE_MAX_ROWS:.0e} recorded rows)",
     )
     sp.add_argument(
         "--dt",
         type=positive,
         default=None,
-        help=f"RK4 step (s; default: {MAX_DEFAULT_DT:g} / n, the longest such step with "
+        help=f"RK4 step (s; default: {RIDE_MAX_DEFAULT_DT:g} / n, the longest such step with "
         f"|lambda| h <= {STEP_POLE_PRODUCT:g} for the linearised rig's fastest pole lambda "
         f"({UNILATERAL_STEP_POLE_PRODUCT:g} with --tyre unilateral); printed; at least "
         f"duration x {MIN_DT_FRACTION:g})",
     )
-    sp.add_argument("--every", type=pos_int, default=1, help="record every N-th step")
+    sp.add_argument("--every", type=stride, default=1, metavar="N", help="record every N-th step")
     sp.add_argument(
         "--damper",
         action=argparse.BooleanOptionalAction,

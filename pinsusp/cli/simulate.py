@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from pinsusp.cli.common import add_model_arguments, emit, finite_float, pos_int
-
-# the limits only (constants; no heavy import at parser build time)
-MAX_STEPS = 10**9  # pinsusp.dynamics.integrators.MAX_STEPS
-MIN_DT_FRACTION = 1e-12  # pinsusp.dynamics.integrators.MIN_DT_FRACTION
-ENERGY_BALANCE_BOUND_PERCENT = 1.0  # pinsusp.dynamics.recorder.ENERGY_BALANCE_BOUND_PERCENT
+from pinsusp.cli.common import add_model_arguments, emit, finite_float, output_folder, stride
+from pinsusp.limits import (
+    ENERGY_BALANCE_BOUND_PERCENT,
+    MAX_STEPS,
+    MIN_DT_FRACTION,
+)
+from pinsusp.limits import SIMULATE_KEEP_ROWS as KEEP_ROWS
 
 __all__ = ["FORMULATIONS", "INTEGRATORS", "SPACES", "STABILISATIONS", "register"]
 
@@ -30,11 +31,6 @@ def _percent(text: str) -> float:
     if not val > 0:
         raise argparse.ArgumentTypeError(f"must be a positive percentage or inf: {text!r}")
     return val
-
-
-#: Rows ``simulate`` keeps in memory for the summary's final state and --plots; the CSV
-#: gets every row, streamed.
-KEEP_ROWS = 20_000
 
 
 def _check_rk4_step(args):
@@ -74,7 +70,7 @@ def _cmd_simulate(args) -> int:
     if args.csv is not None:
         check_writable(args.csv)
     if args.plots is not None:
-        check_writable(args.plots, directory=True)
+        output_folder(args.plots)
     model = _check_rk4_step(args)
     kwargs = dict(
         damper=args.damper,
@@ -176,7 +172,7 @@ def register(sub) -> None:
     sp.add_argument("--atol", type=finite_float, default=1e-10, help="adaptive absolute tolerance")
     sp.add_argument("--stabilisation", default="projection", choices=STABILISATIONS,
                     help="projection (default), baumgarte or none")  # fmt: skip
-    sp.add_argument("--every", type=pos_int, default=1, help="record every N-th step")
+    sp.add_argument("--every", type=stride, default=1, metavar="N", help="record every N-th step")
     sp.add_argument(
         "--energy-bound",
         type=_percent,

@@ -41,13 +41,21 @@ import numpy as np
 from tqdm import tqdm
 
 from pinsusp.dynamics.recorder import ENERGY_BALANCE_BOUND_PERCENT, Recorder, step_times
-from pinsusp.errors import DivergenceError, InputError, SimulationError, SingularityError
+from pinsusp.errors import (
+    DivergenceError,
+    InputError,
+    InterruptedRunError,
+    SimulationError,
+    SingularityError,
+)
+from pinsusp.limits import MAX_EVERY, MAX_STEPS, MIN_DT_FRACTION
 
 __all__ = [
     "ADAPTIVE_SOLVERS",
     "CHECK_NAMES",
     "CHUNK_WALL_S",
     "INTEGRATORS",
+    "MAX_EVERY",
     "MAX_STEPS",
     "MIN_DT_FRACTION",
     "Formulation",
@@ -63,10 +71,9 @@ INTEGRATORS = ("rk4", "adaptive", "radau")
 #: order 8; Radau IIA implicit, order 5, its Jacobian by finite differences: stiff modes).
 ADAPTIVE_SOLVERS = {"adaptive": "DOP853", "radau": "Radau"}  # scipy.integrate class names
 
-#: The most steps (or adaptive output intervals) a run may have.
-MAX_STEPS = 10**9
-#: dt below duration x this is refused (more steps than a float time can tell apart).
-MIN_DT_FRACTION = 1e-12
+# MAX_STEPS (the most steps or adaptive output intervals of a run), MIN_DT_FRACTION (dt
+# below duration x this is refused) and MAX_EVERY (the largest recording stride) are
+# pinsusp.limits' (one definition, which the command line's help reads too).
 #: Wall time of one chunk of steps (s): Ctrl-C, progress and streaming act between chunks.
 CHUNK_WALL_S = 0.25
 
@@ -284,7 +291,9 @@ class _Counter:
 class _Stop:
     """Ctrl-C (SIGINT) as a flag the stepping loops poll between chunks.
 
-    Installed only in the main thread (elsewhere Python delivers no signals).
+    Installed only in the main thread (elsewhere Python delivers no signals).  The
+    command line turns SIGTERM into the SIGINT handler's call
+    (:func:`pinsusp.cli.main`), so a SIGTERM stops a run here the same way.
     """
 
     def __init__(self) -> None:
@@ -317,12 +326,6 @@ class _Progress:
         if self.bar is not None and k > self.k:
             self.bar.update(k - self.k)
         self.k = k
-
-
-def _interrupted(t: float) -> SimulationError:
-    return SimulationError(
-        f"interrupted at t = {t:.6g} s (Ctrl-C); the rows up to it are kept", t=t
-    )
 
 
 class _Chunks:
@@ -362,7 +365,7 @@ def _rk4_chunks(form, x0, n_steps, dt, every, progress, stop, chunks):
     x, k0 = x0, 0
     while k0 < n_steps:
         if stop.flag:
-            raise _interrupted(progress.t)
+            raise InterruptedRunError.at(progress.t)
         n = chunks.next(n_steps - k0)
         w0 = time.perf_counter()
         err = None
@@ -410,7 +413,7 @@ def _adaptive_chunks(form, f, x0, n_steps, dt, every, rtol, atol, progress, stop
     try:
         while k < n_steps:
             if stop.flag:
-                raise _interrupted(progress.t)
+                raise InterruptedRunError.at(progress.t)
             msg = solver.step()
             if solver.status == "failed":
                 raise DivergenceError(
@@ -478,8 +481,9 @@ def run(
     (:func:`pinsusp.dynamics.recorder.divergence`: not finite, constraint
     residual above ``max_residual``, energy balance error above
     :data:`~pinsusp.dynamics.recorder.ENERGY_BALANCE_BOUND_PERCENT`), handed to
-    ``sink`` and kept, and Ctrl-C is honoured (the run stops with a
-    SimulationError "interrupted at t = ...", its valid rows kept).
+    ``sink`` and kept, and Ctrl-C is honoured (the run stops with an
+    :class:`~pinsusp.errors.InterruptedRunError` "interrupted at t = ..." in
+    ``error``, its valid rows kept, counted in ``rows`` and the trajectory in ``partial``).
 
     Args:
         form: the formulation.
@@ -511,19 +515,9 @@ def run(
     Raises:
         InputError: invalid settings.
     """
-    n_steps = validate_times(duration, dt)
-    if integrator not in INTEGRATORS:
-        raise InputError(f"unknown integrator {integrator!r}; valid: {', '.join(INTEGRATORS)}")
-    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-        raise InputError(f"every must be a positive integer, got {every!r}")
-    if chunk_steps is not None and (chunk_steps < 1 or chunk_steps % every):
-        raise InputError(f"chunk_steps must be a positive multiple of every, got {chunk_steps!r}")
-    rtol = _positive("rtol", rtol)
-    atol = _positive("atol", atol)
-    native_run = form.native_rk4 if integrator == "rk4" else None
-    loop = "python" if native_run is None else "native"
-    if not energy_bound > 0:  # also refuses NaN
-        raise InputError(f"energy bound must be a positive percentage, got {energy_bound!r}")
+    n_steps, rtol, atol = _check_settings(
+        duration, dt, integrator, every, chunk_steps, rtol, atol, energy_bound
+    )
     rec = Recorder(form, max_residual=max_residual, with_loads=with_loads, sink=sink,
                    keep_rows=keep_rows, balance_bound=energy_bound)  # fmt: skip
     x0 = form.initial_state()
@@ -532,7 +526,6 @@ def run(
                dynamic_ncols=True, disable=not progress)  # fmt: skip
     prog = _Progress(bar)
     t0 = time.perf_counter()
-    error = None
     with _Stop() as stop, bar:
         rec.add([0.0], [x0])
         if integrator == "rk4":
@@ -541,22 +534,10 @@ def run(
         else:
             chunks = _adaptive_chunks(form, counter, x0, n_steps, dt, every, rtol, atol, prog,
                                       stop, CHUNK_WALL_S, _solver_class(integrator))  # fmt: skip
-        try:
-            for times, states in chunks:
-                if not rec.add(times, states):
-                    break
-        except SimulationError as exc:
-            error = exc
-        except (InputError, np.linalg.LinAlgError) as exc:
-            error = _as_simulation_error(exc, prog.t)
-        finally:
-            chunks.close()
+        error = _record(chunks, rec, prog)
         if error is None and stop.flag and rec.error is None and prog.k < n_steps:
-            error = _interrupted(prog.t)
+            error = InterruptedRunError.at(prog.t)
     wall = time.perf_counter() - t0 - rec.seconds
-    error = rec.error or error
-    steps = prog.steps
-    n_rhs = 4 * steps if integrator == "rk4" else counter.n
     meta = {
         "integrator": integrator,
         "dt": dt,
@@ -564,10 +545,56 @@ def run(
         "rtol": rtol,
         "atol": atol,
         "every": every,
-        "loop": loop,
+        "loop": "native" if integrator == "rk4" and form.native_rk4 is not None else "python",
     }
+    n_rhs = 4 * prog.steps if integrator == "rk4" else counter.n
+    tr = _trajectory(rec, len(x0), with_loads, prog.steps, n_rhs, wall, rec.error or error, meta)
+    if isinstance(tr.error, InterruptedRunError):  # the rows kept, on the error too
+        tr.error.rows, tr.error.partial = tr.rows_total, tr
+    return tr
+
+
+def _check_settings(duration, dt, integrator, every, chunk_steps, rtol, atol, energy_bound):
+    """(steps, rtol, atol) of valid settings of :func:`run`; InputError otherwise."""
+    n_steps = validate_times(duration, dt)
+    if integrator not in INTEGRATORS:
+        raise InputError(f"unknown integrator {integrator!r}; valid: {', '.join(INTEGRATORS)}")
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise InputError(f"every must be a positive integer, got {every!r}")
+    if every > MAX_EVERY:
+        raise InputError(f"every={every!r} is above the limit of {MAX_EVERY:.0e} steps")
+    if chunk_steps is not None and (chunk_steps < 1 or chunk_steps % every):
+        raise InputError(f"chunk_steps must be a positive multiple of every, got {chunk_steps!r}")
+    rtol = _positive("rtol", rtol)
+    atol = _positive("atol", atol)
+    if not energy_bound > 0:  # also refuses NaN
+        raise InputError(f"energy bound must be a positive percentage, got {energy_bound!r}")
+    return n_steps, rtol, atol
+
+
+def _record(chunks, rec: Recorder, prog: _Progress) -> SimulationError | None:
+    """Hand each chunk of the stepping loop to the recorder; the error that stopped it.
+
+    A failure that is not a SimulationError (a singular matrix, a formulation's
+    InputError during the run) is reworded as one at the time reached: no user
+    value failed, so it is never exit code 2.
+    """
+    try:
+        for times, states in chunks:
+            if not rec.add(times, states):
+                break
+    except SimulationError as exc:
+        return exc
+    except (InputError, np.linalg.LinAlgError) as exc:
+        return _as_simulation_error(exc, prog.t)
+    finally:
+        chunks.close()
+    return None
+
+
+def _trajectory(rec: Recorder, nq, with_loads, steps, n_rhs, wall, error, meta) -> Trajectory:
+    """The :class:`Trajectory` of the recorder's kept rows."""
     rows = rec.rows()
-    nq = len(x0)
     return Trajectory(
         t=np.array([r[1] for r in rows]),
         s=np.array([r[2] for r in rows]),

@@ -22,6 +22,7 @@ from decimal import Decimal
 import numpy as np
 
 from pinsusp.errors import DivergenceError, SimulationError
+from pinsusp.limits import ENERGY_BALANCE_BOUND_PERCENT as _BOUND
 
 __all__ = [
     "ENERGY_BALANCE_BOUND_PERCENT",
@@ -38,7 +39,8 @@ __all__ = [
 #: h = 2e-3 on the damped MPS (unstable) is at 6.5 % after its first step.  RK4's
 #: slow drift on very long runs reaches it too (spring-only MPS at h = 1e-3 after
 #: about 4500 s): ``simulate(energy_bound=...)`` / ``--energy-bound`` moves it.
-ENERGY_BALANCE_BOUND_PERCENT = 1.0
+#: (Defined in :mod:`pinsusp.limits`, which the command line's help reads too.)
+ENERGY_BALANCE_BOUND_PERCENT = _BOUND
 
 
 def step_times(ks, dt: float) -> np.ndarray:

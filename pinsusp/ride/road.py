@@ -63,18 +63,50 @@ def _iso_index(road_class: str) -> int:
     return ISO_CLASSES.index(c)
 
 
-def _need_positive(name: str, val) -> float:
-    if val is None or isinstance(val, bool) or not isinstance(val, (int, float)):
-        raise InputError(f"{name} must be a number, got {val!r}")
+#: The command line's option of each road parameter (named in the messages).
+_OPTION = {
+    "step height": "--height",
+    "bump height": "--height",
+    "bump length": "--length",
+    "speed": "--speed",
+    "amplitude": "--amplitude",
+    "frequency": "--frequency",
+    "f0": "--f0",
+    "f1": "--f1",
+    "sweep time": "--sweep-time",
+    "rise time": "--rise-time",
+    "t0": "--t0",
+    "duration": "--duration",
+}
+
+
+def _named(name: str) -> str:
+    """``bump length (--length)``: a parameter and its command-line option."""
+    return f"{name} ({_OPTION[name]})" if name in _OPTION else name
+
+
+def _need_number(kind: str, name: str, val) -> float:
+    if val is None:
+        if name in _OPTION:
+            raise InputError(f"{_OPTION[name]} is required for --road {kind} (the {name})")
+        raise InputError(f"the {kind} road needs its {name}")
+    if isinstance(val, bool) or not isinstance(val, (int, float, np.integer, np.floating)):
+        raise InputError(f"{_named(name)} must be a number, got {val!r}")
+    return float(val)
+
+
+def _need_positive(kind: str, name: str, val) -> float:
+    val = _need_number(kind, name, val)
     if not (math.isfinite(val) and val > 0):
-        raise InputError(f"{name} must be a positive finite number, got {val!r}")
-    return float(val)
+        raise InputError(f"{_named(name)} must be a positive finite number, got {val!r}")
+    return val
 
 
-def _need_finite(name: str, val) -> float:
-    if val is None or not math.isfinite(val):
-        raise InputError(f"{name} must be a finite number, got {val!r}")
-    return float(val)
+def _need_finite(kind: str, name: str, val) -> float:
+    val = _need_number(kind, name, val)
+    if not math.isfinite(val):
+        raise InputError(f"{_named(name)} must be a finite number, got {val!r}")
+    return val
 
 
 @dataclass
@@ -161,9 +193,9 @@ def make_road(
     if kind == "flat":
         return Road("flat", {}, None, lambda t: (0.0, 0.0))
     if kind == "step":
-        h = _need_finite("step height", height)
-        rise = _need_positive("rise time", rise_time)
-        t0 = _need_finite("t0", t0)
+        h = _need_finite(kind, "step height", height)
+        rise = _need_positive(kind, "rise time", rise_time)
+        t0 = _need_finite(kind, "t0", t0)
 
         def step(t):
             z, zd = _smoothstep(t, t0, rise)
@@ -171,10 +203,10 @@ def make_road(
 
         return Road("step", {"height": h, "rise_time": rise, "t0": t0}, None, step)
     if kind == "bump":
-        h = _need_finite("bump height", height)
-        ln = _need_positive("bump length", length)
-        v = _need_positive("speed", speed)
-        t0 = _need_finite("t0", t0)
+        h = _need_finite(kind, "bump height", height)
+        ln = _need_positive(kind, "bump length", length)
+        v = _need_positive(kind, "speed", speed)
+        t0 = _need_finite(kind, "t0", t0)
         w = 2 * np.pi * v / ln
 
         def bump(t):
@@ -186,8 +218,8 @@ def make_road(
 
         return Road("bump", {"height": h, "length": ln, "t0": t0}, v, bump)
     if kind == "sine":
-        a = _need_finite("amplitude", amplitude)
-        f = _need_positive("frequency", frequency)
+        a = _need_finite(kind, "amplitude", amplitude)
+        f = _need_positive(kind, "frequency", frequency)
         w = 2 * np.pi * f
         return Road(
             "sine",
@@ -196,10 +228,10 @@ def make_road(
             lambda t: (a * np.sin(w * t), a * w * np.cos(w * t)),
         )
     if kind == "chirp":
-        a = _need_finite("amplitude", amplitude)
-        fa = _need_positive("f0", f0)
-        fb = _need_positive("f1", f1)
-        T = _need_positive("sweep time", sweep_time)
+        a = _need_finite(kind, "amplitude", amplitude)
+        fa = _need_positive(kind, "f0", f0)
+        fb = _need_positive(kind, "f1", f1)
+        T = _need_positive(kind, "sweep time", sweep_time)
 
         def chirp(t):
             tc = np.minimum(t, T)
@@ -215,12 +247,12 @@ def make_road(
 
 def _iso_road(road_class, speed, seed, duration, harmonics) -> Road:
     if road_class is None:
-        raise InputError("the iso8608 road needs a class (A-H)")
+        raise InputError("the iso8608 road needs its class (--class A-H)")
     k = _iso_index(road_class)
-    v = _need_positive("speed", speed)
+    v = _need_positive("iso8608", "speed", speed)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
-    span = v * _need_positive("duration", duration if duration is not None else 10.0)
+        raise InputError(f"seed (--seed) must be a non-negative integer, got {seed!r}")
+    span = v * _need_positive("iso8608", "duration", duration if duration is not None else 10.0)
     lo, hi = ISO_BAND
     # dn = 1 / road length, but at most MAX_HARMONICS harmonics: a longer road repeats
     # every 1/dn metres (the PSD is unchanged; memory and time stay bounded)
@@ -287,6 +319,8 @@ def _iso_road(road_class, speed, seed, duration, harmonics) -> Road:
 def _csv_road(path, speed) -> Road:
     if path is None:
         raise InputError("the csv road needs a file (--profile PATH)")
+    if not str(path).strip():
+        raise InputError(f"the csv road's profile path (--profile) is empty: {str(path)!r}")
     p = Path(path)
     try:
         text = read_input(p).decode("utf-8")
@@ -324,7 +358,7 @@ def _csv_road(path, speed) -> Road:
     distance = header is not None and header[0] in ("x", "distance", "s")
     v = None
     if distance:
-        v = _need_positive("speed", speed)
+        v = _need_positive("csv", "speed", speed)
         tx = x / v
     else:
         tx = x

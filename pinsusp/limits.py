@@ -1,0 +1,77 @@
+"""The limits and fixed settings that both the library and the command line state.
+
+Each is defined here once: the library's checks
+(:func:`pinsusp.dynamics.integrators.validate_times`,
+:func:`pinsusp.ride.simulate.check_ride_times`, :func:`pinsusp.analysis.kc.run_kc`)
+and the command line's parser and ``--help`` read them from this module, which
+imports nothing (no numpy), so that building the parser stays quick.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ENERGY_BALANCE_BOUND_PERCENT",
+    "KC_MAX_POINTS",
+    "KC_RACK_DEFAULT",
+    "KC_TRAVEL_DEFAULT",
+    "MAX_EVERY",
+    "MAX_STEPS",
+    "MAX_TYRE_DAMPING",
+    "MIN_DT_FRACTION",
+    "RIDE_KEEP_ROWS",
+    "RIDE_MAX_DEFAULT_DT",
+    "RIDE_MAX_ROWS",
+    "SIMULATE_KEEP_ROWS",
+    "STEP_POLE_PRODUCT",
+    "UNILATERAL_STEP_POLE_PRODUCT",
+]
+
+# --- time stepping (pinsusp.dynamics.integrators) ---------------------------------------
+
+#: The most steps (or adaptive output intervals) a run may have.
+MAX_STEPS = 10**9
+#: dt below duration x this is refused (more steps than a float time can tell apart).
+MIN_DT_FRACTION = 1e-12
+#: The largest recording stride ``every`` (steps): a stride beyond the step count
+#: records the last state only, so no larger one can be meant.
+MAX_EVERY = MAX_STEPS
+
+#: A recorded state whose energy balance error |H + W - H(0) - W(0)| exceeds this
+#: percentage of |H(0)| ends a run as diverged (:func:`pinsusp.dynamics.recorder.divergence`;
+#: ``simulate --energy-bound`` moves it; docs/validation.md gives the normal runs' values).
+ENERGY_BALANCE_BOUND_PERCENT = 1.0
+
+#: Rows ``pinsusp simulate`` keeps in memory for the summary's final state and ``--plots``
+#: (evenly thinned; the CSV gets every row, streamed).
+SIMULATE_KEEP_ROWS = 20_000
+
+# --- the ride (pinsusp.ride.simulate) ---------------------------------------------------
+
+#: The most rows a ride may record (duration / (dt x every)): its time histories are
+#: kept for the metrics, about 100 bytes a row (1e7 rows: 1 GB).
+RIDE_MAX_ROWS = 10**7
+#: Rows of the ride driver's trajectory kept in memory (evenly thinned; the series keep all).
+RIDE_KEEP_ROWS = 20_000
+#: The longest default ride step (s): an explicit ``dt`` may be longer.
+RIDE_MAX_DEFAULT_DT = 1e-3
+#: |lambda| h of the fastest pole at the default ride step.
+STEP_POLE_PRODUCT = 0.5
+#: |lambda| h of the fastest pole at the default ride step with the unilateral tyre
+#: (each landing starts a transient of the tyre mode with the full damper force).
+UNILATERAL_STEP_POLE_PRODUCT = 0.25
+
+#: The largest tyre damping ct (N s/m) a rig accepts: 200 times the plausible bound of
+#: :data:`pinsusp.ride.rig.MAX_PLAUSIBLE_TYRE_DAMPING` (above which a warning is given),
+#: 12.5 times the report's 8e4 N s/m.  On a 40 kg wheel it is a pole at ct / m_u = 2.5e4
+#: 1/s, a default step of 2e-5 s; larger values only shrink the step towards nothing.
+MAX_TYRE_DAMPING = 1e6
+
+# --- K&C sweeps (pinsusp.analysis.kc) ---------------------------------------------------
+
+#: The most points a K&C sweep may have (a few kB and up to 1 ms each: at most ~10 s);
+#: every caller (kc, compliance, sensitivity, optimise, study) gets this bound.
+KC_MAX_POINTS = 10_000
+#: The default wheel-travel range of a K&C sweep (m, from the start pose's y).
+KC_TRAVEL_DEFAULT = (-0.08, 0.08)
+#: The default rack-travel range of a K&C sweep (m, absolute s).
+KC_RACK_DEFAULT = (-0.05, 0.05)
