@@ -62,11 +62,17 @@ def test_serial_study_rows(small):
 
 
 @pytest.mark.slow
-def test_local_cluster_is_bit_identical(serial, tmp_path):
-    """The same study on a LocalCluster of 2 worker processes gives the identical table."""
+@pytest.mark.parametrize("workers", [1, 2])
+def test_local_cluster_is_bit_identical(serial, workers, tmp_path):
+    """The same seed on a LocalCluster of 1 or 2 worker processes gives the serial table.
+
+    The inputs are drawn in the driver from the seed; each row is computed from its inputs
+    only, by the same code on the same machine (the same CPU, so the same BLAS kernels):
+    the whole table is identical, bit for bit, whatever the worker count.
+    """
     ev, x, run = serial
-    got = run_samples(ev, x, tmp_path, chunk_size=25, workers=2, progress=False)
-    assert got.timings["workers"] == 2
+    got = run_samples(ev, x, tmp_path, chunk_size=25, workers=workers, progress=False)
+    assert got.timings["workers"] == workers
     assert got.table.equals(run.table)
 
 
@@ -233,6 +239,9 @@ def test_failed_samples_are_recorded_and_indices_refused(tmp_path, capsys):
         (["--tolerance", "tie_rod_centre.z=±0.5mm"], "tie_rod_inner"),
         (["--tolerance", "tie_rod_inner.z"], "NAME.AXIS=±TOL"),
         (["--tolerance", "all=±0.5mm", "--design", "anova"], "invalid choice"),
+        (["--tolerance", "all=±0.5mm", "--seed", "-1"], "--seed must be an integer from 0"),
+        (["--tolerance", "all=±0.5mm", "--seed", str(2**32)], "got 4294967296"),
+        (["--tolerance", "all=±0.5mm", "--out", ""], "argument --out: empty path"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args, needle, tmp_path, capsys):

@@ -64,3 +64,48 @@ def test_bad_target_and_bounds_exit_2(capsys):
     assert main(["optimise", "macpherson", "--vary", "tie_rod_inner.z=-20:20",
                  "--target", "bump_steer=0@-50:50"]) == 2  # fmt: skip
     assert "-20:20" in capsys.readouterr().err
+
+
+def test_bushed_file_optimises_and_names_value_and_offset(tmp_path, capsys):
+    """`pinsusp optimise models/macpherson_bushed.toml`: runs, lowers the cost, says what it did.
+
+    The text reads ``NAME = VALUE mm (offset OFFSET mm from the file's NOMINAL mm)`` with
+    VALUE = NOMINAL + OFFSET (to the 3 printed decimals), the JSON has file_values,
+    offsets_from_file and optimised_values with the same sum (to 1e-15 m, one addition),
+    and both name the variants' convention.
+    """
+    from pinsusp.model.variant import CONVENTION
+
+    model = str(ROOT / "models" / "macpherson_bushed.toml")
+    sweep = ["--travel", "-0.03", "0.03", "--rack", "-0.01", "0.01", "--steps", "5"]
+    args = ["optimise", model, "--vary", "tie_rod_inner.z", "--target", "bump_steer=0",
+            "--output", str(tmp_path / "o.toml"), "--max-evaluations", "12", *sweep]  # fmt: skip
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    m = re.search(r"tie_rod_inner\.z = (\S+) mm \(offset (\S+) mm from the file's (\S+) mm\)",
+                  text)  # fmt: skip
+    assert m, text
+    value, offset, nominal = (float(g) for g in m.groups())
+    assert nominal == 105.0 and abs(value - (nominal + offset)) <= 1.5e-3
+    assert f"variants: {CONVENTION}" in text
+    assert main([*args, "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["variant_convention"] == CONVENTION
+    assert res["file_values"] == [0.105]
+    total = res["file_values"][0] + res["offsets_from_file"][0]
+    assert abs(res["optimised_values"][0] - total) <= 1e-15
+    assert res["cost_after"] < res["cost_before"] and res["non_assembling_evaluations"] == 0
+
+
+def test_non_finite_target_and_empty_plot_exit_2(capsys):
+    """`--target bump_steer=nan` names the target value; `--plot ''` names the option."""
+    for value in ("nan", "inf", "-inf"):
+        assert main(["optimise", "macpherson", "--vary", "tie_rod_inner.z",
+                     "--target", f"bump_steer={value}"]) == 2  # fmt: skip
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and f"target value '{value}'" in err
+        assert "No such file" not in err
+    assert main(["optimise", "macpherson", "--vary", "tie_rod_inner.z",
+                 "--target", "bump_steer=0", "--plot", ""]) == 2  # fmt: skip
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--plot" in err

@@ -12,6 +12,7 @@ from pinsusp.cli.common import (
     emit,
     pos_int,
 )
+from pinsusp.cli.paths import output_path
 
 __all__ = ["register"]
 
@@ -32,7 +33,7 @@ def _cmd_optimise(args) -> int:
 
     targets = [parse_target(t) for t in args.target]
     check_writable(args.output)
-    if args.plot:
+    if args.plot is not None:
         check_writable(args.plot)
     doc, where = model_document(args.model)
     from importlib.util import find_spec
@@ -71,6 +72,7 @@ def _finish(args, doc, where, targets, res) -> None:
 
     from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
     from pinsusp.io import atomic_write
+    from pinsusp.model.variant import CONVENTION, CONVENTION_KEY
     from pinsusp.study.coords import resolve
     from pinsusp.study.optimise import rewrite_document
     from pinsusp.study.plots import before_after
@@ -103,10 +105,12 @@ def _finish(args, doc, where, targets, res) -> None:
         "model": where,
         "output": args.output,
         "plot": args.plot,
+        CONVENTION_KEY: CONVENTION,
         "coordinates": res.coordinates,
         "bounds": [list(b) for b in res.bounds],
-        "offsets": res.offsets.tolist(),
-        "values": res.values.tolist(),
+        "file_values": res.nominal.tolist(),
+        "offsets_from_file": res.offsets.tolist(),
+        "optimised_values": res.values.tolist(),
         "targets": [t.text for t in targets],
         "cost_before": res.cost_before,
         "cost_after": res.cost_after,
@@ -114,7 +118,8 @@ def _finish(args, doc, where, targets, res) -> None:
         "non_assembling_evaluations": res.failures,
         "success": res.success,
         "message": res.message,
-        "units": "offsets and values in m (ISO 8855); cost in display units squared",
+        "units": "values and offsets in m (ISO 8855), optimised = file + offset; bounds are "
+        "offsets; cost in display units squared",
     }
 
     def text_out() -> str:
@@ -124,8 +129,11 @@ def _finish(args, doc, where, targets, res) -> None:
             f"{res.failures} did not assemble); cost {res.cost_before:.4g} -> "
             f"{res.cost_after:.4g}: {res.message}"
         ]
-        for c, o, v in zip(res.coordinates, res.offsets, res.values, strict=True):
-            lines.append(f"  {c:26s} {o * 1e3:+9.3f} mm -> {v * 1e3:10.3f} mm")
+        for c, o, v, f in zip(res.coordinates, res.offsets, res.values, res.nominal, strict=True):
+            lines.append(
+                f"  {c} = {v * 1e3:.3f} mm (offset {o * 1e3:+.3f} mm from the file's "
+                f"{f * 1e3:.3f} mm)"
+            )
         for t in targets:
             m = METRIC_BY_NAME[t.metric]
             if t.value is not None:
@@ -134,6 +142,7 @@ def _finish(args, doc, where, targets, res) -> None:
                     f"{res.before.at_start[t.metric] * m.scale:.5g}, after "
                     f"{res.after.at_start[t.metric] * m.scale:.5g}"
                 )
+        lines.append(f"variants: {CONVENTION}")
         lines.append(f"wrote {args.output}" + (f" and {args.plot}" if args.plot else ""))
         return "\n".join(lines)
 
@@ -168,11 +177,12 @@ def register(sub) -> None:
     )
     sp.add_argument(
         "--output",
+        type=output_path,
         default="optimised.toml",
         metavar="FILE",
         help="the optimised hardpoint file (default optimised.toml)",
     )
-    sp.add_argument("--plot", metavar="FILE", help="before/after curves (PNG)")
+    sp.add_argument("--plot", type=output_path, metavar="FILE", help="before/after curves (PNG)")
     add_travel_argument(sp, "travel sweep that must assemble (m)")
     add_rack_argument(sp, "rack sweep that must assemble (m)")
     add_steps_argument(sp, "points per sweep (default 51)", default=51, metavar=None)

@@ -2,7 +2,20 @@
 
 from __future__ import annotations
 
-__all__ = ["check_distinct"]
+__all__ = ["check_distinct", "output_path"]
+
+
+def output_path(text: str) -> str:
+    """An argparse type for an output file or folder: any path but the empty one.
+
+    Raises:
+        argparse.ArgumentTypeError: ``text`` is empty (argparse names the option).
+    """
+    if not text.strip():
+        import argparse
+
+        raise argparse.ArgumentTypeError(f"empty path {text!r}: give a file or folder name")
+    return text
 
 
 def check_distinct(**paths) -> None:

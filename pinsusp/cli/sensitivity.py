@@ -11,6 +11,7 @@ from pinsusp.cli.common import (
     emit,
     positive,
 )
+from pinsusp.cli.paths import output_path
 
 __all__ = ["register"]
 
@@ -106,7 +107,8 @@ def register(sub) -> None:
         description="Central differences of every K&C metric at the start pose (and of the "
         "travel-sweep curves of toe, camber and track change) with respect to hardpoint "
         "coordinates of the file. Default: at the static equilibrium of each perturbed corner "
-        "(ride height solved again), static toe not reset by the tie-rod length.",
+        "(ride height solved again). Variants follow the design-intent convention: static "
+        "camber and toe at the design pose stay the file's (docs/studies.md).",
     )
     add_model_arguments(sp)
     sp.add_argument("--metrics", nargs="+", metavar="METRIC", help="metrics (default all)")
@@ -131,6 +133,6 @@ def register(sub) -> None:
     )
     add_travel_argument(sp, "travel sweep of the curves (m)")
     add_steps_argument(sp, "points per sweep", default=51)
-    sp.add_argument("--csv", metavar="FILE", help="write every derivative as CSV")
-    sp.add_argument("--plots", metavar="DIR", help="write the heat map (PNG)")
+    sp.add_argument("--csv", type=output_path, metavar="FILE", help="write every derivative as CSV")
+    sp.add_argument("--plots", type=output_path, metavar="DIR", help="write the heat map (PNG)")
     sp.set_defaults(func=_cmd_sensitivity)

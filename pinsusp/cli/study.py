@@ -15,6 +15,7 @@ from pinsusp.cli.common import (
     emit,
     pos_int,
 )
+from pinsusp.cli.paths import output_path
 
 __all__ = ["register"]
 
@@ -53,6 +54,9 @@ def _text(res: dict) -> str:
             lines.append(f"  {out}: " + ", ".join(f"{n} {v:.3g}" for n, v in pairs[:4]))
     if "warning" in res:
         lines.append(f"warning: {res['warning']}")
+    from pinsusp.model.variant import CONVENTION_KEY
+
+    lines.append(f"variants: {res[CONVENTION_KEY]}")
     lines.append(f"wrote {res['table']}, {res['summary']} and {len(res['figures'])} figures")
     t = res["timings"]
     lines.append(
@@ -104,23 +108,15 @@ def _cmd_study(args) -> int:
     def announce(line: str) -> None:
         print(line, file=sys.stderr, flush=True)
 
-    try:
-        res = run_study(
-            spec,
-            args.out,
-            scheduler="serial" if args.serial else args.scheduler,
-            workers=args.workers,
-            progress=progress,
-            plots=not args.no_plots,
-            announce=announce,
-        )
-    except KeyboardInterrupt:
-        print(
-            f"pinsusp: error: interrupted; the finished chunks are in {args.out}/parts: "
-            "run the same command again to resume",
-            file=sys.stderr,
-        )
-        return 1
+    res = run_study(
+        spec,
+        args.out,
+        scheduler="serial" if args.serial else args.scheduler,
+        workers=args.workers,
+        progress=progress,
+        plots=not args.no_plots,
+        announce=announce,
+    )
     emit(args, res, lambda: _text(res))
     return 0
 
@@ -159,6 +155,7 @@ def register(sub) -> None:
     sp.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
     sp.add_argument(
         "--out",
+        type=output_path,
         default="study",
         metavar="DIR",
         help="output folder (default ./study; resumed if it holds the same study)",

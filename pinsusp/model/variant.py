@@ -12,6 +12,14 @@ to the 12 significant digits :mod:`pinsusp.model.urdf` writes) and are composed
 in the order Pinocchio's URDF parser composes them, so a variant equals
 ``pinsusp.load`` of the same document (checked to 1e-12 by the tests).
 
+Convention (:data:`CONVENTION`, "design intent"): a variant's wheel spin axis
+is rebuilt from the document's ``static_camber_deg`` and ``static_toe_deg``, as
+for any hardpoint file, so a moved hardpoint never changes camber or toe at the
+design pose (the knuckle carries the wheel at the file's camber and toe there);
+what changes is how they vary away from it.  Adams/Car's toe and camber
+parameters work this way.  It is not the car as built, where a hardpoint's
+tolerance tilts the knuckle and with it the wheel (docs/studies.md).
+
 What a variant does *not* update: the visual model (``visual_model`` is the
 base's; visuals never enter kinematics or dynamics) and the URDF text
 (``urdf`` is ``""``: call :func:`pinsusp.model.urdf.urdf_xml` on
@@ -31,16 +39,26 @@ figures are in docs/studies.md.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 
 from pinsusp.corner.hardpoint_file import geometry_from_document, report_params
 from pinsusp.errors import ModelFileError
 from pinsusp.model.coordinates import make_chart
-from pinsusp.model.suspension import Suspension, check_assembly, cut_constraints
+from pinsusp.model.suspension import Suspension, build, check_assembly, cut_constraints
 from pinsusp.model.urdf import FRAME0_RPY, urdf_tree
 
-__all__ = ["VariantBuilder", "variant_from_document"]
+__all__ = ["CONVENTION", "CONVENTION_KEY", "VariantBuilder", "variant_from_document"]
+
+#: The convention every variant follows, in the words every study output carries.
+CONVENTION = (
+    "design intent: static camber and toe held at the file's values; "
+    "each variant's wheel axis is rebuilt from them"
+)
+#: The key under which JSON outputs and Parquet metadata carry :data:`CONVENTION`.
+CONVENTION_KEY = "variant_convention"
 
 
 def _r(x) -> float:
@@ -76,6 +94,19 @@ class VariantBuilder:
         self._m_frame0 = pin.SE3(pin.rpy.rpyToMatrix(_RPY0), np.zeros(3))
         tree = urdf_tree(base.geometry)
         self._signature = self._structure(tree)
+        self._ideal: VariantBuilder | None = None
+
+    def ideal(self) -> VariantBuilder:
+        """The builder of the same base with ideal joints (no bushings), built once.
+
+        A bushed model's assembly is checked on its ideal linkage (as
+        :func:`pinsusp.model.suspension.load_hardpoint_file` does): a bushing's
+        joints move without moving the rack or the wheel by design.
+        """
+        if self._ideal is None:
+            g = replace(self.base.geometry, bushings=())
+            self._ideal = VariantBuilder(build(g, name=self.base.name, source=self.base.source))
+        return self._ideal
 
     @staticmethod
     def _structure(tree) -> tuple:
@@ -203,8 +234,9 @@ def variant_from_document(
 
     The same validation as :func:`pinsusp.model.suspension.load_hardpoint_file`
     (every key, and with ``check`` that the linkage assembles at the design
-    pose), the same result as ``pinsusp.load`` of the document written to a
-    file, without URDF text.
+    pose: for a bushed document, its linkage with ideal joints), the same
+    result as ``pinsusp.load`` of the document written to a file, without URDF
+    text.
 
     Args:
         builder: the base model's :class:`VariantBuilder`.
@@ -218,6 +250,9 @@ def variant_from_document(
     geometry, info = geometry_from_document(doc, where=where, stem=builder.base.name)
     params = report_params(geometry, info) if info.report_model else None
     susp = builder.build(geometry, name=info.name, source=where, params=params)
-    if check:
+    if check and geometry.bushings:
+        ideal = builder.ideal().build(replace(geometry, bushings=()), source=where)
+        check_assembly(ideal, where)
+    elif check:
         check_assembly(susp, where)
     return susp

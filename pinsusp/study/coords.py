@@ -9,9 +9,14 @@ A study coordinate is one number of a parsed hardpoint document:
 - a scalar key such as ``spring.stiffness`` or ``bodies.knuckle.mass`` (SI).
 
 ``all`` means every hardpoint coordinate that defines the linkage: the
-``[hardpoints]`` keys except the model's origin ``lower_arm_pivot`` and the
-visual-only ``steering_arm_root`` and ``spindle_root`` (MPS 12 coordinates,
-DWB 21); the wheel's point and the travel reference are not in it.
+``[hardpoints]`` keys except the model's origin ``lower_arm_pivot``, the
+visual-only ``steering_arm_root`` and ``spindle_root`` and a bushed file's arm
+bushing points (MPS 12 coordinates, DWB 21); the wheel's point and the travel
+reference are not in it.  An arm bushing point (``lower_arm_front``, ...) sits
+on its hinge axis, which ``[axes]`` fixes: it may be varied only along that
+axis, i.e. by the coordinate whose ISO axis the hinge is parallel to
+(``lower_arm_front.x`` for a hinge along x); any other coordinate of it would
+move it off the axis, a file the reader refuses.
 
 A tolerance ``±t`` is written ``±0.5mm``, ``+-0.5mm``, ``0.5mm`` or
 ``0.0005m`` (a unit is required: mm or m for hardpoints, % of the nominal
@@ -41,6 +46,16 @@ __all__ = [
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 _NOT_LINKAGE = ("lower_arm_pivot", "steering_arm_root", "spindle_root")
+#: Arm bushing points and the ``[axes]`` key of the hinge each sits on.
+_BUSHING_HINGE = {
+    "lower_arm_front": "lower_arm_hinge",
+    "lower_arm_rear": "lower_arm_hinge",
+    "upper_arm_front": "upper_arm_hinge",
+    "upper_arm_rear": "upper_arm_hinge",
+}
+#: A hinge counts as parallel to an ISO axis when its other components are below this
+#: fraction of its length (a 1 m move then leaves the point within 1e-9 m of the axis).
+_PARALLEL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -110,11 +125,36 @@ def valid_names(doc: dict) -> list[str]:
     return _hardpoint_names(doc)
 
 
+def _bushing_points(doc: dict) -> set[str]:
+    """The arm bushing points of ``doc`` (hardpoints that a ``[bushings]`` table names)."""
+    bushings = doc.get("bushings", {})
+    return {k for k in _BUSHING_HINGE if isinstance(bushings, dict) and k in bushings}
+
+
+def _check_bushing_axis(doc: dict, name: str, axis: str) -> None:
+    """Refuse a coordinate of a bushing point that would move it off its hinge axis."""
+    key = _BUSHING_HINGE[name]
+    hinge = _get(doc, ("axes", key))
+    try:
+        h = [float(c) for c in hinge]
+        norm = math.sqrt(sum(c * c for c in h))
+        along = all(abs(c) <= _PARALLEL * norm for i, c in enumerate(h) if i != _AXES[axis])
+    except (TypeError, ValueError):
+        along = False
+    if not along:
+        raise InputError(
+            f"{name}.{axis}: a bushing point sits on its hinge axis (axes.{key} = {hinge}); "
+            "only the coordinate along that axis can be varied (none, if the axis is "
+            "parallel to no ISO axis)"
+        )
+
+
 def linkage_coordinates(doc: dict) -> list[Coordinate]:
     """The coordinates that ``all`` means (see the module docstring)."""
     out = []
+    skip = set(_NOT_LINKAGE) | _bushing_points(doc)
     for k, v in doc.get("hardpoints", {}).items():
-        if k in _NOT_LINKAGE or not isinstance(v, list):
+        if k in skip or not isinstance(v, list):
             continue
         for ax, i in _AXES.items():
             out.append(Coordinate(f"{k}.{ax}", ("hardpoints", k), i, float(v[i]), "m"))
@@ -146,6 +186,8 @@ def resolve(doc: dict, name: str) -> list[Coordinate]:
         path = tuple(head.split(".")) if head.startswith("wheel.") else ("hardpoints", head)
         val = _get(doc, path)
         if isinstance(val, list) and len(val) == 3:
+            if head in _bushing_points(doc):
+                _check_bushing_axis(doc, head, tail)
             i = _AXES[tail]
             return [Coordinate(f"{head}.{tail}", path, i, float(val[i]), "m")]
     val = _get(doc, tuple(name.split(".")))

@@ -24,10 +24,12 @@ import numpy as np
 
 from pinsusp.errors import InputError
 
-__all__ = ["DESIGNS", "DISTRIBUTIONS", "Design", "problem", "run_count", "sample"]
+__all__ = ["DESIGNS", "DISTRIBUTIONS", "MAX_SEED", "Design", "problem", "run_count", "sample"]
 
 DESIGNS = ("montecarlo", "lhs", "sobol", "morris")
 DISTRIBUTIONS = ("uniform", "normal")
+#: The largest seed every design takes (SALib seeds numpy's legacy generator: 0 .. 2**32 - 1).
+MAX_SEED = 2**32 - 1
 
 
 class Design:
@@ -75,9 +77,16 @@ def sample(
     """The design matrix (runs x D offsets, m or SI).
 
     Raises:
-        InputError: an unknown design or distribution, N < 1 or no inputs.
+        InputError: an unknown design or distribution, N < 1, no inputs or a seed
+            outside 0 .. :data:`MAX_SEED`.
     """
     Design(design, distribution)
+    if (
+        isinstance(seed, bool)
+        or not isinstance(seed, (int, np.integer))
+        or not (0 <= seed <= MAX_SEED)
+    ):
+        raise InputError(f"--seed must be an integer from 0 to {MAX_SEED}, got {seed!r}")
     t = np.asarray(tolerances, dtype=float)
     d = len(t)
     if d < 1:

@@ -84,6 +84,15 @@ def parse_target(text: str) -> Target:
         raise InputError(f"unknown target metric {metric!r}; valid: {', '.join(valid)}")
     if re.fullmatch(_NUM, rhs):
         return Target(metric, text, value=float(rhs))
+    try:
+        number = float(rhs)  # what float() reads but _NUM does not: nan, inf
+    except ValueError:
+        number = None
+    if number is not None and not math.isfinite(number):
+        raise InputError(
+            f"target {text!r}: the target value {rhs!r} must be a finite number "
+            "(or CONST@LO:HI, or a FILE.csv)"
+        )
     m = re.fullmatch(rf"({_NUM})\s*@\s*({_NUM})\s*:\s*({_NUM})\s*(mm)?", rhs)
     if m:
         lo, hi = float(m.group(2)), float(m.group(3))
@@ -118,7 +127,8 @@ class OptimiseResult:
         coordinates: varied coordinate names.
         bounds: (lo, hi) offsets (m).
         offsets: the optimal offsets (m).
-        values: the optimal coordinate values (m).
+        values: the optimal coordinate values (m): the file's value plus the offset.
+        nominal: the file's values of the coordinates (m).
         cost_before, cost_after: 1/2 |r|^2 (display units squared).
         evaluations: residual evaluations; failures: of them, non-assembling.
         success, message: scipy's.
@@ -140,6 +150,7 @@ class OptimiseResult:
     after: object
     document: dict
     targets: list = field(default_factory=list)
+    nominal: np.ndarray | None = None
 
 
 def _residuals(res, targets) -> np.ndarray:
@@ -210,7 +221,7 @@ def optimise(
         counts["n"] += 1
         try:
             r = _residuals(ev.kc(np.asarray(x_mm) * 1e-3), targets)
-        except PinsuspError:
+        except (PinsuspError, ArithmeticError, np.linalg.LinAlgError):
             counts["failed"] += 1
             r = np.full(n_res, PENALTY)
         if progress is not None:
@@ -220,7 +231,7 @@ def optimise(
     x0 = np.zeros(len(coords))
     try:
         before = ev.kc(x0)
-    except PinsuspError as exc:
+    except (PinsuspError, ArithmeticError, np.linalg.LinAlgError) as exc:
         raise InputError(
             f"{where}: the starting design fails: {' '.join(str(exc).split())}"
         ) from None
@@ -230,7 +241,12 @@ def optimise(
     sol = least_squares(fun, x0, bounds=(lo, hi), method="trf", diff_step=1e-3,
                         xtol=1e-10, ftol=1e-12, gtol=1e-12, max_nfev=max_evaluations)  # fmt: skip
     offsets = sol.x * 1e-3
-    after = ev.kc(offsets)
+    try:
+        after = ev.kc(offsets)
+    except (PinsuspError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        raise PinsuspError(
+            f"{where}: the optimiser's final design fails: {' '.join(str(exc).split())}"
+        ) from None
     return OptimiseResult(
         coordinates=[c.name for c in coords],
         bounds=bounds,
@@ -246,6 +262,7 @@ def optimise(
         after=after,
         document=apply_offsets(doc, coords, offsets),
         targets=list(targets),
+        nominal=np.array([c.nominal for c in coords]),
     )
 
 

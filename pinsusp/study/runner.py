@@ -17,22 +17,35 @@ Output folder: ``manifest.json`` (what the study is: resuming checks it),
 ``parts/part-NNNNN.parquet`` (one per chunk, written atomically as chunks
 finish) and, at the end, ``samples.parquet`` (every row, sorted by sample).
 Run the same study into the same folder again and only the missing chunks run.
+
+Interruption (Ctrl-C; SIGTERM, which the command line turns into Ctrl-C):
+:func:`run_samples` raises :class:`~pinsusp.errors.InterruptedRunError`
+saying how many runs are kept; those are the finished chunks' parts (each
+written atomically; the chunks in flight are lost), and ``samples.parquet`` is
+written only by a study that finishes.  A LocalCluster's worker processes are
+started with SIGINT and SIGTERM blocked (they inherit the starting thread's
+signal mask), so a Ctrl-C sent to the terminal's process group stops only the
+driver, which closes the cluster (the workers finish or drop their chunk and
+exit); no worker prints a traceback.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import math
 import os
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from pinsusp.errors import InputError, PinsuspError
+from pinsusp.errors import InputError, InterruptedRunError, PinsuspError
 
 __all__ = ["FunctionEvaluator", "StudyRun", "evaluate_rows", "run_chunk", "run_samples"]
 
@@ -213,29 +226,65 @@ def _valid_part(path: Path, rows: int) -> bool:
         return False
 
 
-def _client(scheduler: str | None, workers: int | None):
+@contextlib.contextmanager
+def _signals_blocked():
+    """Hold SIGINT and SIGTERM pending in this thread (the main one) for the block.
+
+    Threads started in the block, and processes they spawn, inherit the mask:
+    a LocalCluster started here has workers that never see the terminal's
+    Ctrl-C.  A signal that arrives in the block is delivered at its end.
+    """
+    if threading.current_thread() is not threading.main_thread() or not hasattr(
+        signal, "pthread_sigmask"
+    ):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _connect(held: dict, scheduler: str | None, workers: int | None) -> None:
+    """Start or reach the cluster: ``held["client"]`` (and ``["cluster"]``) for the caller."""
     import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler is None:
+        from multiprocessing import resource_tracker
+
+        # started before the block: starting it unblocks SIGINT and SIGTERM in the calling
+        # thread (CPython's resource_tracker), which would be the cluster's IO loop thread
+        resource_tracker.ensure_running()
         n = workers or os.cpu_count() or 1
         # no dashboard, so no use for the workers' statistical profiler, which samples the
         # task thread's stack every 10 ms (dask's default interval), a cost for nothing
-        with dask.config.set({"distributed.worker.profile.enabled": False}):
-            cluster = LocalCluster(
+        with _signals_blocked(), dask.config.set({"distributed.worker.profile.enabled": False}):
+            held["cluster"] = LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=None,
                 silence_logs=logging.ERROR,
             )
-        return Client(cluster), cluster
+            held["client"] = Client(held["cluster"])
+        return
     try:
-        return Client(scheduler, timeout="15s"), None
+        held["client"] = Client(scheduler, timeout="15s")
     except (OSError, TimeoutError, ValueError) as exc:
         raise InputError(
             f"cannot reach the Dask scheduler at {scheduler!r}: {' '.join(str(exc).split())}"
         ) from None
+
+
+def _close(held: dict) -> None:
+    """Close the client and the LocalCluster (a second Ctrl-C waits until they are closed)."""
+    with _signals_blocked():
+        if "client" in held:
+            held["client"].close()
+        if "cluster" in held:
+            held["cluster"].close()
 
 
 def _run_dask(evaluator, x, chunks, todo, scheduler, workers, done) -> dict:
@@ -246,25 +295,25 @@ def _run_dask(evaluator, x, chunks, todo, scheduler, workers, done) -> dict:
     quiet = logging.getLogger("distributed")
     level = quiet.level
     quiet.setLevel(logging.ERROR)  # no "stream closed" warnings at shut-down
+    held: dict = {}
     try:
-        client, cluster = _client(scheduler, workers)
-        try:
-            ev = client.scatter(evaluator, broadcast=True)
-            n_workers = len(client.scheduler_info()["workers"])
-            t1 = time.perf_counter()
-            futures = {}
-            for k in todo:
-                a, b = chunks[k]
-                futures[client.submit(run_chunk, ev, a, x[a:b], pure=False)] = k
-            for fut in as_completed(futures):
-                done(futures[fut], fut.result())
-            t2 = time.perf_counter()
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+        _connect(held, scheduler, workers)
+        client = held["client"]
+        ev = client.scatter(evaluator, broadcast=True)
+        n_workers = len(client.scheduler_info()["workers"])
+        t1 = time.perf_counter()
+        futures = {}
+        for k in todo:
+            a, b = chunks[k]
+            futures[client.submit(run_chunk, ev, a, x[a:b], pure=False)] = k
+        for fut in as_completed(futures):
+            done(futures[fut], fut.result())
+        t2 = time.perf_counter()
     finally:
-        quiet.setLevel(level)
+        try:
+            _close(held)
+        finally:
+            quiet.setLevel(level)
     return {"startup_s": t1 - t0, "wall_s": t2 - t1, "workers": n_workers}
 
 
@@ -278,6 +327,7 @@ def run_samples(
     workers: int | None = None,
     progress: bool = True,
     metadata: dict | None = None,
+    schema_metadata: dict[str, str] | None = None,
 ) -> StudyRun:
     """Evaluate every row of X (resuming from ``out``) and write ``samples.parquet``.
 
@@ -293,10 +343,12 @@ def run_samples(
         progress: show a tqdm bar with the remaining time on stderr.
         metadata: JSON-able description stored in ``samples.parquet``'s schema
             metadata under ``pinsusp.study``.
+        schema_metadata: further schema metadata of ``samples.parquet`` (key -> text).
 
     Raises:
         InputError: another study is in ``out``, or the scheduler cannot be reached.
-        KeyboardInterrupt: the written parts stay; run again to resume.
+        InterruptedRunError: Ctrl-C (or SIGTERM on the command line); the finished
+            chunks' parts stay (``rows`` = the runs they hold), run again to resume.
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -329,9 +381,12 @@ def run_samples(
         dynamic_ncols=True,
     )
 
+    kept = [resumed]
+
     def done(k: int, cols: dict) -> None:
         timings["compute_s"] += cols.pop("_seconds")
         _write_parquet(_table(evaluator, cols), parts / f"part-{k:05d}.parquet")
+        kept[0] += len(cols["sample"])
         bar.update(len(cols["sample"]))
 
     try:
@@ -343,15 +398,23 @@ def run_samples(
             timings["wall_s"] = time.perf_counter() - t0
         elif todo:
             timings.update(_run_dask(evaluator, x, chunks, todo, scheduler, workers, done))
+    except KeyboardInterrupt:
+        raise InterruptedRunError(
+            f"interrupted (Ctrl-C) after {kept[0]} of {n} runs: the {kept[0]} finished are "
+            f"kept in {parts} (one Parquet file per chunk; no samples.parquet yet); run the "
+            "same command again to run only the rest",
+            rows=kept[0],
+        ) from None
     finally:
         bar.close()
     tables = [pq.read_table(parts / f"part-{k:05d}.parquet") for k in range(len(chunks))]
     table = pa.concat_tables(tables).sort_by("sample") if tables else None
     path = out / "samples.parquet"
     if table is not None:
+        extra = dict(schema_metadata or {})
         if metadata is not None:
-            table = table.replace_schema_metadata(
-                {**(table.schema.metadata or {}), b"pinsusp.study": json.dumps(metadata)}
-            )
+            extra["pinsusp.study"] = json.dumps(metadata)
+        if extra:
+            table = table.replace_schema_metadata({**(table.schema.metadata or {}), **extra})
         _write_parquet(table, path)
     return StudyRun(table=table, path=path, runs=n, resumed=resumed, timings=timings)

@@ -1,13 +1,17 @@
 """Local sensitivity: d(K&C metric) / d(hardpoint coordinate) by central differences.
 
-Convention (the default, ``at="equilibrium"``): each perturbed document is a
-new corner whose static equilibrium (ride height, rack centred) is solved
-again; the metric is read at that equilibrium.  Static toe is *not* reset by
-the tie-rod length (no re-alignment): the derivative of ``toe`` is the toe
-change of the corner as built.  With ``at="design"`` the metrics are read at
-the design pose of the file (s = 0, the file's geometry), where toe and camber
-come straight from the file.  Curves (the travel sweep of a metric) are
-differentiated at fixed wheel travel *from the start pose*.
+Variants follow :data:`pinsusp.model.variant.CONVENTION` ("design intent"):
+the wheel axis of every perturbed document is rebuilt from the file's static
+camber and toe, so at the design pose camber and toe do not move with any
+hardpoint (their derivatives there are 0).  Pose (the default,
+``at="equilibrium"``): each perturbed document is a new corner whose static
+equilibrium (ride height, rack centred) is solved again; the metric is read at
+that equilibrium, so the derivative of ``toe`` is the change of the toe met on
+the way from the design pose to the new ride height (bump steer times the ride
+height change), not a re-alignment.  With ``at="design"`` the metrics are read
+at the design pose of the file (s = 0, the file's geometry).  Curves (the
+travel sweep of a metric) are differentiated at fixed wheel travel *from the
+start pose*.
 
 A coordinate ``c`` (m) is moved by ±h in the document (everything else in the
 file, including explicit centres of mass and the travel reference, stays), and
@@ -28,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pinsusp.errors import InputError
+from pinsusp.model.variant import CONVENTION, CONVENTION_KEY
 from pinsusp.study.coords import Coordinate, resolve
 from pinsusp.study.evaluate import CornerEvaluator, KCSettings, start_metrics
 
@@ -48,7 +53,9 @@ class SensitivityResult:
         nominal: metric values of the unperturbed corner (SI).
         travel: the travel sweep's abscissa (m, from the start pose).
         curves: metric -> coordinates x points: d curve / d coordinate (SI per SI).
-        convention: the convention in one sentence.
+        convention: the pose convention in one sentence.
+        variant_convention: how the variants are built
+            (:data:`pinsusp.model.variant.CONVENTION`).
     """
 
     model: str
@@ -61,6 +68,7 @@ class SensitivityResult:
     travel: np.ndarray
     curves: dict = field(default_factory=dict)
     convention: str = ""
+    variant_convention: str = CONVENTION
 
     def display(self) -> tuple[np.ndarray, list[str]]:
         """Derivatives in display units per mm (lengths) and the row units."""
@@ -81,6 +89,7 @@ class SensitivityResult:
             "model": self.model,
             "at": self.at,
             "convention": self.convention,
+            CONVENTION_KEY: self.variant_convention,
             "coordinates": self.coordinates,
             "steps": self.steps,
             "metrics": self.metrics,
@@ -111,8 +120,8 @@ def _convention(at: str) -> str:
     if at == "equilibrium":
         return (
             "at the static equilibrium of each perturbed corner (ride height solved again, rack "
-            "centred); static toe not reset by the tie-rod length; curves at fixed wheel travel "
-            "from that pose; central differences on the hardpoint document"
+            "centred; toe and camber move only by the travel from the design pose to it); curves "
+            "at fixed wheel travel from that pose; central differences on the hardpoint document"
         )
     return (
         "at the design pose of each perturbed file (s = 0, file geometry; toe and camber from the "
@@ -169,12 +178,15 @@ def local_sensitivity(
     ev = CornerEvaluator(doc, tuple(coords), settings, where)
     d = len(coords)
     h = [step if c.unit == "m" else step * max(abs(c.nominal), 1e-12) for c in coords]
-    res0 = ev.kc(np.zeros(d))
+    from pinsusp.errors import PinsuspError
+
+    try:
+        res0 = ev.kc(np.zeros(d))
+    except (ArithmeticError, np.linalg.LinAlgError) as exc:  # a PinsuspError says it itself
+        raise PinsuspError(f"{where}: the file's own corner fails: {exc}") from None
     travel = res0.travel.columns["travel"]
     der = np.empty((len(metrics), d))
     curves = {m: np.empty((d, len(travel))) for m in curve_metrics}
-    from pinsusp.errors import PinsuspError
-
     for j, c in enumerate(coords):
         vals = []
         for sign in (1.0, -1.0):
@@ -182,7 +194,7 @@ def local_sensitivity(
             off[j] = sign * h[j]
             try:
                 vals.append(ev.kc(off))
-            except PinsuspError as exc:
+            except (PinsuspError, ArithmeticError, np.linalg.LinAlgError) as exc:
                 raise InputError(
                     f"{c.name} moved by {sign * h[j]:+.3g}: {' '.join(str(exc).split())}; "
                     "try a smaller --step"
@@ -213,6 +225,7 @@ def ranked_text(res: SensitivityResult, *, top: int = 5) -> str:
     disp, units = res.display()
     lines = [
         f"{res.model}: local sensitivity {res.convention}.",
+        f"variants: {res.variant_convention}.",
         f"step h = {res.steps[0] * 1e3:g} mm; values in display units per mm of the coordinate "
         "(ISO 8855 axes)",
         "",

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from pinsusp.errors import InputError, ModelFileError
+from pinsusp.model.variant import CONVENTION, CONVENTION_KEY
 from pinsusp.study import coords as co
 from pinsusp.study import design as ds
 from pinsusp.study.evaluate import CURVES, CornerEvaluator, KCSettings
@@ -220,6 +221,12 @@ def run_study(
 
     Returns:
         The JSON-ready summary (also written to ``summary.json``).
+
+    Raises:
+        InputError: a bad study (names, tolerances, seed, sweeps, outputs, folder).
+        PinsuspError: every run failed (the table and ``summary.json`` are
+            written; the message gives the first failure's reason).
+        KeyboardInterrupt: see :func:`pinsusp.study.runner.run_samples`.
     """
     import json
 
@@ -261,9 +268,11 @@ def run_study(
         "sweeps": {"travel": list(s.travel), "rack": list(s.rack), "steps": s.steps,
                    "start": s.start},
         "units": "SI: m, rad, rad/m, N/m; in.* are offsets from the nominal value",
+        CONVENTION_KEY: CONVENTION,
     }  # fmt: skip
     run = run_samples(ev, x, out, chunk_size=spec.chunk_size, scheduler=scheduler,
-                      workers=workers, progress=progress, metadata=meta)  # fmt: skip
+                      workers=workers, progress=progress, metadata=meta,
+                      schema_metadata={f"pinsusp.{CONVENTION_KEY}": CONVENTION})  # fmt: skip
     table = run.table
     summary = _summary(table, outputs)
     problem = ds.problem(ev.input_names, tols, spec.distribution if spec.design == "sobol"
@@ -307,10 +316,26 @@ def run_study(
         "table": str(run.path),
         "figures": [str(f) for f in figures],
         "units": "SI (m, rad, rad/m, N/m); figures in mm and degrees",
+        CONVENTION_KEY: CONVENTION,
     }
     if gsa["method"] and not gsa["computed"]:
         result["warning"] = gsa["message"]
     text = json.dumps(json_value(result), indent=1, allow_nan=False)
     atomic_write(outdir / "summary.json", lambda fh: fh.write(text + "\n"))
     result["summary"] = str(outdir / "summary.json")
+    if runs and not n_ok:
+        _all_failed(table, runs, outdir)
     return result
+
+
+def _all_failed(table, runs: int, outdir: Path) -> None:
+    """Raise the failure of a study whose every run failed, with the first run's reason."""
+    from pinsusp.errors import PinsuspError
+
+    first = int(np.argmin(table.column("sample").to_numpy()))
+    sample = table.column("sample")[first].as_py()
+    reason = table.column("reason")[first].as_py()
+    raise PinsuspError(
+        f"every one of the {runs} runs failed (table and summary.json in {outdir}); "
+        f"the first, sample {sample}: {reason}"
+    )
