@@ -69,16 +69,11 @@ sigma_min of ``[J_eta; ds/dq; dy/dq]`` falls below ``min_singular_value``
 (default :data:`DEFAULT_MIN_SINGULAR_VALUE` = 5e-3).  sigma_min is evaluated
 in the report's coordinates with the knuckle chart centred at the current
 orientation (:meth:`LagrangeModel.sigma_min`), so it depends on the
-configuration only.  Measured along the configuration-space free falls (RK4,
-h = 1 ms): MPS spring only, sigma_min = 0.0128 at 0.150 s, < 1e-2 from 0.152 s,
-< 5e-3 from 0.154 s, < 1e-3 at 0.156 s (the steering dead centre of
-``docs/model.md``, where s reaches its maximum); MPS damped, < 5e-3 from 0.101 s
-(minimum sampled 1.1e-3 at 0.103 s); DWB >= 0.119 (spring only) and >= 0.106
-(damped) over the 2 s.  With 5e-3 the MPS actuator-space runs stop at
-t = 0.154 s (spring only; dH = 1.2e-3 % at the last accepted step) and
-0.101 s (damped), before the stage solve can fail at the fold (which a
-threshold of 1e-3 does not prevent in the damped run), and the DWB runs the
-full 2 s with a margin of 20.
+configuration only.  With 5e-3 the MPS actuator-space runs stop just before the
+steering dead centre, before the stage solve can fail at the fold (which a threshold
+of 1e-3 does not prevent in the damped run), and the DWB runs stay far above it
+(docs/validation.md, "Actuator space at the MPS dead centre", measures sigma_min along the
+free falls and the stops, with the script).
 """
 
 from __future__ import annotations
