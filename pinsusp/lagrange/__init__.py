@@ -55,8 +55,8 @@ rotation enters every expression linearly through its nine entries
 derivatives of the Rodrigues map are evaluated numerically.  The angular
 velocity of the knuckle is ``vee(dW/dt W^T)`` (equal to
 ``R_ref 2 (c'_dot + c' x c'_dot) / (1 + c'.c')``).  Everything is compiled with
-``sympy.lambdify(..., cse=True)`` at :func:`build` time (2-4 s per
-suspension, no generated files; cached per parameter set in the process); M
+``sympy.lambdify(..., cse=True)`` at :func:`build` time (seconds per
+suspension: docs/development.md; no generated files; cached per parameter set in the process); M
 (Eq. 2.6) and the Christoffel symbols of C (Eq. 2.7) are assembled
 numerically from the exact body Jacobians and their exact derivatives.
 

@@ -357,7 +357,7 @@ def _rodrigues_functions():
 
 
 def derive(params: SuspensionParams) -> SimpleNamespace:
-    """Derive and compile the model of one suspension (sympy; 2-4 s).
+    """Derive and compile the model of one suspension (sympy; its cost: docs/development.md).
 
     Returns:
         A namespace with ``kind``, ``names``, ``n`` (coordinates), ``m`` (closure rows),
