@@ -56,11 +56,10 @@ __all__ = [
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 #: Default stop threshold on the smallest singular value of A (see the README).
-#: The MPS spring-only free fall crosses it at t = 0.152 s (damped: 0.099 s), just
-#: before the steering dead centre, where the energy error is still 1.9e-4 % (at
-#: 2e-3 the run goes on to 0.155 s and its energy error grows to 5.2e-3 %); the
-#: DWB stays far above it for the whole run.  The Lagrangian formulation uses the
-#: same value in its coordinates.
+#: The MPS free fall crosses it just before the steering dead centre, while its energy
+#: error is still small (a lower threshold lets the error grow: docs/validation.md,
+#: "Actuator space at the MPS dead centre", measures both); the DWB stays far above it.
+#: The Lagrangian formulation uses the same value in its coordinates.
 DEFAULT_MIN_SINGULAR_VALUE = 5e-3
 
 
