@@ -12,8 +12,7 @@ message.
 
 from __future__ import annotations
 
-import copy
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 
 __all__ = [
@@ -68,28 +67,11 @@ class SimulationError(PinsuspError, RuntimeError):
 
     Attributes:
         t: simulation time (s) at which the run stopped, if known.
-        reword: the message for another time ``t`` (s), for an error whose time
-            is local to a chunk of a run (:meth:`at_time`); None: the message holds.
     """
 
-    def __init__(
-        self,
-        message: str,
-        *,
-        t: float | None = None,
-        reword: Callable[[float], str] | None = None,
-    ) -> None:
+    def __init__(self, message: str, *, t: float | None = None) -> None:
         super().__init__(message)
         self.t = t
-        self.reword = reword
-
-    def at_time(self, t: float) -> SimulationError:
-        """The same error at time ``t`` (s), its message reworded where it names a time."""
-        new = copy.copy(self)
-        if self.reword is not None:
-            new.args = (self.reword(t),)
-        new.t = t
-        return new
 
 
 class DivergenceError(SimulationError):

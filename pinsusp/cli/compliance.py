@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pinsusp.cli.common import add_model_arguments, emit, finite_float, pos_int
+from pinsusp.cli.common import add_model_arguments, emit, finite_float, output_folder, pos_int
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
 
@@ -35,7 +35,7 @@ def _cmd_compliance(args) -> int:
     if args.csv is not None:
         check_writable(args.csv)
     if args.plots is not None:
-        check_writable(args.plots, directory=True)
+        output_folder(args.plots)
     loads = tuple(args.load) if args.load else _LOADS
     if args.range is not None and len(loads) != 1:
         raise InputError("--range needs exactly one --load (its unit is the load's: N or N m)")

@@ -48,7 +48,6 @@ def _cmd_frf(args) -> int:
         check_writable(args.csv)
     if args.plots is not None:
         make_parents(args.plots)
-        check_writable(args.plots, directory=True)
     rig, stops = make_rig(args)
     lin = linearise(rig, damper=args.damper, stops=stops)
     md = modes(lin)

@@ -12,6 +12,7 @@ from pinsusp.cli.common import (
     add_travel_argument,
     emit,
     finite_float,
+    output_folder,
 )
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
@@ -29,7 +30,7 @@ def _cmd_kc(args) -> int:
     if args.csv is not None:
         check_writable(args.csv)
     if args.plots is not None:
-        check_writable(args.plots, directory=True)
+        output_folder(args.plots)
     susp = load(args.model)
     result = run_kc(
         susp,

@@ -261,12 +261,13 @@ def validate_times(duration: float, dt: float) -> int:
     dt = _positive("dt", dt)
     if dt > duration:
         raise InputError(f"dt={dt!r} s is larger than duration={duration!r} s")
-    if dt < duration * MIN_DT_FRACTION:
+    ratio = duration / dt
+    if dt < duration * MIN_DT_FRACTION:  # both: say each (a huge duration or a tiny dt)
         raise InputError(
             f"dt={dt!r} s is below duration x {MIN_DT_FRACTION:g} = "
-            f"{duration * MIN_DT_FRACTION:g} s (no such run can be meant)"
+            f"{duration * MIN_DT_FRACTION:g} s: duration={duration!r} s would be {ratio:.3g} "
+            f"steps, more than the limit of {MAX_STEPS:.0e}"
         )
-    ratio = duration / dt
     if ratio > MAX_STEPS * (1 + 1e-9):
         raise InputError(
             f"duration={duration!r} s at dt={dt!r} s is {ratio:.3g} steps, more than the "

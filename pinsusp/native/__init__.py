@@ -376,12 +376,12 @@ def status_error(code: int, t: float, details, names=()) -> SimulationError | No
     """
     if code == _native.OK:
         return None
-
-    def reword(at: float) -> str:  # the message at another time (a chunk's local t made global)
-        return message(at, *details, names)
-
-    cls = {_native.DIVERGED: DivergenceError, _native.SINGULAR: SingularityError}
-    return cls.get(code, SimulationError)(reword(t), t=t, reword=reword)
+    message_ = message(t, *details, names)
+    if code == _native.DIVERGED:
+        return DivergenceError(message_, t=t)
+    if code == _native.SINGULAR:
+        return SingularityError(message_, t=t)
+    return SimulationError(message_, t=t)
 
 
 class NativeLoop:
