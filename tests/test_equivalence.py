@@ -87,9 +87,14 @@ def test_native_and_python_loops_write_the_same_csv(
         assert res_n.trajectory.meta["loop"] == "native"
     assert res_p.trajectory.meta["loop"] == "python"
     assert res_n.error is None and res_p.error is None
-    assert res_n.trajectory.steps == res_p.trajectory.steps
+    steps_n, steps_p = res_n.trajectory.steps, res_p.trajectory.steps
+    if integrator == "rk4":
+        assert steps_n == steps_p  # a fixed-step count
+    else:  # accept/reject decisions compare an error estimate with 1: a rounding difference
+        # flips one only where it is within ~1e-12 of 1, a step each: 2 steps of slack
+        assert abs(steps_n - steps_p) <= 2, (steps_n, steps_p)
     assert nat.shape == py.shape and nat.shape[0] == round(DURATION / DT) + 1
-    np.testing.assert_array_equal(nat[:, 0], py[:, 0])  # the same times
+    np.testing.assert_array_equal(nat[:, 0], py[:, 0])  # exact: step_times of the same k
     h0 = abs(py[0, head_p.index("energy")])
     names = list(res_p.report_names)
     for j, col in enumerate(head_p[1:], start=1):

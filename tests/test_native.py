@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import itertools
 import os
+import re
 
 import numpy as np
 import pytest
+from loop_agreement import assert_same_stop
 
 from pinsusp import native
 from pinsusp.dynamics.actuator import PinocchioActuator, actuator_terms
@@ -108,8 +111,8 @@ def test_native_configuration_loop_equals_python(susp, monkeypatch, stabilisatio
         lambda: PinocchioConfiguration(susp, damper=damper, stabilisation=stabilisation),
         duration=0.05, dt=1e-3, every=5,
     )  # fmt: skip
-    np.testing.assert_array_equal(a.t, b.t)
-    assert a.steps == b.steps == 50 and a.rhs_evaluations == b.rhs_evaluations == 200
+    np.testing.assert_array_equal(a.t, b.t)  # exact: step_times of the same step numbers
+    assert a.steps == b.steps == 50 and a.rhs_evaluations == b.rhs_evaluations == 200  # fixed
     np.testing.assert_allclose(a.states, b.states, rtol=0, atol=1e-12)
     _same_records(a, b)
 
@@ -134,7 +137,7 @@ def test_native_actuator_loop_equals_python(susp, monkeypatch, damper):
     """
     a, b = _both(monkeypatch, lambda: PinocchioActuator(susp, damper=damper),
                  duration=0.03, dt=1e-3, every=3)  # fmt: skip
-    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_array_equal(a.t, b.t)  # exact: step_times of the same step numbers
     np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-13)
     np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-13)
     np.testing.assert_allclose(a.states, b.states, rtol=1e-12, atol=1e-11)
@@ -153,6 +156,11 @@ def test_batch_records_stop_at_the_same_row(susp, monkeypatch):
         out.append(run(PinocchioConfiguration(susp, stabilisation="none"), duration=0.5,
                        dt=2e-3, max_residual=1e-9))  # fmt: skip
     a, b = out
+    # Exact (the same stop row and message) because the threshold is not close: every kept
+    # row's residual is below a tenth of the bound and the stopping row's is twice it or
+    # more (measured 6e-17 m then 5.45e-9 m MPS, 2.61e-9 m DWB), against the loops' 1e-13 m.
+    assert np.max(b.checks[:, 0]) < 1e-10
+    assert float(re.search(r"residual (\S+) m", str(b.error)).group(1)) >= 2e-9
     assert a.error is not None and str(a.error) == str(b.error)
     assert len(a.t) == len(b.t) < 251
     _same_records(a, b)
@@ -169,11 +177,15 @@ def test_native_singularity_stop_equals_python(mps, monkeypatch):
         monkeypatch.setenv("PINSUSP_NATIVE", flag)
         res = simulate(mps, space="actuator", duration=0.2, every=10)
         assert isinstance(res.error, SingularityError)
-        errors.append(str(res.error))
+        errors.append(res.error)
         rows.append(res.trajectory)
-    assert errors[0] == errors[1]
-    assert "t = 0.152 s" in errors[0]
-    np.testing.assert_allclose(rows[0].s, rows[1].s, rtol=0, atol=1e-12)
+    # the stop step is the first whose singular value is below the bound (0.00454 < 0.005
+    # there), a float threshold: the loops agree to a step and on the words
+    assert_same_stop(errors[0], errors[1], dt=1e-3)
+    assert "t = 0.152 s" in str(errors[1])  # the Python loop's, on this machine
+    n = min(len(rows[0].s), len(rows[1].s))  # a later stop keeps at most one more row
+    assert abs(len(rows[0].s) - len(rows[1].s)) <= 1
+    np.testing.assert_allclose(rows[0].s[:n], rows[1].s[:n], rtol=0, atol=1e-12)
 
 
 def test_native_divergence_keeps_valid_part(mps, monkeypatch):
@@ -192,6 +204,10 @@ def test_native_divergence_keeps_valid_part(mps, monkeypatch):
         assert res.trajectory.meta["loop"] == "native"
     assert isinstance(res.error, DivergenceError)
     assert "run diverged at t = " in str(res.error)
+    # Exact (the same step and words): the threshold is not close; the kept rows' balance
+    # error is below half the 1 % bound and the stopping row's 6.48 % (measured).
+    assert np.max(np.abs(out[1].trajectory.energy_balance_error_percent)) < 0.5
+    assert float(re.search(r"error (\S+) %", str(out[1].error)).group(1)) >= 2.0
     assert str(res.error) == str(out[1].error)
     assert np.all(np.isfinite(res.trajectory.states))
     assert np.all(np.abs(res.trajectory.energy_balance_error_percent) <= 1.0)
@@ -238,13 +254,35 @@ def test_native_partitioned_loop_equals_python(mps, monkeypatch):
     from pinsusp.dynamics.partition import PinocchioPartitioned
 
     a, b = _both(monkeypatch, lambda: PinocchioPartitioned(mps, switch_ratio=0.9),
-                 duration=0.2, dt=1e-3, every=2)  # fmt: skip
+                 duration=0.2, dt=1e-3, every=1)  # fmt: skip
     pairs = {(int(x[-3]), int(x[-2])) for x in a.states}
     assert len(pairs) >= 2
+    # The pair is chosen again when sigma_min(A) < 0.9 sigma_ref, a float threshold; the
+    # pairs (integer indices) compare exactly because no step's decision is close to it:
+    # sigma / (0.9 sigma_ref) of the previous step's pair at each step's q is off 1 by more
+    # than 1e-6 (measured 2.1e-4), while the loops' states differ by 1e-9 (asserted below).
+    assert _switch_margin(mps, b.states) > 1e-6
     np.testing.assert_array_equal(a.states[:, -3:-1], b.states[:, -3:-1])
     np.testing.assert_allclose(a.states, b.states, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-12)
     np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-12)
+
+
+def _switch_margin(susp, states) -> float:
+    """The least over steps k of |sigma_min(A(q_k, pair_k-1)) / (0.9 sigma_ref_k-1) - 1|."""
+    from pinsusp.dynamics.partition import PinocchioPartitioned, partition_system
+    from pinsusp.model.suspension import create_data
+
+    form = PinocchioPartitioned(susp, switch_ratio=0.9)
+    data = create_data(susp)
+    margins = []
+    for prev, x in itertools.pairwise(states):
+        q = x[form._iq]  # the state's anchor: its configuration at the step's end
+        pair = (int(prev[-3]), int(prev[-2]))
+        _, mat = partition_system(susp, data, q, pair, q[list(pair)])
+        sigma = np.linalg.svd(mat, compute_uv=False)[-1]
+        margins.append(abs(sigma / (0.9 * prev[-1]) - 1.0))
+    return float(min(margins))
 
 
 def test_kernel_declines_what_it_does_not_rebuild(mps):
@@ -279,7 +317,10 @@ def test_native_rhs_and_projection_in_the_adaptive_integrator(susp, monkeypatch,
         out.append(run(form, duration=0.2, dt=1e-3, integrator="adaptive", rtol=1e-9,
                        atol=1e-12, every=10))  # fmt: skip
     a, b = out
-    assert a.steps == b.steps
+    # adaptive step counts: each accept/reject compares an error estimate with 1, so a
+    # rounding difference flips a decision only where the estimate is within ~1e-12 of 1;
+    # each flip costs or saves a step: 2 steps of slack (equal on this machine)
+    assert abs(a.steps - b.steps) <= 2, (a.steps, b.steps)
     np.testing.assert_allclose(a.s, b.s, rtol=0, atol=1e-11)
     np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-11)
     np.testing.assert_allclose(a.checks[:, 0], b.checks[:, 0], rtol=0, atol=1e-14)

@@ -14,6 +14,7 @@ import os
 
 import numpy as np
 import pytest
+from loop_agreement import assert_same_message
 
 import pinsusp
 from pinsusp import native
@@ -185,7 +186,12 @@ def test_native_unreachable_point_raises_the_python_error(monkeypatch, mps):
         errors.append((type(info.value), str(info.value), info.value.s, info.value.y))
 
     _both(monkeypatch, run)
-    assert errors[0] == errors[1]
+    # the class and the target (s, y) exactly: the target is the first of the same linspace
+    # beyond the linkage's reach, which lies 3 mm short of it (MPS: y = 0.3797 m against a
+    # fold near 0.3764 m), far from rounding; the message's numbers (the fold's position
+    # and singular value, found iteratively) to the rounding of their printed digits
+    assert errors[0][0] is errors[1][0] and errors[0][2:] == errors[1][2:]
+    assert_same_message(errors[0][1], errors[1][1])
     assert "travel sweep" in errors[0][1]
 
 

@@ -355,7 +355,11 @@ def test_iso8608_road_psd_matches_class_and_is_seeded():
     assert abs(np.var(z) / np.sum(iso8608_psd("C", n) * road.params["dn"]) - 1) < 0.2
     again, _ = make_road("iso8608", road_class="C", speed=20.0, duration=20.0)(t[:100])
     other, _ = make_road("iso8608", road_class="C", speed=20.0, duration=20.0, seed=1)(t[:100])
-    assert np.array_equal(again, z[:100]) and not np.allclose(other, z[:100])
+    # the same profile to rounding: z is a matrix product over the harmonics (BLAS, whose
+    # kernel and blocking follow the CPU and the number of rows): 1e-12 of the peak
+    peak = float(np.max(np.abs(z)))
+    np.testing.assert_allclose(again, z[:100], rtol=0, atol=1e-12 * peak)
+    assert not np.allclose(other, z[:100], rtol=0, atol=1e-3 * peak)
 
 
 def test_road_rates_are_derivatives():

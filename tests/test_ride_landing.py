@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from loop_agreement import assert_same_lift_off
 
 import pinsusp
 from pinsusp import native
@@ -93,7 +94,12 @@ def test_balance_converges_at_fourth_order_across_a_landing():
 
 @pytest.mark.skipif(not native.available(), reason="C++ extension not built")
 def test_native_and_python_split_the_same_landing(rig_lin, monkeypatch):
-    """A hard landing (80 mm bump) in both loops: states 1e-10, lift-off counts and times equal.
+    """A hard landing (80 mm bump) in both loops: states 1e-10, the same lift-offs.
+
+    Lift-offs by :func:`loop_agreement.assert_same_lift_off`: every row whose tyre
+    deflection and force are farther from zero than the loops' 1e-10 state difference
+    can move them is off in both loops or in neither, and with no row that close the
+    lift-off metrics are equal (row times come from the step number in both loops).
 
     The works W_damp, W_road to 1e-10 + 1e-12 relative (tests/test_ride_native_outputs.py,
     WORK_RTOL).
@@ -109,12 +115,15 @@ def test_native_and_python_split_the_same_landing(rig_lin, monkeypatch):
         out[flag] = ride(rig, _bump(), duration=0.12, tyre="unilateral", lin=lin)
     nat, py = out["1"], out["0"]
     assert (nat.settings["loop"], py.settings["loop"]) == ("native", "python")
-    assert nat.metrics["lift_off"] == py.metrics["lift_off"]
+    assert_same_lift_off(nat, py, STATE_ATOL)
     assert nat.metrics["lift_off"]["events"] >= 1
     sn, sp = nat.trajectory.states, py.trajectory.states
     np.testing.assert_allclose(sn[:, :-3], sp[:, :-3], rtol=0, atol=STATE_ATOL)
     # the works: the landing time moves with the loops' 1e-15 m rounding of d (P x 5e-16 s)
     np.testing.assert_allclose(sn[:, -3:], sp[:, -3:], rtol=1e-12, atol=STATE_ATOL)
+    # a difference of energies: H (1.7e3 J on the MPS) and the works agree to about 1e-12
+    # relative (WORK_RTOL), ~2e-9 J, against a balance error of 1.6e-3 J: ~1e-6 relative
+    # (measured 1.4e-10 MPS, 0 DWB)
     assert _balance(nat) == pytest.approx(_balance(py), rel=1e-6)
 
 
@@ -139,6 +148,8 @@ def test_steps_without_a_sign_change_are_plain_rk4_bit_for_bit(tyre):
         traj = run(form, duration=0.1, dt=2e-4)
         states.append(traj.states)
         assert traj.error is None and np.all(form.records["tyre_force"] > 0.0)  # no lift-off
+    # exact: one loop (Python), the same machine, and the split step returns the plain
+    # step's own array when d keeps its sign (the same rk4_step call on the same inputs)
     assert np.array_equal(states[0], states[1])
 
 

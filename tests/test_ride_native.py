@@ -60,7 +60,7 @@ def test_native_ride_records_the_python_rows(both):
     """
     nat, py = both
     assert nat.trajectory.states.shape == py.trajectory.states.shape
-    np.testing.assert_allclose(nat.t, py.t, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(nat.t, py.t)  # exact: step_times of the same step numbers
     np.testing.assert_allclose(nat.trajectory.states, py.trajectory.states, rtol=0,
                                atol=STATE_ATOL)  # fmt: skip
     assert np.ptp(py.series["travel"]) > 1e-3  # the bump moved the wheel: not a trivial run
@@ -91,7 +91,7 @@ def test_native_ride_energies_and_series_match(both):
     "kwargs", [{}, {"tyre": "unilateral", "stops": Stops(bump_length=0.2, rebound_length=0.5)}]
 )
 def test_native_ride_in_small_chunks_reads_the_road_at_global_times(kwargs, monkeypatch):
-    """Chunks of 7 steps give the rows of one Python run: each chunk starts at its clock.
+    """Chunks of 7 steps give the rows of one Python run: each starts at its step number.
 
     The bump starts at t = 0.05 s, so a chunk that read the road from its local time 0
     would see the bump early and leave the Python states (bilateral, and unilateral with

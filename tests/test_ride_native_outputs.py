@@ -6,8 +6,10 @@ them): every CSV column, every number of the ``pinsusp ride --json`` payload (se
 metrics with the lift-off time, duration and events, the energy terms), and every
 recorded state.  Tolerances: states 1e-10 (absolute, SI; the works W_damp, W_road and the clock
 1e-10 + 1e-12 of their size, see WORK_RTOL), every JSON number
-rtol 1e-7 + atol 1e-12 (SI), every CSV column 1e-10 of its peak; the lift-off
-counts and times exactly (the two loops clip the same stages).
+rtol 1e-7 + atol 1e-12 (SI), every CSV column 1e-10 of its peak; the lift-off metrics
+by :func:`loop_agreement.assert_same_lift_off` (exactly where no row's tyre force or
+deflection is within the loops' 1e-10 state difference of the threshold, which decides
+"off"; row times come from the step number in both loops, so they are equal).
 """
 
 from __future__ import annotations
@@ -17,13 +19,14 @@ import math
 
 import numpy as np
 import pytest
+from loop_agreement import assert_same_lift_off
 
 import pinsusp
 from pinsusp import native
 from pinsusp.ride.export import write_ride_csv
 from pinsusp.ride.forces import Stops
 from pinsusp.ride.linear import linearise
-from pinsusp.ride.rig import build_rig
+from pinsusp.ride.rig import RigParameters, build_rig
 from pinsusp.ride.road import make_road
 from pinsusp.ride.simulate import ride
 from pinsusp.ride.text import rig_payload
@@ -51,8 +54,9 @@ def _stops(rig, lin) -> Stops:
     return Stops(bump_length=length - 0.01, rebound_length=length + 0.01, rate=1e8)
 
 
-def _run_both(monkeypatch, model, tyre, with_stops, road, duration, dt=None, damper=True):
-    rig = build_rig(pinsusp.load(model))
+def _run_both(monkeypatch, model, tyre, with_stops, road, duration, dt=None, damper=True,
+              tyre_damping=None):  # fmt: skip
+    rig = build_rig(pinsusp.load(model), RigParameters(tyre_damping=tyre_damping))
     lin = linearise(rig, damper=damper)
     stops = _stops(rig, lin) if with_stops else None
     out = {}
@@ -101,15 +105,15 @@ def _assert_same_outputs(nat, py, tmp_path):
     assert a.keys() == b.keys()
     for key, vb in b.items():
         va = a[key]
+        if key.startswith(".metrics.lift_off.") and key != ".metrics.lift_off.meaning":
+            continue  # decided by a float threshold: assert_same_lift_off below
         if not isinstance(vb, float):
-            assert va == vb, key
+            assert va == vb, key  # strings, flags, None: the same settings
         elif math.isnan(vb):
             assert math.isnan(va), key
         else:
             assert abs(va - vb) <= JSON_RTOL * abs(vb) + JSON_ATOL, (key, va, vb)
-    lo_n, lo_p = nat.metrics["lift_off"], py.metrics["lift_off"]
-    assert (lo_n["first_time"], lo_n["duration"], lo_n["events"]) == (
-        lo_p["first_time"], lo_p["duration"], lo_p["events"])  # fmt: skip
+    assert_same_lift_off(nat, py, STATE_ATOL)
     head_n, rows_n = _csv(nat, tmp_path / "native.csv")
     head_p, rows_p = _csv(py, tmp_path / "python.csv")
     assert head_n == head_p and rows_n.shape == rows_p.shape
@@ -121,6 +125,12 @@ def _assert_same_outputs(nat, py, tmp_path):
 
 def _bump():
     return make_road("bump", height=0.05, length=0.5, speed=10, t0=0.05)
+
+
+#: The bump ride's tyre damper (N s/m): the report's MPS value, with which the 50 mm bump
+#: lifts the unilateral tyre off and makes the bilateral one pull (with the ride's default
+#: tyre damping the MPS wheel stays on this bump).
+BUMP_TYRE_DAMPING = 80_000.0
 
 
 @pytest.mark.parametrize("with_stops", [False, True], ids=["no-stops", "stops"])
@@ -136,7 +146,8 @@ def test_every_output_of_a_bump_ride_is_the_python_loops(model, tyre, with_stops
     the C++ elements are exercised, and a wrong clip, dissipation or stop force would
     move the states by far more than 1e-10.
     """
-    nat, py, rig, stops = _run_both(monkeypatch, model, tyre, with_stops, _bump(), 0.3)
+    nat, py, rig, stops = _run_both(monkeypatch, model, tyre, with_stops, _bump(), 0.3,
+                                    tyre_damping=BUMP_TYRE_DAMPING)  # fmt: skip
     _assert_same_outputs(nat, py, tmp_path)
     lo = py.metrics["lift_off"]
     assert lo["duration"] > 0.0 and lo["events"] >= 1  # the wheel left the road (or pulled)
