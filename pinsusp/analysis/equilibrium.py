@@ -39,7 +39,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.dynamics.configuration import constraint_loads
-from pinsusp.errors import InputError, UnreachableError
+from pinsusp.errors import InputError, SimulationError, UnreachableError
 from pinsusp.model import coordinates
 from pinsusp.model import kinematics as kin
 from pinsusp.model.forces import force_function, force_model
@@ -181,7 +181,8 @@ def static_equilibrium(
 
     y = 0.0
     f, _, x = force(q)
-    slope = fm.kt + fm.ks * float(x[fm.slide_index, 1]) ** 2
+    spring = fm.spring  # the first secant slope: tyre rate + spring rate at the wheel
+    slope = fm.tyre().rate + spring.rate * float(x[spring.index, 1]) ** 2
     it = 0
     while True:
         if abs(f) <= tol:
@@ -273,17 +274,21 @@ def _equilibrium(
         cut0 = {n: susp.to_frame0(v) for n, v in cut_loads_iso.items()}
     hps = kin.hardpoints(susp, data, q)
     _, y = kin.actuators(susp, data, q)
-    length = fm.spring_length(q)
-    deflection = fm.tyre_offset - y
+    spring, tyre = fm.spring, fm.tyre()
+    length = spring.length(q[spring.index])
+    pin.forwardKinematics(model, data.pin, q)
+    z8 = pin.updateFramePlacement(model, data.pin, tyre.frame).translation[2]
+    deflection = tyre.free_height - z8  # compression positive
+    _check_finite(rack, acc, cut_loads_iso)
     return Equilibrium(
         model=susp.name,
         q=q.copy(),
         rack=float(rack),
         travel=float(y),
         spring_length=float(length),
-        spring_force=float(fm.ks * (fm.l0 - length)),
+        spring_force=float(spring.force(q[spring.index], 0.0, False)[0]),
         tyre_deflection=float(deflection),
-        tyre_force=float(fm.kt * deflection),
+        tyre_force=float(tyre.force(z8, 0.0, 0.0, 0.0, False)[0]),
         rack_force=float(rack_force),
         cut_loads_frame0=cut0,
         cut_loads_iso=cut_loads_iso,
@@ -293,6 +298,24 @@ def _equilibrium(
         max_acceleration=float(np.max(np.abs(acc))),
         iterations=iterations,
         report_q=coordinates.report_q(susp, data, q),
+    )
+
+
+def _check_finite(rack: float, acc: np.ndarray, cut_loads: dict) -> None:
+    """Refuse to report an equilibrium whose check or cut loads are not finite.
+
+    Raises:
+        SimulationError: the constrained dynamics at the solved pose gave a non-finite
+            acceleration or cut load (a singular mass matrix or constraint system).
+    """
+    bad = [n for n, v in cut_loads.items() if not np.all(np.isfinite(v))]
+    if np.all(np.isfinite(acc)) and not bad:
+        return
+    what = f"cut loads at {', '.join(bad)}" if bad else "joint accelerations"
+    raise SimulationError(
+        f"static equilibrium at rack s = {rack:g} m failed: the constrained dynamics at the "
+        f"solved pose give non-finite {what} (singular mass matrix or constraints: check the "
+        "bodies' masses and inertias)"
     )
 
 

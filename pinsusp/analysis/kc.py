@@ -253,6 +253,7 @@ def run_kc(
         rack=sweeps["rack"],
         equilibrium=eq,
         timings=timings,
+        loads={"fy": float(fy), "fx": float(fx)},
     )
 
 
@@ -260,18 +261,20 @@ def run_kc(
 def write_csv(result: KCResult, path) -> object:
     """Write both sweeps as one CSV (SI units; column ``sweep`` is travel or rack).
 
-    Columns: ``sweep`` then every :data:`METRICS` name; values ``repr`` floats,
-    non-finite values as ``inf``/``-inf``/``nan``.
+    Columns: ``sweep``, every :data:`METRICS` name, then the applied contact-patch loads
+    ``fy_applied`` and ``fx_applied`` (N, constant); values ``repr`` floats, non-finite
+    values as ``inf``/``-inf``/``nan``.
     """
     names = [m.name for m in METRICS]
+    loads = [repr(float(result.loads.get(k, 0.0))) for k in ("fy", "fx")]
 
     def write(fh) -> None:
         w = csv.writer(fh)
-        w.writerow(["sweep", *names])
+        w.writerow(["sweep", *names, "fy_applied", "fx_applied"])
         for sw in (result.travel, result.rack):
             cols = [sw.columns[n] for n in names]
             for k in range(len(cols[0])):
-                w.writerow([sw.name, *(repr(float(c[k])) for c in cols)])
+                w.writerow([sw.name, *(repr(float(c[k])) for c in cols), *loads])
 
     return atomic_write(path, write)
 
@@ -290,7 +293,7 @@ def summary_text(result: KCResult, *, rows: int = 9) -> str:
         f"{result.model}{kind} K&C: ISO 8855 (x forward, y left, z up), left-hand "
         "corner; start pose: "
         f"{result.start} (s = {result.start_s * 1e3:.2f} mm, y = {result.start_y * 1e3:.3f} mm); "
-        f"half-track {result.half_track * 1e3:.1f} mm",
+        f"half-track {result.half_track * 1e3:.1f} mm; {result.loads_text()}",
         "",
         f"{'metric':24s} {'unit':>7s} {'design':>10s} {result.start:>11s}  definition",
     ]

@@ -241,6 +241,7 @@ def run_kc_compliant(
         rack=sweeps["rack"],
         equilibrium=None,
         timings=timings,
+        loads={"fy": float(fy), "fx": float(fx)},
     )
 
 

@@ -242,7 +242,7 @@ def kc_constants(susp, *, half_track: float | None = None) -> KCConstants:
         centreline_y=float(contact[1] - half_track),
         half_track=float(half_track),
         ks=float(fm.ks),
-        spring_offset=float(fm.slide_design - fm.l7),
+        spring_offset=float(fm.spring_offset),
         slide_index=int(fm.slide_index),
         rack_index=int(susp.joint_q["rack_s"]),
         joint_id=int(jid),
@@ -396,6 +396,8 @@ class KCResult:
         travel, rack: the two sweeps.
         equilibrium: the static equilibrium, if it was the start.
         timings: wall times (s) and the per-point cost of each sweep (s).
+        loads: the constant loads at the contact patch held along both sweeps
+            (N, ISO axes): ``{"fy": ..., "fx": ...}``.
     """
 
     model: str
@@ -412,6 +414,15 @@ class KCResult:
     rack: Sweep
     equilibrium: object = None
     timings: dict = field(default_factory=dict)
+    loads: dict = field(default_factory=lambda: {"fy": 0.0, "fx": 0.0})
+
+    def loads_text(self) -> str:
+        """The applied loads in words (for the text output and the sheet's title)."""
+        fy, fx = self.loads.get("fy", 0.0), self.loads.get("fx", 0.0)
+        if fy == 0.0 and fx == 0.0:
+            return "no load at the contact patch"
+        return (f"constant load at the contact patch Fy = {fy:g} N (+y outboard), "
+                f"Fx = {fx:g} N (+x forward)")  # fmt: skip
 
     def as_dict(self) -> dict:
         """JSON-ready dict (SI units)."""
@@ -430,6 +441,11 @@ class KCResult:
             "travel_sweep": {k: v.tolist() for k, v in self.travel.columns.items()},
             "rack_sweep": {k: v.tolist() for k, v in self.rack.columns.items()},
             "equilibrium": None if self.equilibrium is None else self.equilibrium.as_dict(),
+            "applied_loads": {
+                **self.loads,
+                "unit": "N",
+                "where": "contact patch, ISO axes, constant along both sweeps",
+            },
             "timings": self.timings,
         }
 

@@ -38,6 +38,7 @@ __all__ = [
     "remove_created_folders",
     "stride",
     "sweep_points",
+    "warn",
 ]
 
 #: The K&C sweeps' defaults and bound (m, m, points): pinsusp.limits' (one definition,
@@ -259,3 +260,10 @@ def emit(args: argparse.Namespace, payload: dict, text: Callable[[], str]) -> No
     line = json.dumps(json_value(payload), allow_nan=False) if args.json else text()
     sys.stdout.write(line + "\n")
     sys.stdout.flush()
+
+
+def warn(payload: dict, warnings: list[str]) -> None:
+    """Print each warning as one stderr line and list them in the JSON payload."""
+    for w in warnings:
+        print(f"pinsusp: warning: {w}", file=sys.stderr)
+    payload["warnings"] = list(warnings)

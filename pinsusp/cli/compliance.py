@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pinsusp.cli.common import add_model_arguments, emit, finite_float, output_folder, pos_int
+from pinsusp.cli.common import add_model_arguments, emit, finite_float, output_folder, pos_int, warn
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
 
@@ -53,6 +53,9 @@ def _cmd_compliance(args) -> int:
         written["plots"] = [str(p) for p in write_plots(res, args.plots)]
     payload = res.as_dict()
     payload.update(written)
+    from pinsusp.model.forces import force_warnings
+
+    warn(payload, force_warnings(susp, static_tyre_force=res.pad_force))
 
     def text() -> str:
         out = compliance_text(res)

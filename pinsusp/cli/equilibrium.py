@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from pinsusp.cli.common import add_model_arguments, emit, finite_float
+from pinsusp.cli.common import add_model_arguments, emit, finite_float, warn
 
 __all__ = ["register"]
 
 
 def _cmd_equilibrium(args) -> int:
     from pinsusp.analysis.equilibrium import equilibrium_text, static_equilibrium
+    from pinsusp.model.forces import force_warnings
     from pinsusp.model.suspension import load
 
     susp = load(args.model)
@@ -22,6 +23,7 @@ def _cmd_equilibrium(args) -> int:
         units="SI: m, N, rad; loads on the knuckle (MPS p1, p4; DWB p2, p4) or spring leg "
         "(DWB p7); wheel_centre and contact_point_p8 in the chassis ISO frame, origin o1",
     )
+    warn(payload, force_warnings(susp, static_tyre_force=eq.tyre_force))
     emit(args, payload, lambda: equilibrium_text(eq, susp))
     return 0
 

@@ -13,6 +13,7 @@ from pinsusp.cli.common import (
     emit,
     finite_float,
     output_folder,
+    warn,
 )
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
@@ -23,6 +24,7 @@ __all__ = ["MAX_POINTS", "register"]
 def _cmd_kc(args) -> int:
     from pinsusp.analysis.kc import run_kc, summary_text, write_csv
     from pinsusp.io import check_writable
+    from pinsusp.model.forces import force_warnings
     from pinsusp.model.suspension import load
     from pinsusp.viz.kc_plots import write_plots
 
@@ -54,6 +56,8 @@ def _cmd_kc(args) -> int:
         written["sheet"] = [str(p) for p in write_sheet(result, args.plots, comp)]
     payload = result.as_dict()
     payload.update(written)
+    eq = result.equilibrium
+    warn(payload, force_warnings(susp, static_tyre_force=None if eq is None else eq.tyre_force))
 
     def text() -> str:
         out = summary_text(result)

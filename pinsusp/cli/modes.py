@@ -4,21 +4,23 @@ from __future__ import annotations
 
 import argparse
 
-from pinsusp.cli.common import add_model_arguments, emit
+from pinsusp.cli.common import add_model_arguments, emit, warn
 from pinsusp.cli.ride import add_rig_arguments, make_rig
 
 __all__ = ["register"]
 
 
 def _cmd_modes(args) -> int:
-    from pinsusp.ride.linear import linearise, modes, quarter_car
+    from pinsusp.ride.linear import linearise, modes, quarter_car, rig_force_warnings
     from pinsusp.ride.text import modes_payload, modes_text
 
     rig, stops = make_rig(args)
     lin = linearise(rig, damper=args.damper, stops=stops)
     md = modes(lin)
     qc = quarter_car(lin)
-    emit(args, modes_payload(lin, md, qc), lambda: modes_text(lin, md, qc))
+    payload = modes_payload(lin, md, qc)
+    warn(payload, rig_force_warnings(rig, lin))
+    emit(args, payload, lambda: modes_text(lin, md, qc))
     return 0
 
 

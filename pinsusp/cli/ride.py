@@ -12,6 +12,7 @@ from pinsusp.cli.common import (
     output_folder,
     positive,
     stride,
+    warn,
 )
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
@@ -206,6 +207,9 @@ def _cmd_ride(args) -> int:
         "metrics": res.metrics,
         "files": files,
     }
+    from pinsusp.ride.linear import rig_force_warnings
+
+    warn(payload, rig_force_warnings(rig, res.linear))
     if args.json and args.series:
         payload["t"] = res.t.tolist()
         payload["series"] = {k: v.tolist() for k, v in res.series.items()}

@@ -36,6 +36,7 @@ from pinsusp.corner.params import (
     SuspensionParams,
     inertia_diag_in_frame0,
 )
+from pinsusp.errors import InputError
 
 __all__ = [
     "BODY_NAMES",
@@ -49,7 +50,9 @@ __all__ = [
     "assemble",
     "bushing_axes",
     "chain_axes",
+    "check_masses",
     "from_report",
+    "massless_message",
     "spring_mount_length",
 ]
 
@@ -84,6 +87,27 @@ class Body:
         d = [float(x) for x in diag]
         rows = ((d[0], 0.0, 0.0), (0.0, d[1], 0.0), (0.0, 0.0, d[2]))
         return Body(float(mass), vec3(com), rows)
+
+
+def massless_message(name: str, mass: float) -> str:
+    """Why a body of mass <= 0 is refused (one line)."""
+    return (f"body {name!r} has mass {mass:g} kg: massless links are not supported yet "
+            "(issue 'Real cars in'); give it a small mass")  # fmt: skip
+
+
+def check_masses(bodies: dict[str, Body]) -> None:
+    """Refuse a body whose mass is not positive and finite.
+
+    A massless part (a tie rod or strut part given mass 0, as in Project Chrono's data)
+    makes the mass matrix singular: the constrained dynamics give NaN accelerations and
+    cut loads, and a ride diverges at its first step.
+
+    Raises:
+        InputError: one line naming the body and its mass.
+    """
+    for name, body in bodies.items():
+        if not body.mass > 0.0 or not np.isfinite(body.mass):
+            raise InputError(massless_message(name, body.mass))
 
 
 @dataclass(frozen=True)

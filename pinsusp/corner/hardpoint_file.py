@@ -126,7 +126,9 @@ Validation
 Every problem is a :class:`~pinsusp.errors.ModelFileError` with a one-line
 message naming the file and the key: unreadable or malformed files, missing and
 unknown keys, wrong types, non-finite numbers, non-positive stiffnesses or
-lengths, negative masses, non-physical inertias, coincident hardpoints (closer
+lengths, negative or zero masses (massless links are not supported yet),
+non-physical inertias (beyond rounding: :data:`~pinsusp.corner.hardpoint_reader.INERTIA_RTOL`),
+coincident hardpoints (closer
 than 0.1 mm), a right-hand corner, a dead length longer than the strut, and a
 linkage that cannot assemble into a 2-DOF mechanism with (s, y) as coordinates
 at the design pose (rank-deficient loop closures).
@@ -352,8 +354,8 @@ def _read_bodies(rd: Reader, kind: str, hp: dict, l7: float, origin: np.ndarray)
         key = f"bodies.{b}"
         rd.check_keys(key, rd.table(key), ("mass", "com", "inertia", "products"))
         mass = rd.number(f"{key}.mass", minimum=0.0)
-        if b in ("knuckle", "wheel") and not mass > 0.0:
-            raise rd.fail(f"{key}.mass", f"must be positive, got {mass!r}")
+        if not mass > 0.0:
+            raise rd.fail(f"{key}.mass", geo.massless_message(b, mass))
         com_iso = rd.vector(f"{key}.com", required=False)
         com = asm.default_com(kind, b, hp, l7, mass) if com_iso is None else to0(com_iso - origin)
         diag = rd.vector(f"{key}.inertia", required=False)

@@ -27,6 +27,7 @@ __all__ = [
     "COINCIDENT",
     "FORMAT_VERSION",
     "HARDPOINT_KEYS",
+    "INERTIA_RTOL",
     "KINDS",
     "OPTIONAL_HARDPOINTS",
     "PERM",
@@ -73,6 +74,11 @@ OPTIONAL_HARDPOINTS = ("steering_arm_root", "spindle_root")
 
 #: Hardpoints closer than this are "coincident" (m).
 COINCIDENT = 1e-4
+#: An inertia tensor may break positive semi-definiteness and the triangle inequality of
+#: its principal moments by this fraction of its trace (rounding of the data: a tensor
+#: written with 7 significant digits, or stored as float32, is off by up to a few 1e-7 of
+#: its trace); beyond it the tensor is refused.
+INERTIA_RTOL = 1e-6
 #: Permutation taking ISO indices to {0} indices: X0 = y_iso, Y0 = z_iso, Z0 = x_iso.
 PERM = (1, 2, 0)
 
@@ -239,12 +245,21 @@ def check_coincident(rd: Reader, named: dict[str, np.ndarray]) -> None:
 
 
 def check_inertia(rd: Reader, key: str, diag, products) -> None:
-    """Refuse an inertia tensor that is not positive semi-definite or breaks the triangle rule."""
+    """Refuse an inertia tensor that is not positive semi-definite or breaks the triangle rule.
+
+    Both are accepted within :data:`INERTIA_RTOL` of the trace (rounding of the data).
+    """
     i_iso = np.array(inertia_to0(diag, products))
     ev = np.linalg.eigvalsh(i_iso)
-    scale = max(1.0, float(np.max(np.abs(ev))))
-    if ev[0] < -1e-12 * scale:
-        raise rd.fail(key, f"not positive semi-definite (principal moments {ev.tolist()})")
+    tol = INERTIA_RTOL * float(np.sum(np.abs(ev)))
+    moments = ", ".join(f"{x:.6g}" for x in ev)
+    if ev[0] < -tol:
+        raise rd.fail(key, f"not positive semi-definite (principal moments {moments} kg m^2)")
     a, b, c = ev
-    if a + b < c - 1e-12 * scale:
-        raise rd.fail(key, f"violates the triangle inequality (principal moments {ev.tolist()})")
+    if a + b < c - tol:
+        raise rd.fail(
+            key,
+            f"violates the triangle inequality: principal moments {moments} kg m^2, "
+            f"{a:.6g} + {b:.6g} < {c:.6g} by {c - a - b:.3g}, more than the rounding "
+            f"tolerance {INERTIA_RTOL:g} of the trace ({tol:.3g})",
+        )

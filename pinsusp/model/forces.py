@@ -1,4 +1,4 @@
-"""Force elements and energy on the Pinocchio model (docs/model.md#forces).
+"""Force elements and energy on the Pinocchio model (docs/model.md#force-elements).
 
 - Suspension spring along the strut (MPS) or spring leg (DWB): the spring length
   is L = (slide length) - l7 with the slide length |o2 - p1| (MPS) or l8 = |o3 - p7|
@@ -9,6 +9,10 @@
   force -ct dy/dt (damped runs); bilateral, no x or z force.
 - Gravity is the model's (``model.gravity``, -g along Y0) and enters through
   Pinocchio's dynamics; its potential is sum(m g y_COM) with y_COM in {0}.
+
+The spring and the tyre are the elements :attr:`ForceModel.spring` and
+:meth:`ForceModel.tyre` (:mod:`pinsusp.model.elements`): their laws are the ones used
+here, in the statics, on the ride rig and (as data) in the C++ kernel.
 
 Every function evaluates at the state it is given (no cached kinematics), so
 the forces are exact at each Runge-Kutta stage.
@@ -22,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.corner.geometry import spring_mount_length
+from pinsusp.model.elements import JointSpringDamper, VerticalTyre
 
 __all__ = [
     "ForceModel",
@@ -29,6 +34,7 @@ __all__ = [
     "extra_force_elements",
     "force_function",
     "force_model",
+    "force_warnings",
     "generalized_forces",
     "potential_energy",
 ]
@@ -73,9 +79,35 @@ class ForceModel:
         """Height (world z = Y0, m) of the contact point p8 at zero tyre force."""
         return self.tyre_offset + self.p8y_reference
 
+    @property
+    def spring_offset(self) -> float:
+        """L - q[slide_index] (m): the spring length at a zero slide coordinate."""
+        return self.slide_design - self.l7
+
+    @property
+    def spring(self) -> JointSpringDamper:
+        """The coil spring and damper on the slide joint."""
+        return JointSpringDamper(
+            index=self.slide_index,
+            rate=self.ks,
+            damping=self.cs,
+            rest=self.spring_rest_q,
+            length_offset=self.spring_offset,
+        )
+
+    def tyre(self, *, unilateral: bool = False) -> VerticalTyre:
+        """The vertical tyre at p8 (bilateral unless ``unilateral``)."""
+        return VerticalTyre(
+            frame=self.p8_frame,
+            rate=self.kt,
+            damping=self.ct,
+            free_height=self.p8_free_height,
+            unilateral=unilateral,
+        )
+
     def spring_length(self, q: np.ndarray) -> float:
         """Spring length L (m) at configuration q."""
-        return self.slide_design + q[self.slide_index] - self.l7
+        return self.spring.length(q[self.slide_index])
 
 
 def force_model(susp) -> ForceModel:
@@ -115,29 +147,23 @@ def force_function(susp, data, *, damper: bool):
         dissipated by the dampers.
     """
     fm = force_model(susp)
-    model, pd, fid = susp.model, data.pin, fm.p8_frame
+    model, pd = susp.model, data.pin
     jacobian, placement = pin.computeFrameJacobian, pin.updateFramePlacement
-    kt, ct, ks, cs = fm.kt, fm.ct, fm.ks, fm.cs
-    y_free = fm.p8_free_height
-    rest, i = fm.spring_rest_q, fm.slide_index
+    spring, tyre = fm.spring, fm.tyre()
+    i, fid = spring.index, tyre.frame
+    spring_force, tyre_force = spring.force, tyre.force
 
-    def spring_and_tyre(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
-        tau = jacobian(model, pd, q, fid, _LWA)[2]  # d y / dv (a fresh row)
-        f_tyre = kt * (y_free - placement(model, pd, fid).translation[2])
+    def forces(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
+        tau = jacobian(model, pd, q, fid, _LWA)[2]  # d z / dv (a fresh row)
+        z_rate = tau @ v if damper else 0.0
+        f_tyre, p_tyre = tyre_force(placement(model, pd, fid).translation[2], z_rate, 0.0, 0.0,
+                                    damper)  # fmt: skip
+        f_spring, p_spring = spring_force(q[i], v[i], damper)
         tau *= f_tyre
-        tau[i] += ks * (rest - q[i])
-        return tau, 0.0
+        tau[i] += f_spring
+        return tau, p_tyre + p_spring
 
-    def with_dampers(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
-        tau = jacobian(model, pd, q, fid, _LWA)[2]
-        ydot = tau @ v
-        ldot = v[i]
-        f_tyre = kt * (y_free - placement(model, pd, fid).translation[2]) - ct * ydot
-        tau *= f_tyre
-        tau[i] += ks * (rest - q[i]) - cs * ldot
-        return tau, ct * ydot * ydot + cs * ldot * ldot
-
-    base = with_dampers if damper else spring_and_tyre
+    base = forces
     extras = extra_force_elements(susp)
     if not extras:  # ideal joints: the functions above, unchanged
         return base
@@ -187,9 +213,9 @@ def potential_energy(susp, fm: ForceModel, data, q: np.ndarray) -> float:
     model = susp.model
     pin.forwardKinematics(model, data.pin, q)
     v_grav = pin.computePotentialEnergy(model, data.pin)
-    y = pin.updateFramePlacement(model, data.pin, fm.p8_frame).translation[2] - fm.p8y_reference
-    stretch = q[fm.slide_index] - fm.spring_rest_q
-    v = float(v_grav + 0.5 * fm.ks * stretch**2 + 0.5 * fm.kt * (y - fm.tyre_offset) ** 2)
+    spring, tyre = fm.spring, fm.tyre()
+    z = pin.updateFramePlacement(model, data.pin, tyre.frame).translation[2]
+    v = float(v_grav + spring.potential(q[spring.index]) + tyre.potential(z))
     for element in extra_force_elements(susp):  # bushings; none for ideal joints
         v += element.potential(q)
     return v
@@ -199,3 +225,35 @@ def energy(susp, fm: ForceModel, data, q: np.ndarray, v: np.ndarray) -> tuple[fl
     """Total energy H = T + V and kinetic energy T (J) at state (q, v)."""
     t = pin.computeKineticEnergy(susp.model, data.pin, q, v)
     return t + potential_energy(susp, fm, data, q), t
+
+
+def force_warnings(susp, *, static_tyre_force: float | None = None) -> list[str]:
+    """One-line warnings about the force elements' static state (empty when all is well).
+
+    - The spring in tension at the design pose (spring length above its free length: a
+      coil spring then pulls the wheel up, as in a converted model whose free length
+      was given for another convention).
+    - A negative static tyre force (the tyre pulling the wheel down), when the caller
+      gives the static tyre force of its equilibrium (N, up on the wheel).
+
+    Args:
+        susp: the suspension.
+        static_tyre_force: the tyre force at the caller's static equilibrium, or None.
+
+    Returns:
+        The warnings, each naming the file key to change.
+    """
+    fm = force_model(susp)
+    out = []
+    length = fm.spring.length(0.0)
+    if length > fm.l0:
+        out.append(
+            f"spring in tension at the design pose: length {length:.4g} m is above its free "
+            f"length {fm.l0:.4g} m (spring.free_length in {susp.source})"
+        )
+    if static_tyre_force is not None and static_tyre_force < 0.0:
+        out.append(
+            f"static tyre force {static_tyre_force:.4g} N is negative (the tyre pulls the "
+            f"wheel down): check spring.free_length and spring.dead_length in {susp.source}"
+        )
+    return out

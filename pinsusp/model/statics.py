@@ -206,7 +206,9 @@ class StaticProblem:
         self.nc = 3 * len(self.cuts)
         self.m = self.nc + (1 if self.rack_row else 0) + (1 if self.hold_y else 0)
         self.z_ref = float(susp.chart.p8_reference[1])
-        self.y_free = self.fm.p8_free_height
+        self.spring = self.fm.spring
+        self.tyre_element = self.fm.tyre()
+        self.y_free = self.tyre_element.free_height
         self._setup_points()
 
     # ------------------------------------------------------------ kinematics
@@ -263,10 +265,10 @@ class StaticProblem:
             if hessian
             else np.zeros((nv, nv))
         )
-        fm = self.fm
-        i = fm.slide_index
-        grad[i] += fm.ks * (q[i] - fm.spring_rest_q)
-        hess[i, i] += fm.ks
+        spring = self.spring
+        i = spring.index
+        grad[i] -= spring.force(q[i], 0.0, False)[0]  # V' = -f
+        hess[i, i] += spring.rate
         if self.bush is not None:
             gb, hb = self.bush.gradient_hessian(q, self.rack)
             grad += gb
@@ -297,9 +299,9 @@ class StaticProblem:
             g[row] = z - self.z_ref - self.y_target
             fk[k8, 2] = mu[row]
         elif self.tyre == "spring":
-            f = self.fm.kt * (z - self.y_free)
+            f = -self.tyre_element.force(z, 0.0, 0.0, 0.0, False)[0]  # dV/dz
             grad += f * j8z
-            hess += self.fm.kt * np.outer(j8z, j8z)
+            hess += self.tyre_element.rate * np.outer(j8z, j8z)
             fk[k8, 2] = f
         else:
             grad -= self.pad_force * j8z
@@ -335,15 +337,14 @@ class StaticProblem:
         model = self.model
         pin.forwardKinematics(model, self.pd, q)
         v = float(pin.computePotentialEnergy(model, self.pd))
-        fm = self.fm
-        v += 0.5 * fm.ks * (q[fm.slide_index] - fm.spring_rest_q) ** 2
+        v += self.spring.potential(q[self.spring.index])
         if self.bush is not None:
             v += self.bush.potential(q, self.rack)
         m8 = self.pd.oMi[self.p8[0]]
         z = (m8.rotation @ self.p8[1] + m8.translation)[2]
         if not self.hold_y:
             if self.tyre == "spring":
-                v += 0.5 * fm.kt * (z - self.y_free) ** 2
+                v += self.tyre_element.potential(z)
             else:
                 v -= self.pad_force * z
         for ld, scale in [(ld, factor) for ld in self.loads] + [(ld, 1.0) for ld in self.extra]:

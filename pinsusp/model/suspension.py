@@ -198,7 +198,11 @@ def build(
         name: the suspension's name.
         params: the report's parameters, if it is one of the report's models.
         source: a description of where it came from.
+
+    Raises:
+        InputError: a body's mass is not positive (:func:`pinsusp.corner.geometry.check_masses`).
     """
+    geo.check_masses(geometry.bodies)
     xml = urdf_xml(geometry)
     model = pin.buildModelFromXML(xml)
     # {0} in the world as parsed; its Y0 is the world z axis to rounding (1e-16).

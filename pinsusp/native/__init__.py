@@ -28,6 +28,7 @@ import sys
 import numpy as np
 
 from pinsusp.errors import DivergenceError, SimulationError, SingularityError
+from pinsusp.model.elements import frame_spec
 from pinsusp.model.forces import extra_force_elements, force_model
 
 __all__ = [
@@ -126,20 +127,21 @@ def _linkage(susp):
     return joints, cuts
 
 
-def _force_spec(susp) -> dict:
-    """The kernel's legacy force description (ForceSpec) of a suspension."""
-    fm = force_model(susp)
+def _force_spec(spring, tyre, *, rack_index: int = 0, p8_reference_z: float = 0.0) -> dict:
+    """The kernel's ForceSpec, made from the spring and tyre elements.
+
+    Its first seven fields are the legacy force description: a kernel built without an
+    ``elements`` list makes its spring and tyre elements from them (``default_elements`` in
+    ``model.cpp``), and the K&C sweep's wheel rate reads the slide spring (``sweep.cpp``).
+    ``rack_index`` and ``p8_reference_z`` are the actuator-space chart (s = q[rack_index],
+    y = z(p8) - p8_reference_z); a kernel without actuator spaces (the ride's) leaves them 0.
+    """
     return {
-        "slide_index": fm.slide_index,
-        "spring_rest_q": fm.spring_rest_q,
-        "ks": fm.ks,
-        "cs": fm.cs,
-        "kt": fm.kt,
-        "ct": fm.ct,
-        "y_free": fm.p8_free_height,
-        "rack_index": susp.joint_q["rack_s"],
-        "p8_reference_z": float(susp.chart.p8_reference[1]),
-    }
+        "slide_index": int(spring.index), "spring_rest_q": spring.rest, "ks": spring.rate,
+        "cs": spring.damping, "kt": tyre.rate, "ct": tyre.damping,
+        "y_free": tyre.free_height, "rack_index": int(rack_index),
+        "p8_reference_z": float(p8_reference_z),
+    }  # fmt: skip
 
 
 def sweep_kernel(susp):
@@ -162,13 +164,14 @@ def _linkage_kernel(susp, *, damper: bool, baumgarte: tuple[float, float]):
     if parts is None:
         return None
     joints, cuts = parts
-    model = susp.model
-    p8 = model.frames[susp.frames["p8"]]
-    try:
+    model, fm = susp.model, force_model(susp)
+    spring, tyre = fm.spring, fm.tyre()
+    spec = _force_spec(spring, tyre, rack_index=susp.joint_q["rack_s"],
+                       p8_reference_z=float(susp.chart.p8_reference[1]))  # fmt: skip
+    try:  # no ``elements``: the kernel makes the spring and tyre from the spec
         return _native.Kernel(
-            joints, cuts, (int(p8.parentJoint), *_se3_parts(p8.placement)),
-            np.array(model.gravity.linear), _force_spec(susp), bool(damper),
-            float(baumgarte[0]), float(baumgarte[1]),
+            joints, cuts, frame_spec(model, fm.p8_frame), np.array(model.gravity.linear),
+            spec, bool(damper), float(baumgarte[0]), float(baumgarte[1]),
         )  # fmt: skip
     except ValueError:  # not a 2-DOF linkage of 1-DOF joints: the Python loops serve it
         return None
@@ -233,7 +236,7 @@ def ride_kernel(
     (:class:`pinsusp.ride.formulation.RideFormulation`). The elements are those of
     :func:`pinsusp.ride.forces.ride_force_function`, with the same arithmetic: the coil
     spring and strut damper on the slide joint, the travel stops on the spring length
-    L = slide_design - l7 + q_slide (both suspensions: the strut's or the leg's slide),
+    L = spring_offset + q_slide (both suspensions: the strut's or the leg's slide),
     and the bilateral or unilateral vertical tyre at p8 against the road r(t) tabulated
     every ``road_dt`` (h/2 for an RK4 step h, so every stage time is a sample; cubic
     Hermite between samples), its run splitting a step at the unilateral tyre's landing
@@ -265,33 +268,16 @@ def ride_kernel(
         return None
     joints, cuts = parts
     model, fm = rig.susp.model, rig.fm
-    p8 = model.frames[fm.p8_frame]
-    p8_spec = (int(p8.parentJoint), *_se3_parts(p8.placement))
-    z_free = fm.p8_free_height
-    elements = [
-        {"kind": "joint_spring_damper", "index": int(fm.slide_index), "k": fm.ks, "c": fm.cs,
-         "rest": fm.spring_rest_q},
-        {"kind": "vertical_tyre", "frame": p8_spec, "k": fm.kt, "c": fm.ct,
-         "free_height": z_free, "road_dt": float(road_dt),
-         "road_z": np.asarray(road_z, dtype=float).tolist(),
-         "road_zdot": np.asarray(road_zdot, dtype=float).tolist(),
-         "unilateral": tyre == "unilateral"},
-    ]  # fmt: skip
+    spring, tyre_el = fm.spring, fm.tyre(unilateral=tyre == "unilateral")
+    elements = [spring.native()]
     if stops is not None and stops.active:  # after the spring: tau[slide] sums as in Python
-        elements.insert(1, {
-            "kind": "joint_stop", "index": int(fm.slide_index), "k": float(stops.rate),
-            "offset": fm.slide_design - fm.l7, "bump_length": stops.bump_length,
-            "rebound_length": stops.rebound_length,
-        })  # fmt: skip
-    forces = {  # the legacy description: only the actuator spaces read it, not this kernel
-        "slide_index": int(fm.slide_index), "spring_rest_q": fm.spring_rest_q, "ks": fm.ks,
-        "cs": fm.cs, "kt": fm.kt, "ct": fm.ct, "y_free": z_free, "rack_index": 0,
-        "p8_reference_z": 0.0,
-    }  # fmt: skip
+        elements.append(stops.element(spring).native())
+    elements.append(tyre_el.native(model, road_dt=road_dt, road_z=road_z, road_zdot=road_zdot))
     try:
         return _native.Kernel(
-            joints, cuts, p8_spec, np.array(model.gravity.linear), forces, bool(damper),
-            0.0, 0.0, elements=elements, road_state=True,
+            joints, cuts, frame_spec(model, fm.p8_frame), np.array(model.gravity.linear),
+            _force_spec(spring, tyre_el), bool(damper), 0.0, 0.0, elements=elements,
+            road_state=True,
         )  # fmt: skip
     except (ValueError, TypeError):  # an extension without road_state, or an odd model
         return None

@@ -19,6 +19,10 @@ Travel stops (optional): progressive springs on the spring length L, a force
 k_stop (L_bump - L)^2 pushing L longer below the bump-stop length and
 k_stop (L - L_rebound)^2 pushing it shorter above the rebound-stop length: C1
 at contact (force and its slope vanish), potential k_stop d^3 / 3.
+
+Each law is its element's (:mod:`pinsusp.model.elements`): the rig's spring and tyre are
+``rig.fm.spring`` and ``rig.fm.tyre(...)``, the stops :meth:`Stops.element`; the C++
+kernel is handed the same elements (:func:`pinsusp.native.ride_kernel`).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import pinocchio as pin
 
 from pinsusp.errors import InputError
 from pinsusp.model.bushings import bushing_forces
+from pinsusp.model.elements import JointSpringDamper, JointStop
 
 __all__ = ["TYRE_MODES", "Stops", "ride_force_function", "ride_potential"]
 
@@ -76,23 +81,27 @@ class Stops:
         """True when a stop is set."""
         return self.bump_length is not None or self.rebound_length is not None
 
+    def element(self, spring: JointSpringDamper) -> JointStop:
+        """The stops as a force element on the spring's joint and length."""
+        return JointStop(
+            index=spring.index,
+            length_offset=spring.length_offset,
+            rate=self.rate,
+            bump=self.bump_length,
+            rebound=self.rebound_length,
+        )
+
     def force(self, length: float) -> float:
         """Stop force along +L (N) at spring length L (m)."""
-        f = 0.0
-        if self.bump_length is not None and length < self.bump_length:
-            f += self.rate * (self.bump_length - length) ** 2
-        if self.rebound_length is not None and length > self.rebound_length:
-            f -= self.rate * (length - self.rebound_length) ** 2
-        return f
+        return JointStop(0, 0.0, self.rate, self.bump_length, self.rebound_length).force_at_length(
+            length
+        )
 
     def potential(self, length: float) -> float:
         """Stop potential (J) at spring length L (m)."""
-        v = 0.0
-        if self.bump_length is not None and length < self.bump_length:
-            v += self.rate * (self.bump_length - length) ** 3 / 3.0
-        if self.rebound_length is not None and length > self.rebound_length:
-            v += self.rate * (length - self.rebound_length) ** 3 / 3.0
-        return v
+        return JointStop(
+            0, 0.0, self.rate, self.bump_length, self.rebound_length
+        ).potential_at_length(length)
 
 
 def ride_force_function(
@@ -118,38 +127,24 @@ def ride_force_function(
     """
     if tyre not in TYRE_MODES:
         raise InputError(f"unknown tyre mode {tyre!r}; valid: {', '.join(TYRE_MODES)}")
-    fm = rig.fm
-    model, pd, fid = rig.susp.model, data.pin, fm.p8_frame
+    model, pd = rig.susp.model, data.pin
     jacobian, placement = pin.computeFrameJacobian, pin.updateFramePlacement
-    kt = fm.kt
-    ct = fm.ct if damper else 0.0
-    ks = fm.ks
-    cs = fm.cs if damper else 0.0
-    z_free = fm.p8_free_height
-    rest, i = fm.spring_rest_q, fm.slide_index
-    unilateral = tyre == "unilateral"
-    stop = stops if stops is not None and stops.active else None
-    l_offset = fm.slide_design - fm.l7  # L = l_offset + q[i]
+    spring, tyre_el = rig.fm.spring, rig.fm.tyre(unilateral=tyre == "unilateral")
+    i, fid = spring.index, tyre_el.frame
+    spring_force, tyre_force = spring.force, tyre_el.force
+    stop = stops.element(spring) if stops is not None and stops.active else None
     bush = bushing_forces(rig.susp)  # None for ideal joints
 
     def forces(q: np.ndarray, v: np.ndarray, zr: float, zr_dot: float, contact=None):
         tau = jacobian(model, pd, q, fid, _LWA)[2]
-        d = placement(model, pd, fid).translation[2] - zr - z_free
-        d_dot = tau @ v - zr_dot
-        f_spring = -kt * d
-        f = f_spring - ct * d_dot
-        if unilateral:
-            if d >= 0.0 if contact is None else not contact:
-                f_spring = f = 0.0
-            elif f < 0.0:
-                f = 0.0
-        ldot = v[i]
+        z = placement(model, pd, fid).translation[2]
+        f, power = tyre_force(z, tau @ v, zr, zr_dot, damper, contact)
         tau *= f
-        f_strut = ks * (rest - q[i]) - cs * ldot
+        f_strut, p_strut = spring_force(q[i], v[i], damper)
         if stop is not None:
-            f_strut += stop.force(l_offset + q[i])
+            f_strut += stop.force(q[i])
         tau[i] += f_strut
-        power = (f_spring - f) * d_dot + cs * ldot * ldot
+        power += p_strut
         if bush is not None:
             tb, pb = bush(q, v, damper)
             tau += tb
@@ -172,18 +167,15 @@ def ride_potential(
         tyre: ``"bilateral"`` or ``"unilateral"``.
         stops: travel stops, or None.
     """
-    fm = rig.fm
     model = rig.susp.model
     pin.forwardKinematics(model, data.pin, q)
     v_grav = pin.computePotentialEnergy(model, data.pin)
-    z8 = pin.updateFramePlacement(model, data.pin, fm.p8_frame).translation[2]
-    d = z8 - zr - fm.tyre_offset - fm.p8y_reference
-    if tyre == "unilateral":
-        d = min(d, 0.0)
-    stretch = q[fm.slide_index] - fm.spring_rest_q
-    v = v_grav + 0.5 * fm.ks * stretch**2 + 0.5 * fm.kt * d**2
+    spring, tyre_el = rig.fm.spring, rig.fm.tyre(unilateral=tyre == "unilateral")
+    z8 = pin.updateFramePlacement(model, data.pin, tyre_el.frame).translation[2]
+    qi = q[spring.index]
+    v = v_grav + spring.potential(qi) + tyre_el.potential(z8, zr)
     if stops is not None and stops.active:
-        v += stops.potential(fm.slide_design - fm.l7 + q[fm.slide_index])
+        v += stops.element(spring).potential(qi)
     bush = bushing_forces(rig.susp)
     if bush is not None:
         v += bush.potential(q)

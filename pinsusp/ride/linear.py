@@ -28,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.errors import UnreachableError
+from pinsusp.model.forces import force_warnings
 from pinsusp.ride.forces import ride_force_function
 from pinsusp.ride.rig import Rig, new_data, rig_configuration, rig_coordinates, rig_jacobian
 
@@ -41,6 +42,7 @@ __all__ = [
     "quarter_car_frf",
     "reduced_acceleration",
     "rig_equilibrium",
+    "rig_force_warnings",
 ]
 
 _MODE_NAMES = {"body_z": "body bounce", "wheel_z": "wheel hop", "rack": "steer"}
@@ -255,7 +257,7 @@ def linearise(
         ls = x[fm.slide_index]
         c = fm.ct * np.outer(b, b) + fm.cs * np.outer(ls, ls)
     z8 = pin.updateFramePlacement(model, pd, fm.p8_frame).translation[2]
-    load = -fm.kt * (z8 - fm.tyre_offset - fm.p8y_reference)
+    load, _ = fm.tyre().force(z8, 0.0, 0.0, 0.0, False)  # the tyre spring at the equilibrium
     return LinearModel(
         rig=rig,
         equilibrium=eq,
@@ -269,6 +271,14 @@ def linearise(
         X=x,
         tyre_load=float(load),
     )
+
+
+def rig_force_warnings(rig: Rig, lin: LinearModel) -> list[str]:
+    """The force elements' warnings (:func:`pinsusp.model.forces.force_warnings`) of a rig.
+
+    The static tyre force checked is the rig's at its equilibrium (sprung mass on).
+    """
+    return force_warnings(rig.base, static_tyre_force=lin.tyre_load)
 
 
 def _physical_basis(lin: LinearModel) -> tuple[np.ndarray, list[str]]:

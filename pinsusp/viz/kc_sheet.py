@@ -157,7 +157,8 @@ def write_sheet(kcr: KCResult, folder, comp=None) -> list:
     bushed = "bushed" if comp is not None and comp.bushed else "ideal joints"
     fig.suptitle(
         f"{kcr.model} ({kcr.kind}, {bushed}): K&C sheet. Chassis fixed; start pose "
-        f"{kcr.start} (s = {kcr.start_s * 1e3:.1f} mm, y = {kcr.start_y * 1e3:.1f} mm)\n"
+        f"{kcr.start} (s = {kcr.start_s * 1e3:.1f} mm, y = {kcr.start_y * 1e3:.1f} mm); "
+        f"{kcr.loads_text()}\n"
         "ISO 8855, left-hand corner (y outboard); wheel rate and compliance with the tyre "
         "removed, the corner load held by the wheel pad, rack held",
         fontsize=9,
