@@ -43,6 +43,9 @@ FLAT = ["ride", "macpherson", "--road", "flat", "--duration", "0.01"]
         ([*FLAT, "--tyre-damping", "1e300"], ["--tyre-damping", "1e300", "1e+06 N s/m"]),
         (["modes", "macpherson", "--tyre-damping", "1e300"], ["--tyre-damping", "1e+06"]),
         (["frf", "macpherson", "--tyre-damping", "2e6"], ["--tyre-damping", "2e6"]),
+        # a scipy UserWarning on stderr (4 lines), and the run went on with rtol 2.2e-14
+        (["simulate", "macpherson", "--duration", "0.01", "--integrator", "radau", "--rtol",
+          "1e-300"], ["rtol=1e-300", "2.22e-14"]),
         # "dt=0.001 s is below duration x 1e-12 = 1e+288 s (no such run can be meant)"
         (["simulate", "macpherson", "--duration", "1e300"], ["duration=1e+300", "1e+09"]),
         (["view", "macpherson", "--html", "v.html", "--duration", "1e300", "--no-browser"],

@@ -58,6 +58,7 @@ __all__ = [
     "MAX_EVERY",
     "MAX_STEPS",
     "MIN_DT_FRACTION",
+    "MIN_RTOL",
     "Formulation",
     "Trajectory",
     "rk4_step",
@@ -74,6 +75,8 @@ ADAPTIVE_SOLVERS = {"adaptive": "DOP853", "radau": "Radau"}  # scipy.integrate c
 # MAX_STEPS (the most steps or adaptive output intervals of a run), MIN_DT_FRACTION (dt
 # below duration x this is refused) and MAX_EVERY (the largest recording stride) are
 # pinsusp.limits' (one definition, which the command line's help reads too).
+#: The least rtol of the step-controlled integrators (scipy raises a smaller one to it).
+MIN_RTOL = 100 * float(np.finfo(float).eps)
 #: Wall time of one chunk of steps (s): Ctrl-C, progress and streaming act between chunks.
 CHUNK_WALL_S = 0.25
 
@@ -568,6 +571,11 @@ def _check_settings(duration, dt, integrator, every, chunk_steps, rtol, atol, en
         raise InputError(f"chunk_steps must be a positive multiple of every, got {chunk_steps!r}")
     rtol = _positive("rtol", rtol)
     atol = _positive("atol", atol)
+    if integrator in ADAPTIVE_SOLVERS and rtol < MIN_RTOL:  # scipy would warn and raise it
+        raise InputError(
+            f"rtol={rtol!r} is below {MIN_RTOL:.3g} (100 x the double's epsilon, the least "
+            "relative tolerance scipy's DOP853 and Radau take)"
+        )
     if not energy_bound > 0:  # also refuses NaN
         raise InputError(f"energy bound must be a positive percentage, got {energy_bound!r}")
     return n_steps, rtol, atol
