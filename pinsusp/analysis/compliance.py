@@ -158,7 +158,7 @@ def rig(susp, *, rack: float = 0.0) -> Rig:
     pin.forwardKinematics(susp.model, ride.pd, st.q)
     m8 = ride.pd.oMi[ride.p8[0]]
     z8 = (m8.rotation @ ride.p8[1] + m8.translation)[2]
-    pad = float(ride.fm.kt * (ride.y_free - z8))
+    pad = float(ride.tyre_element.force(z8, 0.0, 0.0, 0.0, damper=False)[0])
     prob = StaticProblem(susp, tyre="pad", pad_force=pad, rack=rack)
     st = prob.solve(st.q, st.mu, what="unloaded equilibrium")
     c = kc_constants(susp)
