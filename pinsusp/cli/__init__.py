@@ -108,7 +108,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"pinsusp: error: {one_line(exc)}", file=sys.stderr)
         code = 1
     except KeyboardInterrupt:
-        print("pinsusp: error: interrupted (Ctrl-C)", file=sys.stderr)
+        print("pinsusp: error: interrupted (Ctrl-C); no file is half-written", file=sys.stderr)
         code = 1
     finally:
         remove_created_folders(keep=code == 0)
