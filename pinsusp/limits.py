@@ -15,12 +15,15 @@ __all__ = [
     "KC_RACK_DEFAULT",
     "KC_TRAVEL_DEFAULT",
     "MAX_EVERY",
+    "MAX_PLAUSIBLE_TYRE_DAMPING",
     "MAX_STEPS",
     "MAX_TYRE_DAMPING",
     "MIN_DT_FRACTION",
+    "RIDE_DEFAULT_TYRE",
     "RIDE_KEEP_ROWS",
     "RIDE_MAX_DEFAULT_DT",
     "RIDE_MAX_ROWS",
+    "RIDE_TYRE_DAMPING",
     "SIMULATE_KEEP_ROWS",
     "STEP_POLE_PRODUCT",
     "UNILATERAL_STEP_POLE_PRODUCT",
@@ -60,8 +63,27 @@ STEP_POLE_PRODUCT = 0.5
 #: (each landing starts a transient of the tyre mode with the full damper force).
 UNILATERAL_STEP_POLE_PRODUCT = 0.25
 
+#: The ride's tyre when none is named: one-sided (a real tyre does not pull the wheel
+#: down); ``"bilateral"`` is the report's two-way spring-damper.
+RIDE_DEFAULT_TYRE = "unilateral"
+#: The rig's tyre damper ct (N s/m) when the model's is above
+#: :data:`MAX_PLAUSIBLE_TYRE_DAMPING` (the report's MPS: 8e4 N s/m).  A tyre's own
+#: damping is small: its damping ratio on the wheel is about 0.05 (a lecture of the
+#: Euromotor course on suspension, "tire damping": "a damping rate of 0.05 is not
+#: sufficient for the damping of the wheel masses"), i.e. ct = 0.05 x 2 sqrt(kt m_u) =
+#: 283 N s/m for the MPS (kt 2e5 N/m, m_u 40.2 kg) and 344 N s/m for the DWB; Project
+#: Chrono's passenger-car tyre data give 2000-3900 N s/m (docs/ride.md cites the files).
+#: 500 N s/m is at the low end of that range: damping ratio 0.09 on the MPS wheel.
+RIDE_TYRE_DAMPING = 500.0
+#: The largest tyre damping (N s/m) the rig takes without a warning.  Above the
+#: largest passenger-car value of the data cited at :data:`RIDE_TYRE_DAMPING` (3900 N
+#: s/m), and where the tyre alone would damp the wheel hop of a 40 kg wheel near
+#: critically (ct / (2 sqrt(kt m_u)) = 0.88 on a 2e5 N/m tyre, 0.72 on 3e5 N/m) while a
+#: tyre's own damping ratio is about 0.05; the report's 8e4 N s/m is 16 times this.
+MAX_PLAUSIBLE_TYRE_DAMPING = 5000.0
+
 #: The largest tyre damping ct (N s/m) a rig accepts: 200 times the plausible bound of
-#: :data:`pinsusp.ride.rig.MAX_PLAUSIBLE_TYRE_DAMPING` (above which a warning is given),
+#: :data:`MAX_PLAUSIBLE_TYRE_DAMPING` (above which a warning is given),
 #: 12.5 times the report's 8e4 N s/m.  On a 40 kg wheel it is a pole at ct / m_u = 2.5e4
 #: 1/s, a default step of 2e-5 s; larger values only shrink the step towards nothing.
 MAX_TYRE_DAMPING = 1e6

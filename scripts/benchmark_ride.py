@@ -11,6 +11,13 @@
 - ``frf``: a 500-point response from the linear model, and with the linearisation (target
   <= 50 ms).
 
+- ``--long``: the cost of long rides against their dynamics: for each ``--durations``
+  (default 10, 40, 200 s) an ISO 8608 class C road at 20 m/s with ``ride``'s defaults
+  (the one-sided tyre, the rig's tyre damping, the default step), the whole ``ride()``
+  call's wall time beside the C++ stepping's (``speed.wall_s``), the road table's and the
+  record pass's (targets: a 10 s road at most 2x the stepping's time; wall time per
+  simulated second the same at every duration, i.e. linear in duration).
+
 Prints one JSON object: minimum wall times over ``--repeat`` runs; each ride is run
 ``--repeat`` times and its ``ratio`` is the least wall over (rhs evaluations x the least bare
 call) of the runs, with each run's own ratio and the ranges of the wall and the bare call.
@@ -20,7 +27,7 @@ and the energy balance at ``ride``'s default step (the benchmark's 10 s road and
 50 mm bump over 2 s, both tyre modes).
 
 Usage: PYTHONPATH=. python scripts/benchmark_ride.py [--repeat R] [--duration T] [--checks]
-       [MODEL ...]
+       [--long [--durations T ...]] [MODEL ...]
 """
 
 from __future__ import annotations
@@ -135,6 +142,42 @@ def checks(model: str) -> dict:
             "energy_balance_at_default_step": at_default}  # fmt: skip
 
 
+def long_rides(model: str, durations, repeat: int) -> dict:
+    """Whole ``ride()`` wall time against its stepping's, per duration (least of the repeats)."""
+    rig = build_rig(pinsusp.load(model))
+    lin = linearise(rig)
+    out = {}
+    for duration in durations:
+        road = make_road("iso8608", road_class="C", speed=20.0, duration=duration)
+        best = None
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            res = ride(rig, road, duration=duration, lin=lin)
+            total = time.perf_counter() - t0
+            if best is None or total < best[0]:
+                best = (total, res)
+        total, res = best
+        sp = res.metrics["speed"]
+        ratio = total / sp["wall_s"]
+        out[f"{duration:g}"] = {
+            "ride_s": total,
+            "dynamics_s": sp["wall_s"],
+            "road_table_s": sp["road_table_s"],
+            "records_s": sp["records_s"],
+            "other_s": total - sp["wall_s"] - sp["road_table_s"] - sp["records_s"],
+            "ride_over_dynamics": ratio,
+            "ride_s_per_simulated_s": total / duration,
+            "dt": res.settings["dt"],
+            "tyre": res.settings["tyre"],
+            "tyre_damping": res.settings["tyre_damping"],
+            "loop": res.settings["loop"],
+            "target_ratio": 2.0 if duration == 10 else None,
+        }
+    per_s = [v["ride_s_per_simulated_s"] for v in out.values()]
+    out["per_simulated_s_max_over_min"] = max(per_s) / min(per_s)
+    return out
+
+
 def main() -> None:
     """Run the benchmark and print one JSON object."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -142,7 +185,12 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--checks", action="store_true", help="print the property checks instead")
+    ap.add_argument("--long", action="store_true", help="long rides' cost against their dynamics")
+    ap.add_argument("--durations", type=float, nargs="+", default=[10.0, 40.0, 200.0])
     a = ap.parse_args()
+    if a.long:
+        print(json.dumps({m: long_rides(m, a.durations, a.repeat) for m in a.models}, indent=1))
+        return
     if a.checks:
         print(json.dumps({m: checks(m) for m in a.models}, indent=1))
         return

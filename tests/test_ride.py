@@ -238,14 +238,17 @@ def test_step_settles_to_static_equilibrium(name):
     """A step input settles to the static equilibrium.
 
     After a 10 mm step the rig settles to the equilibrium raised by 10 mm: body at 10 mm and
-    travel at its static value to 1e-5 m, velocities below 1e-4 m/s, after 6 s.
+    travel at its static value to 1e-5 m, velocities below 1e-4 m/s, after 10 s (the
+    slowest decay with the rig's default, physical tyre damping is the MPS body bounce's,
+    1.21 1/s: e^(-1.21 x 9.9) = 6e-6 of the step's velocities, ~0.2 m/s; with the report's
+    8e4 N s/m tyre damper the body mode was overdamped and 6 s were enough).
     """
     r = build_rig(pinsusp.load(name))
     lin = lin_mod.linearise(r)
     res = ride(
         r,
         make_road("step", height=0.01, rise_time=0.05, t0=0.1),
-        duration=6.0,
+        duration=10.0,
         dt=1e-3,
         lin=lin,
         every=10,
@@ -262,12 +265,15 @@ def test_fixed_body_free_rack_reproduces_free_fall(name):
 
     --fixed-body --rack free on a flat road from s = y = 0.05 m is today's free fall: the
     joint trajectory equals PinocchioConfiguration's (spring + damper, RK4 h = 1e-3) to 1e-9
-    over 0.1 s.
+    over 0.1 s.  The free fall's tyre is the report's (two-way, the model's tyre damping),
+    which the rig takes when asked (its defaults are the one-sided tyre and a real tyre's
+    damping).
     """
     base = pinsusp.load(name)
-    r = build_rig(base, RigParameters(fixed_body=True, rack="free"))
+    report_tyre = RigParameters(fixed_body=True, rack="free", tyre_damping=base.geometry.forces.ct)
+    r = build_rig(base, report_tyre)
     ref = run(PinocchioConfiguration(base, damper=True), duration=0.1, dt=1e-3)
-    res = ride(r, make_road("flat"), duration=0.1, dt=1e-3, initial="free-fall")
+    res = ride(r, make_road("flat"), duration=0.1, dt=1e-3, initial="free-fall", tyre="bilateral")
     nq = base.model.nq
     # the rig model has the base's joints in the base's order
     assert tuple(r.susp.joint_q) == tuple(base.joint_q)
@@ -284,7 +290,7 @@ def test_unilateral_tyre_never_pulls_and_reports_lift_off():
     r = build_rig(pinsusp.load("double_wishbone"))
     road = make_road("bump", height=0.05, length=0.5, speed=10, t0=0.1)
     uni = ride(r, road, duration=0.6, dt=1e-3, tyre="unilateral")
-    bil = ride(r, road, duration=0.6, dt=1e-3)
+    bil = ride(r, road, duration=0.6, dt=1e-3, tyre="bilateral")
     assert np.min(uni.series["tyre_force"]) >= 0.0
     assert uni.metrics["lift_off"]["duration"] > 0.0
     assert bil.metrics["min_tyre_force"] < 0.0
@@ -588,7 +594,8 @@ def test_default_step_is_the_longest_millisecond_divisor_resolving_the_fastest_p
     """The default step h = 1e-3 / n, the least n giving |lambda_max| h <= 0.5 (unilateral 0.25).
 
     Capped at 1e-3 s (n >= 1); n - 1 would break the bound (the step is the longest such
-    divisor): MPS 0.2 ms / 1/9 ms, DWB 1 ms for both tyres (fastest poles ~2049 and ~183 1/s).
+    divisor): 1 ms for both corners and tyres with the rig's default tyre damping (fastest
+    poles ~78 and ~183 1/s); the report's MPS tyre damper: test_ride_cli_prints_its_default_step.
     """
     h = sim.default_step(lin, tyre)
     w = sim.fastest_pole(lin)
@@ -601,6 +608,7 @@ def test_default_step_is_the_longest_millisecond_divisor_resolving_the_fastest_p
         assert w * sim.MAX_DEFAULT_DT / (n - 1) > product
 
 
+@pytest.mark.parametrize("damping", ["report", "default"])
 @pytest.mark.parametrize(
     ("name", "kind", "tyre"),
     [
@@ -612,15 +620,18 @@ def test_default_step_is_the_longest_millisecond_divisor_resolving_the_fastest_p
         ("double_wishbone", "iso8608", "unilateral"),
     ],
 )
-def test_energy_balance_at_the_default_step(name, kind, tyre):
+def test_energy_balance_at_the_default_step(name, kind, tyre, damping):
     """The issue's energy balance holds at the default step of ``ride``.
 
     |H - H0 - W_road + W_damp| <= 1e-5 (int |F z_r'| dt + W_damp) over 1 s of the issue's
     bump (50 mm x 0.5 m at 10 m/s; it lifts the wheel off) or of the benchmark's ISO 8608
     class C road at 20 m/s, with the report's tyre dampers (the MPS's 8e4 N s/m pole at
-    -2049 1/s sets its step to 0.2 ms), both tyre modes.
+    -2049 1/s sets its step to 0.2 ms) and with the rig's default (MPS 500 N s/m, DWB the
+    model's 1000 N s/m: 1 ms), both tyre modes.
     """
-    r = build_rig(pinsusp.load(name))
+    base = pinsusp.load(name)
+    ct = base.geometry.forces.ct if damping == "report" else None
+    r = build_rig(base, RigParameters(tyre_damping=ct))
     road = (
         make_road("bump", height=0.05, length=0.5, speed=10)
         if kind == "bump"
@@ -636,16 +647,29 @@ def test_energy_balance_at_the_default_step(name, kind, tyre):
 def test_ride_cli_prints_its_default_step(capsys):
     """``pinsusp ride`` prints the step it chose (JSON settings and text); --dt is kept.
 
-    MPS: the default is 0.2 ms (|lambda| h = 0.41 for the -2049 1/s pole), marked
-    "default"; an explicit --dt 1e-3 is used as given.
+    MPS with the report's tyre (--tyre bilateral --tyre-damping 80000): the default is
+    0.2 ms (|lambda| h = 0.41 for the -2049 1/s pole), marked "default"; on the rig's
+    defaults (one-sided tyre, 500 N s/m: fastest pole 78 1/s) 1 ms, and the output names
+    the tyre and its damping as defaults; an explicit --dt 1e-3 is used as given.
     """
-    argv = ["ride", "macpherson", "--road", "flat", "--duration", "0.01"]
+    base = ["ride", "macpherson", "--road", "flat", "--duration", "0.01"]
+    argv = [*base, "--tyre", "bilateral", "--tyre-damping", "80000"]
     code, out, _ = _run_cli(capsys, [*argv, "--json"])
     doc = json.loads(out)
     assert code == 0 and doc["settings"]["dt_source"] == "default"
     assert doc["settings"]["dt"] == pytest.approx(2e-4, rel=1e-12)
+    assert doc["settings"]["tyre_source"] == "given"
+    assert doc["settings"]["tyre_damping_source"] == "given"
     code, out, _ = _run_cli(capsys, argv)
     assert code == 0 and "RK4 h = 0.0002 s (default: |lambda| h = 0.41" in out
+    code, out, _ = _run_cli(capsys, [*base, "--json"])
+    doc = json.loads(out)
+    assert doc["settings"]["dt"] == 1e-3 and doc["settings"]["tyre"] == "unilateral"
+    assert doc["settings"]["tyre_source"] == "default"
+    assert doc["settings"]["tyre_damping"] == 500.0
+    assert doc["settings"]["tyre_damping_source"] == "default"
+    code, out, _ = _run_cli(capsys, base)
+    assert "tyre unilateral (default)" in out and "ct 500 N s/m (default;" in out
     code, out, _ = _run_cli(capsys, [*argv, "--dt", "1e-3", "--json"])
     doc = json.loads(out)
     assert doc["settings"]["dt"] == 1e-3 and doc["settings"]["dt_source"] == "given"
@@ -654,9 +678,60 @@ def test_ride_cli_prints_its_default_step(capsys):
 def test_ride_refuses_too_many_rows_at_its_default_step(capsys):
     """The row limit applies to the step the run will take: exit 2 naming the default dt.
 
-    5000 s of the MPS at its default 0.2 ms are 2.5e7 rows (> 1e7): refused in one line
-    naming dt=0.0002, while --dt 1e-3 would record 5e6 rows (accepted by the check).
+    5000 s of the MPS with the report's tyre (--tyre bilateral --tyre-damping 80000) at its
+    default 0.2 ms are 2.5e7 rows (> 1e7): refused in one line naming dt=0.0002, while
+    --dt 1e-3 (the rig's default step on its default tyre) would record 5e6 rows (accepted
+    by the check).
     """
-    code, _, err = _run_cli(capsys, ["ride", "macpherson", "--road", "flat", "--duration", "5000"])
+    argv = ["ride", "macpherson", "--road", "flat", "--duration", "5000", "--tyre", "bilateral",
+            "--tyre-damping", "80000"]  # fmt: skip
+    code, _, err = _run_cli(capsys, argv)
     assert code == 2 and "\n" not in err.strip() and "dt=0.0002" in err and "1e+07" in err
     assert sim.check_ride_times(5000.0, 1e-3) == 5_000_000
+
+
+def test_rig_tyre_damping_defaults_are_a_real_tyres_and_the_report_s_on_request(capsys):
+    """The rig's tyre damping: the model's when a tyre can have it, else a real tyre's.
+
+    MPS (the report's 8e4 N s/m, above the 5000 N s/m bound): 500 N s/m, source
+    "default"; DWB (the report's 1000 N s/m): kept, source "model"; a given value is used
+    as given ("given"), and above the bound ``modes`` warns in one stderr line naming
+    --tyre-damping (and lists it in the JSON), while a plausible value gives no warning.
+    """
+    from pinsusp.limits import MAX_PLAUSIBLE_TYRE_DAMPING, RIDE_TYRE_DAMPING
+
+    mps = build_rig(pinsusp.load("macpherson"))
+    assert mps.fm.ct == RIDE_TYRE_DAMPING and mps.tyre_damping_source == "default"
+    assert mps.model_tyre_damping == 8e4 > MAX_PLAUSIBLE_TYRE_DAMPING
+    dwb = build_rig(pinsusp.load("double_wishbone"))
+    assert dwb.fm.ct == 1000.0 and dwb.tyre_damping_source == "model"
+    given = build_rig(pinsusp.load("macpherson"), RigParameters(tyre_damping=8e4))
+    assert given.fm.ct == 8e4 and given.tyre_damping_source == "given"
+    code, out, err = _run_cli(capsys, ["modes", "macpherson", "--tyre-damping", "80000", "--json"])
+    doc = json.loads(out)
+    lines = [ln for ln in err.splitlines() if "tyre damping" in ln]
+    assert code == 0 and len(lines) == 1 and "--tyre-damping" in lines[0]
+    assert doc["tyre_damping"] == 8e4 and doc["tyre_damping_source"] == "given"
+    assert any("--tyre-damping" in w for w in doc["warnings"])
+    code, out, err = _run_cli(capsys, ["modes", "macpherson", "--json"])
+    doc = json.loads(out)
+    assert code == 0 and "tyre damping" not in err and doc["tyre_damping_source"] == "default"
+    assert doc["tyre"] == "bilateral"  # the linear model's, stated
+
+
+@pytest.mark.parametrize("duration", [10.0, 200.0])
+def test_iso_road_on_a_grid_equals_its_direct_sums(duration):
+    """The ISO road tabulated on the run's h/2 grid equals the direct sum of its cosines.
+
+    10 s at 20 m/s is a whole period on the grid (inverse FFT), 200 s a repeating road (the
+    chirp z-transform): at 40 times spread over the table, z to 1e-13 m and z' to 1e-10 m/s
+    of the direct sums (``Road`` on at most 64 times; their own rounding of w t at 200 s is
+    ~1e-11 rad, times amplitudes of ~1e-2 m and rates of ~1 m/s).
+    """
+    road = make_road("iso8608", road_class="C", speed=20.0, duration=duration)
+    n = round(2 * duration / 1e-3) + 1
+    z, zd = road(np.arange(n) * 5e-4)
+    idx = np.linspace(0, n - 1, 40).round().astype(int)
+    z_ref, zd_ref = road(idx * 5e-4)
+    assert np.max(np.abs(z[idx] - z_ref)) < 1e-13
+    assert np.max(np.abs(zd[idx] - zd_ref)) < 1e-10

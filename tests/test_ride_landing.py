@@ -20,7 +20,7 @@ import pinsusp
 from pinsusp import native
 from pinsusp.dynamics.integrators import rk4_step, run
 from pinsusp.ride.linear import linearise
-from pinsusp.ride.rig import build_rig
+from pinsusp.ride.rig import RigParameters, build_rig
 from pinsusp.ride.road import make_road
 from pinsusp.ride.simulate import RideFormulation, initial_state, ride
 
@@ -30,10 +30,20 @@ BALANCE_TARGET = 1e-5
 STATE_ATOL = 1e-10
 
 
+def report_rig(name: str):
+    """The rig with the report's tyre damping (MPS 8e4 N s/m).
+
+    The hard landings these tests are about; the rig's default is a real tyre's
+    (:data:`pinsusp.limits.RIDE_TYRE_DAMPING`).
+    """
+    base = pinsusp.load(name)
+    return build_rig(base, RigParameters(tyre_damping=base.geometry.forces.ct))
+
+
 @pytest.fixture(scope="module", params=MODELS)
 def rig_lin(request):
-    """(model name, rig, its linear model) of each suspension."""
-    rig = build_rig(pinsusp.load(request.param))
+    """(model name, rig, its linear model) of each suspension, the report's tyre damping."""
+    rig = report_rig(request.param)
     return request.param, rig, linearise(rig)
 
 
@@ -84,7 +94,7 @@ def test_balance_converges_at_fourth_order_across_a_landing():
     split they were 8.9 and 3.0 (first order once the landing's error dominates), so a
     ratio bound of 10 on both halvings fails there.
     """
-    rig = build_rig(pinsusp.load("macpherson"))
+    rig = report_rig("macpherson")
     lin = linearise(rig)
     errs = [_balance(ride(rig, _bump(), duration=0.3, dt=h, tyre="unilateral", lin=lin))
             for h in (2e-4, 1e-4, 5e-5)]  # fmt: skip
@@ -135,7 +145,7 @@ def test_steps_without_a_sign_change_are_plain_rk4_bit_for_bit(tyre):
     bump stays in contact (no lift-off), so its split step returns the plain RK4 step:
     np.array_equal with a run whose ``fixed_step`` is the classical step.
     """
-    rig = build_rig(pinsusp.load("macpherson"))
+    rig = report_rig("macpherson")
     road = make_road("bump", height=0.005, length=0.5, speed=10)
     q0, v0 = initial_state(rig, linearise(rig), road)
     states = []
@@ -162,7 +172,7 @@ def test_split_step_lands_on_the_road():
     """
     from pinsusp.ride import formulation as rf
 
-    rig = build_rig(pinsusp.load("macpherson"))
+    rig = report_rig("macpherson")
     road = _bump()
     h = 2e-4
     q0, v0 = initial_state(rig, linearise(rig), road)
@@ -209,7 +219,7 @@ def test_road_between_samples_is_the_hermite_interpolant():
     Exact for a cubic road (z_r to 1e-15 m, z_r' to 1e-10 m/s); on the bump z_r' equals
     central differences of z_r (1e-7 of the peak rate).
     """
-    rig = build_rig(pinsusp.load("macpherson"))
+    rig = report_rig("macpherson")
     road = _bump()
     h = 2e-4
     q0 = np.zeros(rig.susp.model.nq)

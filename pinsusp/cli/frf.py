@@ -39,7 +39,7 @@ def _cmd_frf(args) -> int:
     from pinsusp.io import check_writable
     from pinsusp.ride.export import write_frf_csv
     from pinsusp.ride.linear import frf, linearise, modes
-    from pinsusp.ride.text import frf_payload
+    from pinsusp.ride.text import frf_payload, linear_tyre_text
 
     if args.fmax <= args.fmin:
         raise InputError(f"--fmax {args.fmax!r} Hz must exceed --fmin {args.fmin!r} Hz")
@@ -66,7 +66,8 @@ def _cmd_frf(args) -> int:
     def text() -> str:
         lines = [
             f"{rig.base.name}: frequency response per unit road displacement, "
-            f"{args.fmin:g}-{args.fmax:g} Hz, {args.points} points (log)"
+            f"{args.fmin:g}-{args.fmax:g} Hz, {args.points} points (log)",
+            f"  {linear_tyre_text(rig)}",
         ]
         lines.append(
             "  f (Hz)    |body| (m/m)  |body acc| (m/s^2/m)  |travel| (m/m)  |tyre load| (N/m)"

@@ -17,11 +17,14 @@ from pinsusp.cli.common import (
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
 from pinsusp.limits import (
+    MAX_PLAUSIBLE_TYRE_DAMPING,
     MAX_STEPS,
     MAX_TYRE_DAMPING,
     MIN_DT_FRACTION,
+    RIDE_DEFAULT_TYRE,
     RIDE_MAX_DEFAULT_DT,
     RIDE_MAX_ROWS,
+    RIDE_TYRE_DAMPING,
     STEP_POLE_PRODUCT,
     UNILATERAL_STEP_POLE_PRODUCT,
 )
@@ -34,8 +37,9 @@ def tyre_damping(text: str) -> float:
     val = non_negative(text)
     if val > MAX_TYRE_DAMPING:
         raise argparse.ArgumentTypeError(
-            f"at most {MAX_TYRE_DAMPING:g} N s/m (a tyre's own damping is a few hundred to a "
-            f"few thousand N s/m): {text!r}"
+            f"at most {MAX_TYRE_DAMPING:g} N s/m, "
+            f"{MAX_TYRE_DAMPING / MAX_PLAUSIBLE_TYRE_DAMPING:g} x the "
+            f"{MAX_PLAUSIBLE_TYRE_DAMPING:g} N s/m a tyre plausibly has: {text!r}"
         )
     return val
 
@@ -71,7 +75,11 @@ def add_rig_arguments(sp: argparse.ArgumentParser) -> None:
         type=tyre_damping,
         default=None,
         metavar="CT",
-        help="tyre damper ct (N s/m; default: rig.tyre_damping of the file, else the model's)",
+        help="tyre damper ct (N s/m; default: rig.tyre_damping of the file, else the model's "
+        f"tyre.damping when at most {MAX_PLAUSIBLE_TYRE_DAMPING:g}, else "
+        f"{RIDE_TYRE_DAMPING:g}, a real tyre's (the report's MPS 80000 is its free fall's: "
+        f"--tyre-damping 80000 for it; above {MAX_PLAUSIBLE_TYRE_DAMPING:g} a warning); "
+        "modes and frf use the same",
     )
     g.add_argument(
         "--bump-stop",
@@ -291,8 +299,9 @@ def register(sub) -> None:
     sp.add_argument(
         "--tyre",
         choices=("bilateral", "unilateral"),
-        default="bilateral",
-        help="bilateral (the report's) or unilateral (no pull, lift-off)",
+        default=None,
+        help=f"unilateral (one-sided: no pull, lift-off) or bilateral (the report's two-way "
+        f"spring-damper); default {RIDE_DEFAULT_TYRE}",
     )
     sp.add_argument(
         "--initial",

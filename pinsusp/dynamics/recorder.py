@@ -97,6 +97,27 @@ def divergence(
     return None
 
 
+def _first_doubtful(
+    checks: np.ndarray, max_residual: float, h0: float, hw0: float, balance_bound: float
+) -> int:
+    """The first row that :func:`divergence` may refuse (array-wise; len(checks) if none).
+
+    Every row before it passes each of :func:`divergence`'s tests, so that the
+    recorder calls it from this row on only (a Python call per row was a tenth of a
+    long ride's wall time).
+    """
+    c = np.asarray(checks, dtype=float)
+    if not len(c):
+        return 0
+    with np.errstate(invalid="ignore", over="ignore"):
+        ok = (
+            np.all(np.isfinite(c), axis=1)
+            & (c[:, 0] <= max_residual)
+            & (np.abs(c[:, 2] + c[:, 3] - hw0) <= 0.01 * balance_bound * abs(h0))
+        )
+    return len(c) if ok.all() else int(np.argmin(ok))
+
+
 @dataclass
 class Block:
     """Valid recorded rows (one entry per row), as handed to a sink."""
@@ -196,7 +217,8 @@ class Recorder:
         if n and self.h0 is None:
             self.h0 = float(checks[0, 2])
             self.hw0 = float(checks[0, 2] + checks[0, 3])
-        for k in range(n):
+        for k in range(_first_doubtful(checks[:n], self.max_residual, self.h0, self.hw0,
+                                       self.balance_bound), n):  # fmt: skip
             bad = divergence(times[k], checks[k], self.max_residual, self.h0, self.hw0,
                              self.balance_bound)  # fmt: skip
             if bad is not None:
@@ -227,15 +249,27 @@ class Recorder:
         first = self.rows_total
         self.rows_total += n
         self._last = self._row(b, n - 1, first + n - 1)
-        for k in range(n):
+        # the rows the stride may keep, copied at once (views of the whole block would keep
+        # its arrays alive; one copy per row was a tenth of a long ride's wall time)
+        keep = np.flatnonzero((first + np.arange(n - 1)) % self.stride == 0)
+        rq, ck, st = b.report_q[keep], b.checks[keep], b.states[keep]
+        lo = None if b.loads is None else np.asarray(b.loads)[keep]
+        for j, k in enumerate(keep.tolist()):
             number = first + k
-            if number % self.stride:
+            if number % self.stride:  # the stride doubled within this block
                 continue
-            # copies: a view would keep the whole block's arrays alive
-            self._kept.append(self._last if k == n - 1 else self._row(b, k, number))
-            if self.keep_rows is not None and len(self._kept) > self.keep_rows:
-                self.stride *= 2
-                self._kept = [r for r in self._kept if r[0] % self.stride == 0]
+            self._kept.append((number, float(b.t[k]), float(b.s[k]), float(b.y[k]), rq[j],
+                               ck[j], None if lo is None else lo[j], st[j]))  # fmt: skip
+            self._thin()
+        if (first + n - 1) % self.stride == 0:
+            self._kept.append(self._last)
+            self._thin()
+
+    def _thin(self) -> None:
+        """Double the stride (dropping rows) when more than ``keep_rows`` rows are kept."""
+        if self.keep_rows is not None and len(self._kept) > self.keep_rows:
+            self.stride *= 2
+            self._kept = [r for r in self._kept if r[0] % self.stride == 0]
 
     @staticmethod
     def _row(b: Block, k: int, number: int) -> tuple:

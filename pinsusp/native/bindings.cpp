@@ -181,6 +181,15 @@ namespace pinsusp_native
         return solver.records(qs, vs, knuckle_joint, ts);
       }
 
+      // (tyre force, accelerations) per row: Solver::dynamics_records.
+      RowMatrixXd dynamics_records(
+        const RowMatrixXd & qs, const RowMatrixXd & vs, const std::vector<double> & ts)
+      {
+        py::gil_scoped_release release;
+        Solver solver(*model_);
+        return solver.dynamics_records(qs, vs, ts);
+      }
+
       py::tuple run_actuator(
         const VectorXd & x0, int n_steps, double dt, int every, double tol,
         double min_singular_value, double switch_ratio, long first_step)
@@ -409,6 +418,9 @@ PYBIND11_MODULE(_native, m)
     .def(
       "records", &PyKernel::records, py::arg("qs"), py::arg("vs"), py::arg("knuckle_joint"),
       py::arg("ts") = std::vector<double>{})
+    .def(
+      "dynamics_records", &PyKernel::dynamics_records, py::arg("qs"), py::arg("vs"),
+      py::arg("ts"))
     .def(
       "run_actuator", &PyKernel::run_actuator, py::arg("x0"), py::arg("n_steps"), py::arg("dt"),
       py::arg("every"), py::arg("tol"), py::arg("min_singular_value"),

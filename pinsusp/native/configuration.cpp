@@ -183,6 +183,26 @@ namespace pinsusp_native
   // coordinates.  V = gravity potential + the force elements' (Solver::potential; for the
   // default elements 1/2 ks (q_slide - rest)^2 + 1/2 kt (z_p8 - y_free)^2,
   // pinsusp.model.forces.potential_energy).
+  RowMatrixXd Solver::dynamics_records(
+    const RowMatrixXd & qs, const RowMatrixXd & vs, const std::vector<double> & ts)
+  {
+    if (static_cast<Eigen::Index>(ts.size()) != qs.rows())
+      throw std::invalid_argument("dynamics_records: one time per row");
+    if (qs.cols() != model_.nq || vs.cols() != nv_ || qs.rows() != vs.rows())
+      throw std::invalid_argument("dynamics_records: Q must be n x nq and V n x nv");
+    RowMatrixXd out(qs.rows(), 1 + nv_);
+    VectorXd q(model_.nq), v(nv_), a(nv_);
+    for (Eigen::Index i = 0; i < qs.rows(); ++i)
+    {
+      q = qs.row(i).transpose();
+      v = vs.row(i).transpose();
+      acceleration(q, v, a, ts[static_cast<size_t>(i)]);
+      out(i, 0) = tyre_force_;
+      out.block(i, 1, 1, nv_) = a.transpose();
+    }
+    return out;
+  }
+
   RowMatrixXd Solver::records(
     const RowMatrixXd & qs, const RowMatrixXd & vs, int knuckle_joint,
     const std::vector<double> & ts)

@@ -382,6 +382,10 @@ namespace pinsusp_native
     RowMatrixXd records(
       const RowMatrixXd & qs, const RowMatrixXd & vs, int knuckle_joint,
       const std::vector<double> & ts = {});
+    // Per row of (Q, V) at time ts[i]: the tyres' force (N, up; the sum of the
+    // VERTICAL_TYRE elements) and the accelerations a (nv) of acceleration(): n x (1 + nv).
+    RowMatrixXd dynamics_records(
+      const RowMatrixXd & qs, const RowMatrixXd & vs, const std::vector<double> & ts);
 
     // ---- actuator space (actuator.cpp) ---------------------------------------------------
     void closure_system(const VectorXd & q, double s, double y, VectorXd & r, MatrixXd & a);
@@ -437,6 +441,7 @@ namespace pinsusp_native
     Eigen::LLT<MatrixXd> gram_;
     Eigen::PartialPivLU<MatrixXd> lu_;
     double road_power_ = 0.0;
+    double tyre_force_ = 0.0; // sum of the VERTICAL_TYRE forces at the last forces() call
   };
 
   RowMatrixXd stack_rows(const std::vector<VectorXd> & rows, Eigen::Index cols);

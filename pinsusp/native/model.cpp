@@ -254,6 +254,7 @@ namespace pinsusp_native
           f = 0.0;
         tau += jz * f;
         road_power_ += f * rdot;
+        tyre_force_ += f;
         return (f_spring - f) * rate;
       }
       double f = s.k * ((s.rest + r) - z);
@@ -266,6 +267,7 @@ namespace pinsusp_native
       }
       tau += jz * f;
       road_power_ += f * rdot;
+      tyre_force_ += f;
       return power;
     }
     case ElementSpec::JOINT_STOP:
@@ -364,6 +366,7 @@ namespace pinsusp_native
   {
     tau.setZero(nv_);
     road_power_ = 0.0;
+    tyre_force_ = 0.0;
     double power = 0.0;
     for (const auto & el : m_.elements)
       power += element_force(el, q, v, tau, dampers, t);

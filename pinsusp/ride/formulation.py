@@ -23,6 +23,7 @@ are not handed to the kernel).  The run's ``loop`` says which.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pinocchio as pin
@@ -34,6 +35,7 @@ from pinsusp.errors import DivergenceError, InputError
 from pinsusp.formulation import FormulationBase
 from pinsusp.model import kinematics as kin
 from pinsusp.ride.forces import ride_force_function, ride_potential
+from pinsusp.ride.records import ride_records
 from pinsusp.ride.rig import Rig, new_data, rig_coordinates
 from pinsusp.ride.road import Road
 
@@ -122,16 +124,28 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         self._contact: list[bool | None] = [None]  # the tyre's contact override
         if tyre == "unilateral":
             self.fixed_step = self._landing_step
+        self.damper = damper
+        self.tyre_element = rig.fm.tyre(unilateral=tyre == "unilateral")
+        self.knuckle_joint = self.model.getJointId(susp.chart.knuckle_joint)
+        #: Seconds spent tabulating the road (the whole table, or the lazy blocks so far).
+        self.road_table_s = 0.0
         if dt is not None and duration is not None:
             # (samples per second, samples in the run, block start, z block, z' block)
             n = round(2 * duration / dt) + 1
             self._table = [2.0 / dt, n, -1, None, None]
-            if n <= NATIVE_ROAD_SAMPLES:  # the C++ loop takes the whole road table
+            if n <= NATIVE_ROAD_SAMPLES and native.enabled() and not rig.bushed:
+                # the C++ loop takes the whole road table; the record pass reads it too
+                t0 = time.perf_counter()
                 z, zd = road(np.arange(n) * (0.5 * dt))
+                self.road_table_s += time.perf_counter() - t0
                 self._kernel = native.ride_kernel(
                     rig, damper=damper, road_dt=0.5 * dt, road_z=z, road_zdot=zd, tyre=tyre,
                     stops=stops,
                 )  # fmt: skip
+                if self._kernel is not None:
+                    self._table[2:] = [0, z, zd]
+        #: The C++ kernel of the array-wise record pass (:mod:`pinsusp.ride.records`), or None.
+        self.record_kernel = self._kernel
         self._rhs = self._make_rhs()
 
     def _block(self, kr: int) -> None:
@@ -144,8 +158,31 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         tab = self._table
         start = kr - kr % ROAD_BLOCK
         k = np.arange(start, min(start + ROAD_BLOCK, tab[1]))
+        t0 = time.perf_counter()
         z, zd = self.road(k / tab[0])
+        self.road_table_s += time.perf_counter() - t0
         tab[2], tab[3], tab[4] = start, z, zd
+
+    def road_rows(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(z_r, z_r') at many times (s) as :meth:`road_at` gives them, array-wise.
+
+        Times on the table's grid (all the recorded rows) read the table by index;
+        any other time goes through :meth:`road_at`.
+        """
+        times = np.asarray(times, dtype=float)
+        tab = self._table
+        if tab is None:
+            z, zd = self.road(times)
+            return np.asarray(z, dtype=float), np.asarray(zd, dtype=float)
+        k = times * tab[0]
+        kr = np.rint(k)
+        on = (np.abs(k - kr) < 1e-6) & (kr >= 0) & (kr < tab[1])
+        whole = tab[2] == 0 and tab[3] is not None and tab[3].size == tab[1]
+        if whole and np.all(on):
+            kr = kr.astype(np.int64)
+            return tab[3][kr], tab[4][kr]
+        rows = [self.road_at(float(t)) for t in times]
+        return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
 
     def _native_call(self, x0: np.ndarray, n_steps: int, dt: float, every: int,
                      first_step: int = 0):  # fmt: skip
@@ -376,55 +413,25 @@ class RideFormulation(native.NativeLoop, FormulationBase):
         s = u[names.index("rack")] if "rack" in names else self.rig.params.rack_position
         return float(s), float(u[names.index("travel")]), q.copy()
 
-    def batch_records(self, states: np.ndarray, times: np.ndarray):
+    def batch_records(self, states: np.ndarray, times: np.ndarray | None = None):
         """Checks, outputs and the ride's time histories of recorded states in one pass.
 
         The histories are appended to :attr:`records` (arrays per state: t, road,
         road_rate, body_acceleration, u, tyre_force): the driver calls this once per
         chunk of recorded states, in order.  The rows' times (and the road's) are the
-        driver's ``times`` (from the step numbers), not the states' clock.
+        driver's ``times`` (from the step numbers), not the states' clock (None: the
+        clock).  The pass: :func:`pinsusp.ride.records.ride_records`.
 
         Returns:
             (checks, outputs) as :func:`pinsusp.dynamics.integrators.run` expects.
         """
-        nq, nv = self.nq, self.nv
-        n2 = nq + nv
-        model, pd, fid = self.model, self.data.pin, self.rig.fm.p8_frame
-        cms, cds = self.susp.constraint_models, self.data.constraint_datas
-        rig = self.rig
-        n = len(states)
-        checks = np.empty((n, 5))
-        nu = rig.nu
-        rec = {k: np.empty(n) for k in ("t", "road", "road_rate", "body_acceleration",
-                                        "tyre_force", "energy")}  # fmt: skip
-        rec["u"] = np.empty((n, nu))
-        zb_ref = rig.fm.p8y_reference
-        for k, x in enumerate(states):
-            q, v, t = x[:nq], x[nq:n2], float(times[k])
-            zr, zrd = self.road_at(t)
-            tau, _, f = self.forces(q, v, zr, zrd)
-            z8 = pd.oMf[fid].translation[2]
-            a = pin.constraintDynamics(model, pd, q, v, tau, cms, cds)
-            e, jac = kin.closure_error(self.susp, self.data, q)
-            kinetic = pin.computeKineticEnergy(model, pd, q, v)
-            pot = ride_potential(rig, self.data, q, zr, tyre=self.tyre, stops=self.stops)
-            checks[k] = (math.sqrt(e @ e), np.linalg.norm(jac @ v), kinetic + pot, x[-3] - x[-2],
-                         kinetic)  # fmt: skip
-            zb = q[rig.body_index] if rig.body_index is not None else 0.0
-            u = [zb] if rig.body_index is not None else []
-            u.append(z8 - zb - zb_ref)
-            if rig.rack_index is not None:
-                u.append(q[rig.rack_index])
-            u.extend(q[rig.bushing_index])  # bushed: the bushing coordinates
-            rec["u"][k] = u
-            rec["t"][k], rec["road"][k], rec["road_rate"][k] = t, zr, zrd
-            rec["body_acceleration"][k] = a[rig.body_index] if rig.body_index is not None else 0.0
-            rec["tyre_force"][k] = f
-            rec["energy"][k] = checks[k, 2]
-        rec["dissipated"] = np.array(states[:, -3], dtype=float)
-        rec["road_work"] = np.array(states[:, -2], dtype=float)
+        states = np.asarray(states, dtype=float)
+        times = states[:, -1] if times is None else np.asarray(times, dtype=float)
+        checks, rec = ride_records(self, states, times)
         self._record_parts.append(rec)
+        rig = self.rig
         names = rig.coordinate_names
+        nq = self.nq
 
         def outputs(m: int):
             u = rec["u"][:m]

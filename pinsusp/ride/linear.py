@@ -30,7 +30,14 @@ import pinocchio as pin
 from pinsusp.errors import UnreachableError
 from pinsusp.model.forces import force_warnings
 from pinsusp.ride.forces import ride_force_function
-from pinsusp.ride.rig import Rig, new_data, rig_configuration, rig_coordinates, rig_jacobian
+from pinsusp.ride.rig import (
+    Rig,
+    new_data,
+    rig_configuration,
+    rig_coordinates,
+    rig_jacobian,
+    tyre_damping_warning,
+)
 
 __all__ = [
     "LinearModel",
@@ -276,9 +283,13 @@ def linearise(
 def rig_force_warnings(rig: Rig, lin: LinearModel) -> list[str]:
     """The force elements' warnings (:func:`pinsusp.model.forces.force_warnings`) of a rig.
 
-    The static tyre force checked is the rig's at its equilibrium (sprung mass on).
+    The static tyre force checked is the rig's at its equilibrium (sprung mass on); a
+    tyre damping above :data:`~pinsusp.ride.rig.MAX_PLAUSIBLE_TYRE_DAMPING` is warned of
+    too (:func:`~pinsusp.ride.rig.tyre_damping_warning`).
     """
-    return force_warnings(rig.base, static_tyre_force=lin.tyre_load)
+    out = force_warnings(rig.base, static_tyre_force=lin.tyre_load)
+    damping = tyre_damping_warning(rig)
+    return out + ([] if damping is None else [damping])
 
 
 def _physical_basis(lin: LinearModel) -> tuple[np.ndarray, list[str]]:

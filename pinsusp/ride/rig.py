@@ -45,6 +45,7 @@ import pinocchio as pin
 
 from pinsusp.analysis.equilibrium import static_equilibrium
 from pinsusp.errors import InputError
+from pinsusp.limits import MAX_PLAUSIBLE_TYRE_DAMPING, MAX_TYRE_DAMPING, RIDE_TYRE_DAMPING
 from pinsusp.model import held
 from pinsusp.model import kinematics as kin
 from pinsusp.model.bushings import bushing_forces
@@ -52,7 +53,9 @@ from pinsusp.model.forces import ForceModel, force_model
 from pinsusp.model.suspension import FRAME_NAMES, Suspension, create_data, cut_constraints
 
 __all__ = [
+    "MAX_PLAUSIBLE_TYRE_DAMPING",
     "RACK_MODES",
+    "RIDE_TYRE_DAMPING",
     "Rig",
     "RigParameters",
     "build_rig",
@@ -60,9 +63,16 @@ __all__ = [
     "rig_configuration",
     "rig_coordinates",
     "rig_jacobian",
+    "rig_tyre_damping",
+    "tyre_damping_text",
+    "tyre_damping_warning",
 ]
 
 RACK_MODES = ("held", "free")
+
+# RIDE_TYRE_DAMPING (the rig's ct when the model's is not a tyre's) and
+# MAX_PLAUSIBLE_TYRE_DAMPING (the warning's bound) are pinsusp.limits' (with their reasons;
+# one definition, which the command line's help reads too).
 
 
 @dataclass(frozen=True)
@@ -74,7 +84,8 @@ class RigParameters:
         fixed_body: keep the chassis fixed (no body coordinate).
         rack: ``"held"`` (locked at ``rack_position``) or ``"free"``.
         rack_position: s at which the rack is held (m).
-        tyre_damping: tyre damper ct (N s/m), or None for the model's.
+        tyre_damping: tyre damper ct (N s/m), or None for the default
+            (:func:`rig_tyre_damping`).
     """
 
     sprung_mass: float | None = None
@@ -94,7 +105,7 @@ class Rig:
         params: the rig choices.
         sprung_mass: m_s (kg), 0 with a fixed body.
         moving_mass: total mass of the suspension's moving bodies (kg).
-        fm: the force model of ``susp`` (ct possibly overridden).
+        fm: the force model of ``susp`` (ct: :attr:`tyre_damping_source`).
         body_index: index of z_b in q and v, or None.
         rack_index: index of s in q and v (free rack), or None.
         coordinate_names: names of u.
@@ -103,6 +114,11 @@ class Rig:
         default_equilibrium: the fixed-chassis equilibrium used for the default m_s.
         bushing_index: the bushing coordinates' indices in the rig's q (empty: ideal joints).
         base_bushing_index: the same coordinates' indices in the base's q.
+        tyre_damping_source: where ``fm.ct`` comes from: ``"given"``
+            (``params.tyre_damping``), ``"model"`` (the model's, plausible) or
+            ``"default"`` (:data:`RIDE_TYRE_DAMPING`: the model's is above
+            :data:`MAX_PLAUSIBLE_TYRE_DAMPING`).
+        model_tyre_damping: the model's own ct (N s/m; the free fall's).
     """
 
     base: Suspension
@@ -119,6 +135,8 @@ class Rig:
     default_equilibrium: object
     bushing_index: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, int))
     base_bushing_index: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, int))
+    tyre_damping_source: str = "given"
+    model_tyre_damping: float | None = None
 
     @property
     def bushed(self) -> bool:
@@ -134,6 +152,46 @@ class Rig:
     def g(self) -> float:
         """Gravity (m/s^2)."""
         return self.base.geometry.forces.g
+
+
+def rig_tyre_damping(model_ct: float, given: float | None = None) -> tuple[float, str]:
+    """The rig's tyre damping (N s/m) and its source (:attr:`Rig.tyre_damping_source`).
+
+    Args:
+        model_ct: the model's tyre damping (``tyre.damping``; the free fall's).
+        given: an explicit value (``--tyre-damping`` or the file's ``[rig]`` table), or None.
+    """
+    if given is not None:
+        return float(given), "given"
+    if model_ct <= MAX_PLAUSIBLE_TYRE_DAMPING:
+        return float(model_ct), "model"
+    return RIDE_TYRE_DAMPING, "default"
+
+
+def tyre_damping_warning(rig: Rig) -> str | None:
+    """One line when the rig's tyre damping is above :data:`MAX_PLAUSIBLE_TYRE_DAMPING`."""
+    ct = rig.fm.ct
+    if not ct > MAX_PLAUSIBLE_TYRE_DAMPING:
+        return None
+    return (
+        f"tyre damping {ct:g} N s/m is above the {MAX_PLAUSIBLE_TYRE_DAMPING:g} N s/m a tyre "
+        f"has (real tyres: a few hundred to a few thousand N s/m); --tyre-damping "
+        f"{RIDE_TYRE_DAMPING:g} is a physical value"
+    )
+
+
+def tyre_damping_text(rig: Rig) -> str:
+    """The tyre damping and where it comes from, for the outputs (e.g. ``ct 500 N s/m ...``)."""
+    ct = rig.fm.ct
+    if rig.tyre_damping_source == "given":
+        return f"ct {ct:g} N s/m (given)"
+    if rig.tyre_damping_source == "model":
+        return f"ct {ct:g} N s/m (default: the model's)"
+    return (
+        f"ct {ct:g} N s/m (default; the model's {rig.model_tyre_damping:g} N s/m, the free "
+        f"fall's, is above {MAX_PLAUSIBLE_TYRE_DAMPING:g}: --tyre-damping "
+        f"{rig.model_tyre_damping:g} for it)"
+    )
 
 
 def _positive_or_none(name: str, val) -> None:
@@ -160,6 +218,12 @@ def build_rig(base: Suspension, params: RigParameters | None = None) -> Rig:
     if p.tyre_damping is not None and not (math.isfinite(p.tyre_damping) and p.tyre_damping >= 0):
         raise InputError(
             f"tyre damping must be a non-negative finite number, got {p.tyre_damping!r}"
+        )
+    if p.tyre_damping is not None and p.tyre_damping > MAX_TYRE_DAMPING:
+        raise InputError(
+            f"tyre damping {p.tyre_damping:g} N s/m is above the limit of {MAX_TYRE_DAMPING:g} "
+            f"N s/m ({MAX_TYRE_DAMPING / MAX_PLAUSIBLE_TYRE_DAMPING:g} x the "
+            f"{MAX_PLAUSIBLE_TYRE_DAMPING:g} N s/m a tyre plausibly has)"
         )
     if not math.isfinite(p.rack_position):
         raise InputError(f"rack position must be finite, got {p.rack_position!r}")
@@ -193,8 +257,10 @@ def build_rig(base: Suspension, params: RigParameters | None = None) -> Rig:
         model.gravity = pin.Motion(np.array([0.0, 0.0, -base.geometry.forces.g]), np.zeros(3))
     susp = _rebuild(base, model, visual)
     fm = force_model(susp)
-    if p.tyre_damping is not None:
-        fm = dataclasses.replace(fm, ct=float(p.tyre_damping))
+    model_ct = fm.ct
+    ct, ct_source = rig_tyre_damping(model_ct, p.tyre_damping)
+    if ct != fm.ct:
+        fm = dataclasses.replace(fm, ct=ct)
     body_index = None if p.fixed_body else 0
     rack_index = susp.joint_q["rack_s"] if p.rack == "free" else None
     bnames, base_bi = held.bushing_coordinates(base)
@@ -224,6 +290,8 @@ def build_rig(base: Suspension, params: RigParameters | None = None) -> Rig:
         default_equilibrium=eq,
         bushing_index=np.array([susp.joint_q[n] for n in bnames], dtype=int),
         base_bushing_index=base_bi,
+        tyre_damping_source=ct_source,
+        model_tyre_damping=float(model_ct),
     )
 
 

@@ -48,6 +48,15 @@ ISO_BAND = (0.011, 2.83)  # cycles/m
 #: The most harmonics of an ISO 8608 road (dn >= band / this: a road longer than
 #: 1 / dn, about 2.9 km, repeats).
 MAX_HARMONICS = 8192
+#: Rows of the ISO road's table of e^{i w j step} on a uniform grid (x harmonics: at most
+#: 32 MB) and the entries (harmonics x block starts) of one batch of coefficients.
+ROAD_ROWS = 256
+ROAD_BATCH_ENTRIES = 2**20
+#: The longest period (samples) of an ISO road on a uniform grid summed by FFT.
+MAX_FFT = 2**24
+#: Terms (samples x harmonics) above which an ISO road whose grid is not a whole period is
+#: summed by the chirp z-transform (below, the blocks of a matrix product are as quick).
+CHIRP_MIN_TERMS = 10**8
 
 
 def iso8608_psd(road_class: str, n: np.ndarray) -> np.ndarray:
@@ -263,9 +272,11 @@ def _iso_road(road_class, speed, seed, duration, harmonics) -> Road:
         raise InputError(
             f"harmonics must be an integer from 2 to {MAX_HARMONICS}, got {harmonics!r}"
         )
+    index = None  # n_i = index_i dn (whole multiples: the uniform grid's sums by FFT)
     if harmonics is None:
         i0, i1 = math.ceil(lo / dn), math.floor(hi / dn)
-        n = np.arange(i0, i1 + 1) * dn
+        index = np.arange(i0, i1 + 1)
+        n = index * dn
     else:
         n = np.linspace(lo, hi, int(harmonics))
         dn = n[1] - n[0]
@@ -276,17 +287,16 @@ def _iso_road(road_class, speed, seed, duration, harmonics) -> Road:
     coef = amp * np.exp(1j * phase)  # z = Re(sum coef e^{i w t}), z' = Re(sum i w coef e^{i w t})
 
     def uniform(t0: float, step: float, n: int):
-        """The sums on t0 + k step: e^{i w t} = e^{i w t_chunk} e^{i w j step} (one table)."""
-        block = max(1, min(n, 2048, 2**21 // max(1, w.size)))  # at most 32 MB of powers
-        powers = np.exp(1j * np.outer(np.arange(block) * step, w))  # block x harmonics
-        z = np.empty(n)
-        zd = np.empty(n)
-        for a in range(0, n, block):
-            m = min(block, n - a)
-            c = coef * np.exp(1j * w * (t0 + a * step))
-            z[a : a + m] = (powers[:m] @ c).real
-            zd[a : a + m] = (powers[:m] @ (1j * w * c)).real
-        return z, zd
+        """The sums on the grid t0 + k step (k < n), by FFT or by blocks of a product."""
+        c = coef * np.exp(1j * w * t0)
+        if index is not None:
+            m = round(1.0 / (dn * v * step))  # samples per period 1 / (dn v) of the profile
+            # a whole period at once: worth it when the grid spans a fair part of it
+            if index[-1] < m <= min(MAX_FFT, 4 * n) and abs(m * dn * v * step - 1.0) < 1e-12:
+                return _fft_sums(c, w, index, m, n)
+            if n * index.size > CHIRP_MIN_TERMS:  # a repeating road: not a whole period
+                return _chirp_sums(c, w, index, dn * v * step, n)
+        return _block_sums(c, w, step, n)
 
     def iso(t):
         t = np.asarray(t, dtype=float)
@@ -314,6 +324,81 @@ def _iso_road(road_class, speed, seed, duration, harmonics) -> Road:
         "repeat_length": float(1.0 / dn),
     }
     return Road("iso8608", params, v, iso)
+
+
+def _fft_sums(c: np.ndarray, w: np.ndarray, index: np.ndarray, m: int, n: int):
+    """Re sum c_i e^{i w_i k step} and its rate on k < n when w_i step = 2 pi index_i / m.
+
+    Then the sums are m x the inverse DFT of c placed at ``index`` (period m samples):
+    O(m log m) instead of n x harmonics.
+    """
+    spec = np.zeros((2, m), dtype=complex)
+    spec[0, index] = c
+    spec[1, index] = 1j * w * c
+    sums = np.fft.ifft(spec, axis=1).real * m
+    k = np.arange(n) % m
+    return sums[0, k], sums[1, k]
+
+
+def _chirp_sums(c: np.ndarray, w: np.ndarray, index: np.ndarray, alpha: float, n: int):
+    """Re sum c_i e^{2 pi i alpha index_i k} and its rate on k < n (chirp z-transform).
+
+    Bluestein's identity p k = (p^2 + k^2 - (k - p)^2) / 2 (index_i = index_0 + p) makes
+    the sums one convolution of length n + harmonics - 1 by FFT: O(n log n) instead of
+    n x harmonics.  The chirps' phases alpha x^2 / 2 reach ~1e6 cycles on a long road, so
+    their fractional parts are formed in extended precision (``numpy.longdouble``, 64-bit
+    mantissa on x86-64: phase errors ~1e-13 rad, below the direct sums' own rounding of
+    w t at such times).
+    """
+    from scipy import fft
+
+    size = index.size
+    i0 = int(index[0])
+    a = np.longdouble(alpha)
+
+    def turns(x) -> np.ndarray:  # e^{2 pi i frac(x)} of extended-precision x
+        return np.exp(2j * np.pi * np.asarray(x - np.floor(x), dtype=float))
+
+    p = np.arange(size, dtype=np.longdouble)
+    k = np.arange(n, dtype=np.longdouble)
+    m = np.arange(-(size - 1), n, dtype=np.longdouble)
+    length = fft.next_fast_len(n + size - 1)
+    pre = turns(a * p * p / 2)
+    coeff = np.zeros((2, length), dtype=complex)
+    coeff[0, :size] = c * pre
+    coeff[1, :size] = 1j * w * c * pre
+    kernel = np.zeros(length, dtype=complex)
+    kernel[: n + size - 1] = np.conj(turns(a * m * m / 2))
+    conv = fft.ifft(fft.fft(coeff, axis=1) * fft.fft(kernel), axis=1)[:, size - 1 : size - 1 + n]
+    out = conv * turns(a * k * k / 2 + a * i0 * k)
+    return out[0].real, out[1].real
+
+
+def _block_sums(c: np.ndarray, w: np.ndarray, step: float, n: int):
+    """Re sum c_i e^{i w_i k step} and its rate on k < n, by blocks: k = a + j.
+
+    e^{i w k step} = e^{i w a step} e^{i w j step}: one table of e^{i w j step}
+    (:data:`ROAD_ROWS` x harmonics) and, for a batch of block starts a, the coefficients
+    c e^{i w a step} (harmonics x batch): the real parts of one matrix product give a
+    batch of blocks (a product of real matrices, not a matrix-vector product per block,
+    which streamed the table through memory once per block).
+    """
+    rows = max(1, min(n, ROAD_ROWS))
+    arg = np.outer(np.arange(rows) * step, w)
+    pr, pi = np.cos(arg), np.sin(arg)  # rows x harmonics
+    blocks = -(-n // rows)
+    batch = max(1, ROAD_BATCH_ENTRIES // max(1, w.size))  # blocks per product
+    z = np.empty(blocks * rows)
+    zd = np.empty(blocks * rows)
+    for b0 in range(0, blocks, batch):
+        b1 = min(blocks, b0 + batch)
+        cb = c[:, None] * np.exp(1j * np.outer(w, np.arange(b0, b1) * (rows * step)))
+        both = np.concatenate((cb, (1j * w)[:, None] * cb), axis=1)  # harmonics x 2 batch
+        r = pr @ both.real - pi @ both.imag
+        nb = b1 - b0
+        z[b0 * rows : b1 * rows] = r[:, :nb].T.reshape(-1)
+        zd[b0 * rows : b1 * rows] = r[:, nb:].T.reshape(-1)
+    return z[:n], zd[:n]
 
 
 def _csv_road(path, speed) -> Road:

@@ -19,15 +19,21 @@ import pinocchio as pin
 from scipy import signal
 
 from pinsusp.dynamics.integrators import run, validate_times
-from pinsusp.errors import InputError, SimulationError
+from pinsusp.errors import InputError, InterruptedRunError, interruption_at
+from pinsusp.limits import RIDE_DEFAULT_TYRE as DEFAULT_TYRE
+from pinsusp.limits import RIDE_KEEP_ROWS as KEEP_ROWS
+from pinsusp.limits import RIDE_MAX_DEFAULT_DT as MAX_DEFAULT_DT
+from pinsusp.limits import RIDE_MAX_ROWS as MAX_ROWS
+from pinsusp.limits import STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT
 from pinsusp.model.held import commanded, held_equilibrium
 from pinsusp.ride.comfort import weighted_rms
 from pinsusp.ride.formulation import NATIVE_ROAD_SAMPLES, ROAD_BLOCK, RideFormulation
 from pinsusp.ride.linear import LinearModel, linearise
-from pinsusp.ride.rig import Rig, new_data, rig_configuration, rig_jacobian
+from pinsusp.ride.rig import Rig, new_data, rig_configuration, rig_jacobian, tyre_damping_warning
 from pinsusp.ride.road import Road, iso8608_psd
 
 __all__ = [
+    "DEFAULT_TYRE",
     "KEEP_ROWS",
     "MAX_DEFAULT_DT",
     "MAX_ROWS",
@@ -41,14 +47,15 @@ __all__ = [
     "default_step",
     "fastest_pole",
     "ride",
+    "ride_notes",
+    "ride_series",
+    "ride_step",
     "road_psd",
 ]
 
-#: The most rows a ride may record (duration / (dt x every)): its time histories are
-#: kept for the metrics, about 100 bytes a row (1e7 rows: 1 GB).
-MAX_ROWS = 10**7
-#: Rows of the driver's trajectory kept in memory (evenly thinned; the series keep all).
-KEEP_ROWS = 20_000
+# MAX_ROWS (the most rows a ride may record), KEEP_ROWS (rows of the driver's trajectory
+# kept in memory), MAX_DEFAULT_DT, STEP_POLE_PRODUCT and UNILATERAL_STEP_POLE_PRODUCT (the
+# default step's) are pinsusp.limits' (one definition, which the command line reads too).
 
 
 def check_ride_times(duration: float, dt: float, every: int = 1) -> int:
@@ -119,14 +126,6 @@ def road_psd(road: Road, t: np.ndarray, z: np.ndarray) -> dict | None:
 
 #: |lambda| h below which RK4 is stable for the rig's poles (imaginary axis: 2 sqrt 2 = 2.83).
 RK4_STABLE = 2.78
-#: The longest default step (s): an explicit ``dt`` may be longer.
-MAX_DEFAULT_DT = 1e-3
-#: |lambda| h of the fastest pole at the default step (:func:`default_step`).
-STEP_POLE_PRODUCT = 0.5
-#: |lambda| h of the fastest pole at the default step with the unilateral tyre: each landing
-#: starts a transient of the fastest (tyre) mode with the full damper force, which the
-#: bilateral tyre never has from rest.
-UNILATERAL_STEP_POLE_PRODUCT = 0.25
 
 
 def fastest_pole(lin: LinearModel) -> float:
@@ -186,7 +185,7 @@ def ride(
     duration: float,
     dt: float | None = None,
     damper: bool = True,
-    tyre: str = "bilateral",
+    tyre: str | None = None,
     stops=None,
     initial: str = "equilibrium",
     every: int = 1,
@@ -206,8 +205,11 @@ def ride(
     ``suspension_travel_peak_to_peak`` (m), ``lift_off`` (first time, total
     duration and count of tyre force <= 0; bilateral: the time it pulls),
     ``energy_balance`` (max |H - H0 - W_road + W_damp| over the scale
-    int |F_tyre z_r'| dt + W_damp), ``speed`` (wall over rhs evaluations x one
-    bare ``pin.constraintDynamics`` call), and the road PSD.
+    int |F_tyre z_r'| dt + W_damp), ``speed`` (the stepping's wall time ``wall_s``
+    over rhs evaluations x one bare ``pin.constraintDynamics`` call; beside it the
+    road table's ``road_table_s`` and the record pass's ``records_s``), the road
+    PSD, and notes (:func:`ride_notes`: ``tyre_damping_warning`` above
+    :data:`~pinsusp.ride.rig.MAX_PLAUSIBLE_TYRE_DAMPING`).
 
     Args:
         rig: the rig.
@@ -216,7 +218,9 @@ def ride(
         dt: RK4 step (s); None: :func:`default_step` of the linearised rig
             (``settings["dt_source"]`` says which).
         damper: include the strut/leg and tyre dampers.
-        tyre: ``"bilateral"`` or ``"unilateral"``.
+        tyre: ``"unilateral"`` (no pull, lift-off) or ``"bilateral"`` (the report's);
+            None: :data:`DEFAULT_TYRE` (``settings["tyre_source"]`` says which).  The
+            tyre damping is the rig's (:func:`pinsusp.ride.rig.rig_tyre_damping`).
         stops: travel stops or None.
         initial: ``"equilibrium"`` or ``"free-fall"`` (see :func:`initial_state`).
         every: record every N-th step.
@@ -232,24 +236,17 @@ def ride(
 
     Raises:
         InputError: bad duration or dt, or more than :data:`MAX_ROWS` recorded rows.
-        SimulationError: the run diverged or was interrupted (Ctrl-C; the error names
-            the time).
+        SimulationError: the run diverged, or was interrupted (Ctrl-C:
+            :class:`~pinsusp.errors.InterruptedRunError`, naming the time).
     """
+    tyre_source = "given" if tyre is not None else "default"
+    tyre = DEFAULT_TYRE if tyre is None else tyre
     check_ride_times(duration, MAX_DEFAULT_DT if dt is None else dt, every)
-    with np.errstate(all="ignore"):  # overflow ends as a DivergenceError, not as warnings
+    # overflow ends as a DivergenceError, not as warnings; Ctrl-C while the rig and the road
+    # table are prepared is an interruption at t = 0 (the stepping loop has its own)
+    with np.errstate(all="ignore"), interruption_at(0.0):
         lin = lin or linearise(rig, damper=damper, stops=stops)
-        dt_source = "given"
-        if dt is None:
-            dt, dt_source = default_step(lin, tyre), "default"
-            check_ride_times(duration, dt, every)
-        if rig.bushed:  # stiff bushing modes: explicit RK4 beyond its stability limit diverges
-            w_max = fastest_pole(lin)
-            if w_max * dt > RK4_STABLE:
-                raise InputError(
-                    f"dt={dt:g} s is above the largest stable RK4 step {RK4_STABLE / w_max:.3g} "
-                    f"s of {rig.base.name} on the rig (fastest pole {w_max:.4g} 1/s, |lambda| h "
-                    f"<= {RK4_STABLE}); use a smaller --dt"
-                )
+        dt, dt_source = ride_step(rig, lin, duration, dt, every, tyre)
         if q0 is None:
             q0, v0 = initial_state(rig, lin, road, initial=initial)
         form = RideFormulation(
@@ -260,30 +257,81 @@ def ride(
         # (batch_records), so that memory is about 100 bytes per recorded row.
         tr = run(form, duration=duration, dt=dt, every=every, energy_bound=energy_bound,
                  keep_rows=KEEP_ROWS, progress=progress)  # fmt: skip
-    if tr.error is not None:
-        err = tr.error
-        if str(err).startswith("interrupted at") and err.t is not None:
-            # a ride keeps no partial result: say so instead of "the rows are kept"
-            raise SimulationError(
-                f"interrupted at t = {err.t:.6g} s (Ctrl-C); nothing written", t=err.t
-            ) from None
-        if err.t is None and len(tr.t):
-            # say when: the last valid row's time (the driver passes some errors on bare)
-            t_last = float(tr.t[-1])
-            raise type(err)(f"run stopped after t = {t_last:.6g} s: {err}", t=t_last) from None
-        raise err
-    rec = form.records
-    m = tr.rows_total
+    _raise_run_error(tr)
+    t, series = ride_series(rig, lin, form.records, tr.rows_total)
+    with np.errstate(all="ignore"):
+        metrics = _metrics(tr, t, series, lin, road, dt * every, tyre, form)
+    metrics.update(ride_notes(rig, lin, series, dt))
+    settings = {
+        "duration": duration,
+        "dt": dt,
+        "dt_source": dt_source,
+        "every": every,
+        "damper": damper,
+        "tyre": tyre,
+        "tyre_source": tyre_source,
+        "tyre_damping": rig.fm.ct,
+        "tyre_damping_source": rig.tyre_damping_source,
+        "model_tyre_damping": rig.model_tyre_damping,
+        "initial": initial,
+        "road": road.describe(),
+        "loop": tr.meta.get("loop"),
+        "stops": None if stops is None else vars(stops),
+    }
+    return RideResult(t, series, metrics, tr, lin, settings, road)
+
+
+def ride_step(rig: Rig, lin: LinearModel, duration: float, dt: float | None, every: int,
+              tyre: str) -> tuple[float, str]:  # fmt: skip
+    """(dt, "given" or "default"): the step of a ride, checked (:func:`default_step`).
+
+    Raises:
+        InputError: the default step records too many rows, or a bushed corner's step is
+            above RK4's stability limit for its fastest pole.
+    """
+    dt_source = "given"
+    if dt is None:
+        dt, dt_source = default_step(lin, tyre), "default"
+        check_ride_times(duration, dt, every)
+    if rig.bushed:  # stiff bushing modes: explicit RK4 beyond its stability limit diverges
+        w_max = fastest_pole(lin)
+        if w_max * dt > RK4_STABLE:
+            raise InputError(
+                f"dt={dt:g} s is above the largest stable RK4 step {RK4_STABLE / w_max:.3g} "
+                f"s of {rig.base.name} on the rig (fastest pole {w_max:.4g} 1/s, |lambda| h "
+                f"<= {RK4_STABLE}); use a smaller --dt"
+            )
+    return dt, dt_source
+
+
+def _raise_run_error(tr) -> None:
+    """Raise the run's error, if any, reworded for a ride (which keeps no partial result)."""
+    err = tr.error
+    if err is None:
+        return
+    if isinstance(err, InterruptedRunError):
+        # a ride keeps no partial result: say so instead of "the rows are kept"
+        raise InterruptedRunError.at(
+            err.t, kept="nothing written", rows=err.rows, partial=err.partial
+        ) from None
+    if err.t is None and len(tr.t):
+        # say when: the last valid row's time (the driver passes some errors on bare)
+        t_last = float(tr.t[-1])
+        raise type(err)(f"run stopped after t = {t_last:.6g} s: {err}", t=t_last) from None
+    raise err
+
+
+def ride_series(rig: Rig, lin: LinearModel, rec: dict, m: int) -> tuple[np.ndarray, dict]:
+    """(t, series) of a ride's first m recorded rows (:class:`RideResult`'s ``series``)."""
     names = rig.coordinate_names
     zr = rec["road"][:m]
-    acc = rec["body_acceleration"][:m]
     u = rec["u"][:m]
     f = rec["tyre_force"][:m]
     series = {
         "road": zr,
         "road_rate": rec["road_rate"][:m],
         "body_z": u[:, 0] if "body_z" in names else np.zeros(len(zr)),
-        "body_acceleration": acc,
+        "body_acceleration": rec["body_acceleration"][:m],
         "travel": u[:, names.index("travel")],
         "rack": u[:, names.index("rack")]
         if "rack" in names
@@ -294,41 +342,40 @@ def ride(
         "dissipated": rec["dissipated"][:m],
         "road_work": rec["road_work"][:m],
     }
-    t = rec["t"][:m]
-    with np.errstate(all="ignore"):
-        metrics = _metrics(tr, t, series, lin, road, dt * every, tyre, form)
+    return rec["t"][:m], series
+
+
+def ride_notes(rig: Rig, lin: LinearModel, series: dict, dt: float) -> dict:
+    """The ride's notes and warnings (metrics keys): free rack range, unstable start, step."""
+    out: dict = {}
     if rig.rack_index is not None:
-        metrics["rack_range"] = [float(np.min(series["rack"])), float(np.max(series["rack"]))]
+        out["rack_range"] = [float(np.min(series["rack"])), float(np.max(series["rack"]))]
     if not lin.equilibrium.stable:
         w2 = np.linalg.eigvals(np.linalg.solve(lin.M, lin.K)).real
-        metrics["unstable_equilibrium"] = (
+        out["unstable_equilibrium"] = (
             f"the static equilibrium the run starts from is unstable (a stiffness eigenvalue "
             f"{np.min(w2):.4g} 1/s^2: divergence rate {np.sqrt(-np.min(w2)):.3g} 1/s"
             + (", the free rack's steer mode" if rig.rack_index is not None else "")
             + "): the run drifts away from it"
         )
     fastest = fastest_pole(lin)
-    metrics["fastest_pole"] = fastest
+    out["fastest_pole"] = fastest
     if fastest * dt > 1.0:
-        metrics["stiffness_warning"] = (
+        out["stiffness_warning"] = (
             f"the fastest pole, {fastest:.4g} 1/s, has a time constant below the step "
-            f"(|lambda| h = {fastest * dt:.3g}): RK4 is stable up to 2.78 but inaccurate for that "
-            "mode; the default step (no --dt), a smaller --dt or a realistic --tyre-damping "
+            f"(|lambda| h = {fastest * dt:.3g}): "
+            + (
+                f"beyond RK4's stability limit {RK4_STABLE} (that mode grows once excited)"
+                if fastest * dt > RK4_STABLE
+                else f"RK4 is stable up to {RK4_STABLE} but inaccurate for that mode"
+            )
+            + "; the default step (no --dt), a smaller --dt or a realistic --tyre-damping "
             "tightens the energy balance"
         )
-    settings = {
-        "duration": duration,
-        "dt": dt,
-        "dt_source": dt_source,
-        "every": every,
-        "damper": damper,
-        "tyre": tyre,
-        "initial": initial,
-        "road": road.describe(),
-        "loop": tr.meta.get("loop"),
-        "stops": None if stops is None else vars(stops),
-    }
-    return RideResult(t, series, metrics, tr, lin, settings, road)
+    warn = tyre_damping_warning(rig)
+    if warn is not None:
+        out["tyre_damping_warning"] = warn
+    return out
 
 
 def _bare_dynamics_time(form: RideFormulation, x: np.ndarray, n: int = 400) -> float:
@@ -398,6 +445,8 @@ def _metrics(tr, t, s, lin, road, h, tyre, form) -> dict:
             "bare_constraint_dynamics_s": bare,
             "ratio": tr.wall_time_s / (tr.rhs_evaluations * bare),
             "loop": tr.meta.get("loop"),
+            "road_table_s": form.road_table_s,
+            "records_s": tr.checks_time_s,
         },
         "road_psd_log10_ratio_mean": None if psd is None else psd["log10_ratio_mean"],
     }

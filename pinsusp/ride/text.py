@@ -4,7 +4,30 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["frf_payload", "modes_payload", "modes_text", "ride_text", "rig_payload"]
+__all__ = [
+    "LINEAR_TYRE",
+    "frf_payload",
+    "linear_tyre_text",
+    "modes_payload",
+    "modes_text",
+    "ride_text",
+    "rig_payload",
+]
+
+#: The tyre of the linear analyses (``modes``, ``frf``): the linear model has no one-sided
+#: tyre, so it is the two-way spring-damper about the static equilibrium (where the tyre
+#: is in contact, a one-sided tyre's linearisation is the same).
+LINEAR_TYRE = "bilateral"
+
+
+def linear_tyre_text(rig) -> str:
+    """The tyre line of ``modes`` and ``frf``: which tyre, which damping, which default."""
+    from pinsusp.ride.rig import tyre_damping_text
+
+    return (
+        f"tyre: kt {rig.fm.kt:g} N/m, {tyre_damping_text(rig)}; two-way (a linear model has "
+        "no one-sided tyre)"
+    )
 
 
 def rig_payload(rig, lin) -> dict:
@@ -20,6 +43,8 @@ def rig_payload(rig, lin) -> dict:
         "rack_position": rig.params.rack_position,
         "tyre_rate": rig.fm.kt,
         "tyre_damping": rig.fm.ct,
+        "tyre_damping_source": rig.tyre_damping_source,
+        "model_tyre_damping": rig.model_tyre_damping,
         "coordinates": list(rig.coordinate_names),
         "equilibrium": {
             "u": eq.u.tolist(),
@@ -45,6 +70,7 @@ def modes_payload(lin, md: dict, qc: dict) -> dict:
         "poles": md["poles"],
         "quarter_car": qc,
         "units": "SI: kg, N/m, N s/m, Hz, 1/s; coordinates m (body_z, travel, rack)",
+        "tyre": LINEAR_TYRE,
     }
 
 
@@ -69,6 +95,7 @@ def modes_text(lin, md: dict, qc: dict) -> str:
         f"  equilibrium: {where} (|g| = {eq.residual:.2g} N"
         + (", UNSTABLE" if not eq.stable else "")
         + f"); static tyre load {lin.tyre_load:.1f} N",
+        f"  {linear_tyre_text(rig)}",
         "  undamped modes (M, K incl. the geometric stiffness of spring preload and gravity):",
         "    mode          f (Hz)   shape (" + ", ".join(lin.names) + ")",
     ]
@@ -107,7 +134,8 @@ def modes_text(lin, md: dict, qc: dict) -> str:
 
 def frf_payload(lin, resp: dict, md: dict) -> dict:
     """The ``pinsusp frf`` JSON object (magnitude and phase in degrees)."""
-    out = {**rig_payload(lin.rig, lin), "frequency_hz": resp["frequency_hz"].tolist()}
+    out = {**rig_payload(lin.rig, lin), "tyre": LINEAR_TYRE,
+           "frequency_hz": resp["frequency_hz"].tolist()}  # fmt: skip
     for key, unit in (
         ("body_displacement", "m/m"),
         ("body_acceleration", "m/s^2 per m"),
@@ -126,6 +154,8 @@ def frf_payload(lin, resp: dict, md: dict) -> dict:
 
 def ride_text(res) -> str:
     """The ride run's summary."""
+    from pinsusp.ride.rig import tyre_damping_text
+
     m = res.metrics
     rig = res.linear.rig
     lo = m["lift_off"]
@@ -142,10 +172,12 @@ def ride_text(res) -> str:
             if res.settings.get("dt_source") == "default"
             else ", "
         )
-        + f"tyre {res.settings['tyre']}, "
+        + f"tyre {res.settings['tyre']}"
+        + (" (default)" if res.settings.get("tyre_source") == "default" else "")
+        + ", "
         + ("dampers on" if res.settings["damper"] else "no dampers"),
         f"  sprung mass {rig.sprung_mass:.1f} kg, rack {rig.params.rack}, static tyre load "
-        f"{m['static_tyre_load']:.1f} N",
+        f"{m['static_tyre_load']:.1f} N; tyre kt {rig.fm.kt:g} N/m, {tyre_damping_text(rig)}",
         f"  RMS body acceleration      {m['rms_body_acceleration']:.4f} m/s^2 (ISO 2631-1 Wk: "
         f"{m['rms_body_acceleration_wk']:.4f} m/s^2)",
         f"  RMS dynamic tyre load      {m['rms_dynamic_tyre_load_over_static']:.4f} x static",
@@ -167,7 +199,8 @@ def ride_text(res) -> str:
         f"                             (W_road {eb['road_work']:.3f} J, "
         f"W_damp {eb['dissipated']:.3f} J)",
         f"  speed                      {sp['wall_s']:.3f} s wall, {sp['rhs_evaluations']} rhs, "
-        f"{sp['ratio']:.2f} x bare constraintDynamics ({sp['loop']} loop)",
+        f"{sp['ratio']:.2f} x bare constraintDynamics ({sp['loop']} loop); road table "
+        f"{sp['road_table_s']:.3f} s, records {sp['records_s']:.3f} s",
     ]
     if m.get("road_psd_log10_ratio_mean") is not None:
         lines.append(

@@ -30,24 +30,24 @@ def write_ride_plots(res, folder: str | os.PathLike) -> list[Path]:
     tag = f"{rig.base.name}_ride_{road['kind']}"
     title = (
         f"{rig.base.name}, {road['kind']} road, m_s = {rig.sprung_mass:.0f} kg, rack "
-        f"{rig.params.rack}, tyre {res.settings['tyre']}"
+        f"{rig.params.rack}, tyre {res.settings['tyre']}, ct = {rig.fm.ct:g} N s/m"
     )
     paths = []
+    # one zero for every displacement: the static equilibrium on the flat road (z_b = 0
+    # there; the travel's static value y0 is subtracted, so that panels 1 and 3 agree)
+    eq = res.linear.equilibrium.u
+    y0 = float(eq[list(rig.coordinate_names).index("travel")])
+    z0 = float(eq[0]) if rig.body_index is not None else 0.0
     fig, ax = plt.subplots(4, 1, figsize=(7.5, 8.4), sharex=True)
     ax[0].plot(t, 1e3 * s["road"], color="0.4", lw=1.0, label="road z_r")
-    ax[0].plot(t, 1e3 * s["body_z"], lw=1.2, label="body z_b")
+    ax[0].plot(t, 1e3 * (s["body_z"] - z0), lw=1.2, label="body z_b")
     ax[0].plot(
         t,
-        1e3
-        * (
-            s["body_z"]
-            + s["travel"]
-            - res.linear.equilibrium.u[-1 if rig.rack_index is None else -2]
-        ),
+        1e3 * (s["body_z"] - z0 + s["travel"] - y0),
         lw=1.0,
-        label="wheel (contact point) from equilibrium",
+        label="wheel (contact point)",
     )
-    ax[0].set_ylabel("height (mm)")
+    ax[0].set_ylabel("height from static (mm)")
     ax[0].legend(fontsize=7, loc="upper right")
     ax[1].plot(t, s["body_acceleration"], lw=1.0)
     ax[1].set_ylabel("body acc. (m/s$^2$)")
@@ -56,8 +56,8 @@ def write_ride_plots(res, folder: str | os.PathLike) -> list[Path]:
         f"{m['rms_body_acceleration_wk']:.3f} m/s$^2$",
         fontsize=8,
     )
-    ax[2].plot(t, 1e3 * s["travel"], lw=1.0)
-    ax[2].set_ylabel("susp. travel (mm)\n(bump +)")
+    ax[2].plot(t, 1e3 * (s["travel"] - y0), lw=1.0)
+    ax[2].set_ylabel(f"susp. travel from static\n(mm, bump +; y0 = {1e3 * y0:.1f})")
     ax[2].set_title(f"peak-to-peak {1e3 * m['suspension_travel_peak_to_peak']:.1f} mm", fontsize=8)
     ax[3].plot(t, s["tyre_force"], lw=1.0)
     ax[3].axhline(m["static_tyre_load"], color="0.5", ls="--", lw=0.8, label="static load")
