@@ -16,7 +16,7 @@ import pytest
 
 from pinsusp.cli import main
 from pinsusp.errors import InterruptedRunError
-from pinsusp.model.variant import CONVENTION
+from pinsusp.model.variant import AS_BUILT_CONVENTION, CONVENTION, convention_text
 from pinsusp.study.runner import FunctionEvaluator, run_samples
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,19 +24,27 @@ BUSHED = str(ROOT / "models" / "macpherson_bushed.toml")
 SWEEP = ["--travel", "-0.03", "0.03", "--rack", "-0.02", "0.02", "--steps", "9"]
 
 
-def test_every_output_names_the_convention(tmp_path, capsys):
-    """The text, the JSON, summary.json and samples.parquet's metadata name the convention."""
+@pytest.mark.parametrize(
+    ("options", "words"),
+    [([], AS_BUILT_CONVENTION), (["--convention", "design-intent"], CONVENTION),
+     (["--realign-toe"], convention_text("as-built", True))],
+)  # fmt: skip
+def test_every_output_names_the_convention(options, words, tmp_path, capsys):
+    """The text, the JSON, summary.json and samples.parquet's metadata name the convention.
+
+    As built is the default; design intent and the toe re-alignment are named when chosen.
+    """
     base = ["study", "macpherson", "--samples", "3", "--tolerance", "all=±0.5mm", "--serial",
-            "--no-plots", *SWEEP]  # fmt: skip
+            "--no-plots", *SWEEP, *options]  # fmt: skip
     assert main([*base, "--out", str(tmp_path / "a")]) == 0
-    assert f"variants: {CONVENTION}" in capsys.readouterr().out
+    assert f"variants: {words}" in capsys.readouterr().out
     assert main([*base, "--out", str(tmp_path / "b"), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["variant_convention"] == CONVENTION
+    assert json.loads(capsys.readouterr().out)["variant_convention"] == words
     summary = json.loads((tmp_path / "b" / "summary.json").read_text(encoding="utf-8"))
-    assert summary["variant_convention"] == CONVENTION
+    assert summary["variant_convention"] == words
     meta = pq.read_schema(tmp_path / "b" / "samples.parquet").metadata
-    assert meta[b"pinsusp.variant_convention"].decode() == CONVENTION
-    assert json.loads(meta[b"pinsusp.study"])["variant_convention"] == CONVENTION
+    assert meta[b"pinsusp.variant_convention"].decode() == words
+    assert json.loads(meta[b"pinsusp.study"])["variant_convention"] == words
 
 
 def test_a_study_whose_every_run_fails_exits_1(tmp_path, capsys):

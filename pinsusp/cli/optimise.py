@@ -64,7 +64,8 @@ def _run(optimise, doc, where, targets, args, progress):
     return optimise(doc, where, args.vary, targets, progress=progress,
                    settings=KCSettings(travel=tuple(args.travel), rack=tuple(args.rack),
                                        steps=args.steps, start=args.start),
-                   max_evaluations=args.max_evaluations)  # fmt: skip
+                   max_evaluations=args.max_evaluations, variant_convention=args.convention,
+                   realign_toe=args.realign_toe)  # fmt: skip
 
 
 def _finish(args, doc, where, targets, res) -> None:
@@ -72,13 +73,18 @@ def _finish(args, doc, where, targets, res) -> None:
 
     from pinsusp.analysis.kc_metrics import METRIC_BY_NAME
     from pinsusp.io import atomic_write
-    from pinsusp.model.variant import CONVENTION, CONVENTION_KEY
+    from pinsusp.model.variant import CONVENTION_KEY, DESIGN_INTENT, convention_text
     from pinsusp.study.coords import resolve
-    from pinsusp.study.optimise import rewrite_document
+    from pinsusp.study.optimise import changed_values, rewrite_document
     from pinsusp.study.plots import before_after
 
-    coords = [c for name, _ in args.vary for c in resolve(doc, name)]
-    text = rewrite_document(Path(where).read_text(encoding="utf-8"), res.document, coords)
+    words = convention_text(args.convention, args.realign_toe)
+    if args.convention == DESIGN_INTENT:
+        coords = [c for name, _ in args.vary for c in resolve(doc, name)]
+    else:  # the re-assembled corner: every value that moved
+        coords = changed_values(doc, res.document)
+    text = rewrite_document(Path(where).read_text(encoding="utf-8"), res.document, coords,
+                            insert_missing=args.convention != DESIGN_INTENT)  # fmt: skip
     atomic_write(args.output, lambda fh: fh.write(text))
     if args.plot:
         curves = []
@@ -99,13 +105,16 @@ def _finish(args, doc, where, targets, res) -> None:
         before_after(
             curves,
             Path(args.plot),
-            f"{Path(where).stem}: before / after optimisation ({args.start} pose)",
+            f"{Path(where).stem}: before / after optimisation ({args.start} pose, "
+            f"{args.convention})",
         )
     payload = {
         "model": where,
         "output": args.output,
         "plot": args.plot,
-        CONVENTION_KEY: CONVENTION,
+        "convention": args.convention,
+        "realign_toe": args.realign_toe,
+        CONVENTION_KEY: words,
         "coordinates": res.coordinates,
         "bounds": [list(b) for b in res.bounds],
         "file_values": res.nominal.tolist(),
@@ -142,7 +151,7 @@ def _finish(args, doc, where, targets, res) -> None:
                     f"{res.before.at_start[t.metric] * m.scale:.5g}, after "
                     f"{res.after.at_start[t.metric] * m.scale:.5g}"
                 )
-        lines.append(f"variants: {CONVENTION}")
+        lines.append(f"variants: {words}")
         lines.append(f"wrote {args.output}" + (f" and {args.plot}" if args.plot else ""))
         return "\n".join(lines)
 
@@ -191,6 +200,19 @@ def register(sub) -> None:
         choices=("equilibrium", "design"),
         default="equilibrium",
         help="start pose (default equilibrium)",
+    )
+    sp.add_argument(
+        "--convention",
+        choices=("design-intent", "as-built"),
+        default="design-intent",
+        help="how a design is made (default design-intent: the designer moves points on the "
+        "drawing, static camber and toe kept; as-built: each design re-assembled from rigid "
+        "parts, and the file written is the re-assembled corner)",
+    )
+    sp.add_argument(
+        "--realign-toe",
+        action="store_true",
+        help="as built: re-align each design's static toe by the tie-rod length",
     )
     sp.add_argument(
         "--max-evaluations",

@@ -70,6 +70,8 @@ def _cmd_sensitivity(args) -> int:
             metrics=args.metrics,
             settings=KCSettings(travel=tuple(args.travel), steps=args.steps),
             progress=progress,
+            variant_convention=args.convention,
+            realign_toe=args.realign_toe,
         )
     finally:
         if bar is not None:
@@ -86,12 +88,13 @@ def _cmd_sensitivity(args) -> int:
         disp, units = res.display()
         path = Path(args.plots) / f"{Path(where).stem}_sensitivity_{res.at}.png"
         heatmap(disp, res.metrics, res.coordinates, path,
-                f"{Path(where).stem}: d metric / d coordinate at the {res.at} pose "
-                f"(h = {args.step:g} mm)", units)  # fmt: skip
+                f"{Path(where).stem} ({res.variants}): d metric / d coordinate at the "
+                f"{res.at} pose (h = {args.step:g} mm)", units)  # fmt: skip
         from pinsusp.study.plots import curve_sensitivity
 
         path2 = Path(args.plots) / f"{Path(where).stem}_sensitivity_curves_{res.at}.png"
-        curve_sensitivity(res, path2, f"{Path(where).stem}: curve sensitivities over the "
+        curve_sensitivity(res, path2, f"{Path(where).stem} ({res.variants}): curve "
+                          "sensitivities over the "
                           f"travel sweep ({res.at} start, h = {args.step:g} mm)")  # fmt: skip
         payload["plots"] = [str(path), str(path2)]
         written += [str(path), str(path2)]
@@ -107,8 +110,10 @@ def register(sub) -> None:
         description="Central differences of every K&C metric at the start pose (and of the "
         "travel-sweep curves of toe, camber and track change) with respect to hardpoint "
         "coordinates of the file. Default: at the static equilibrium of each perturbed corner "
-        "(ride height solved again). Variants follow the design-intent convention: static "
-        "camber and toe at the design pose stay the file's (docs/studies.md).",
+        "(ride height solved again). Variants follow the design-intent convention by default "
+        "(a designer moves points on the drawing: static camber and toe at the design pose "
+        "stay the file's); --convention as-built re-assembles each perturbed corner from "
+        "rigid parts, as a built car (docs/studies.md).",
     )
     add_model_arguments(sp)
     sp.add_argument("--metrics", nargs="+", metavar="METRIC", help="metrics (default all)")
@@ -133,6 +138,18 @@ def register(sub) -> None:
     )
     add_travel_argument(sp, "travel sweep of the curves (m)")
     add_steps_argument(sp, "points per sweep", default=51)
+    sp.add_argument(
+        "--convention",
+        choices=("design-intent", "as-built"),
+        default="design-intent",
+        help="how a perturbed corner is made (default design-intent: the point moved on the "
+        "drawing, static camber and toe kept; as-built: re-assembled from rigid parts)",
+    )
+    sp.add_argument(
+        "--realign-toe",
+        action="store_true",
+        help="as built: re-align each corner's static toe by the tie-rod length",
+    )
     sp.add_argument("--csv", type=output_path, metavar="FILE", help="write every derivative as CSV")
     sp.add_argument("--plots", type=output_path, metavar="DIR", help="write the heat map (PNG)")
     sp.set_defaults(func=_cmd_sensitivity)

@@ -103,6 +103,10 @@ def _cmd_study(args) -> int:
     )
     if args.outputs:
         spec.outputs = list(args.outputs)
+    if args.convention is not None:
+        spec.convention = args.convention
+    if args.realign_toe:
+        spec.realign_toe = True
     progress = not args.json and sys.stderr.isatty() and not args.no_progress
 
     def announce(line: str) -> None:
@@ -183,6 +187,20 @@ def register(sub) -> None:
         metavar="COLUMN",
         help="scalar columns analysed and plotted (default: toe, camber, caster, "
         "KPI, scrub, bump steer, camber gain, roll centre, MR, steering ratio)",
+    )
+    sp.add_argument(
+        "--convention",
+        choices=("as-built", "design-intent"),
+        help="how a variant is made (default as-built: rigid parts, each tolerance in the frame "
+        "of the part that owns it, the corner re-assembled, so static camber and toe scatter "
+        "as on built cars; design-intent: static camber and toe held at the file's values); "
+        "docs/studies.md",
+    )
+    sp.add_argument(
+        "--realign-toe",
+        action="store_true",
+        help="as built: solve each variant's tie-rod length so that static toe is the file's "
+        "(a toe alignment after assembly)",
     )
     sp.add_argument("--no-plots", action="store_true", help="write no figures")
     sp.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -12,13 +12,16 @@ to the 12 significant digits :mod:`pinsusp.model.urdf` writes) and are composed
 in the order Pinocchio's URDF parser composes them, so a variant equals
 ``pinsusp.load`` of the same document (checked to 1e-12 by the tests).
 
-Convention (:data:`CONVENTION`, "design intent"): a variant's wheel spin axis
-is rebuilt from the document's ``static_camber_deg`` and ``static_toe_deg``, as
-for any hardpoint file, so a moved hardpoint never changes camber or toe at the
-design pose (the knuckle carries the wheel at the file's camber and toe there);
-what changes is how they vary away from it.  Adams/Car's toe and camber
-parameters work this way.  It is not the car as built, where a hardpoint's
-tolerance tilts the knuckle and with it the wheel (docs/studies.md).
+Conventions (:data:`CONVENTIONS`; docs/studies.md): a variant is a document,
+and the builder takes it as it is.  What the document holds is the study's
+choice.  "design intent" (:data:`CONVENTION`): the offsets are written into
+the file's points and the wheel spin axis is rebuilt from the document's
+``static_camber_deg`` and ``static_toe_deg``, as for any hardpoint file, so a
+moved hardpoint never changes camber or toe at the design pose; what changes
+is how they vary away from it (Adams/Car's toe and camber parameters work this
+way).  "as built" (:data:`AS_BUILT_CONVENTION`): the document is the corner
+re-assembled from rigid parts (:func:`pinsusp.corner.reassembly.as_built_document`),
+so a tolerance tilts the knuckle and with it the wheel.
 
 What a variant does *not* update: the visual model (``visual_model`` is the
 base's; visuals never enter kinematics or dynamics) and the URDF text
@@ -50,15 +53,45 @@ from pinsusp.model.coordinates import make_chart
 from pinsusp.model.suspension import Suspension, build, check_assembly, cut_constraints
 from pinsusp.model.urdf import FRAME0_RPY, urdf_tree
 
-__all__ = ["CONVENTION", "CONVENTION_KEY", "VariantBuilder", "variant_from_document"]
+__all__ = [
+    "AS_BUILT",
+    "AS_BUILT_CONVENTION",
+    "CONVENTION",
+    "CONVENTIONS",
+    "CONVENTION_KEY",
+    "DESIGN_INTENT",
+    "VariantBuilder",
+    "convention_text",
+    "variant_from_document",
+]
 
-#: The convention every variant follows, in the words every study output carries.
+#: The design-intent convention, in the words every study output carries.
 CONVENTION = (
     "design intent: static camber and toe held at the file's values; "
     "each variant's wheel axis is rebuilt from them"
 )
-#: The key under which JSON outputs and Parquet metadata carry :data:`CONVENTION`.
+#: The as-built convention, in the words every study output carries.
+AS_BUILT_CONVENTION = (
+    "as built: rigid parts of nominal shape, each hardpoint's tolerance in the frame of the "
+    "part that owns it, the corner re-assembled at the nominal rack and wheel travel; static "
+    "camber and toe are the re-assembled knuckle's"
+)
+#: The command-line names of the conventions.
+DESIGN_INTENT, AS_BUILT = "design-intent", "as-built"
+#: Command-line name -> the words of the convention.
+CONVENTIONS = {DESIGN_INTENT: CONVENTION, AS_BUILT: AS_BUILT_CONVENTION}
+#: The key under which JSON outputs and Parquet metadata carry the convention's words.
 CONVENTION_KEY = "variant_convention"
+_REALIGNED = "; toe re-aligned to the file's by the tie-rod length"
+
+
+def convention_text(name: str, realign_toe: bool = False) -> str:
+    """The words of convention ``name`` (a key of :data:`CONVENTIONS`), with the toe re-alignment.
+
+    Raises:
+        KeyError: an unknown name.
+    """
+    return CONVENTIONS[name] + (_REALIGNED if realign_toe and name == AS_BUILT else "")
 
 
 def _r(x) -> float:

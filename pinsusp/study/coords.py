@@ -11,9 +11,10 @@ A study coordinate is one number of a parsed hardpoint document:
 ``all`` means every hardpoint coordinate that defines the linkage: the
 ``[hardpoints]`` keys except the model's origin ``lower_arm_pivot``, the
 visual-only ``steering_arm_root`` and ``spindle_root`` and a bushed file's arm
-bushing points (MPS 12 coordinates, DWB 21); the wheel's point and the travel
-reference are not in it.  An arm bushing point (``lower_arm_front``, ...) sits
-on its hinge axis, which ``[axes]`` fixes: it may be varied only along that
+bushing points and the pivot of a bushed arm (MPS 12 coordinates, DWB 21, DWB
+with arm bushings 18); the wheel's point and the travel reference are not in
+it.  An arm bushing point (``lower_arm_front``, ...) and a bushed arm's pivot
+sit on its hinge axis, which ``[axes]`` fixes: they may be varied only along that
 axis, i.e. by the coordinate whose ISO axis the hinge is parallel to
 (``lower_arm_front.x`` for a hinge along x); any other coordinate of it would
 move it off the axis, a file the reader refuses.
@@ -48,6 +49,8 @@ _AXES = {"x": 0, "y": 1, "z": 2}
 _NOT_LINKAGE = ("lower_arm_pivot", "steering_arm_root", "spindle_root")
 #: Arm bushing points and the ``[axes]`` key of the hinge each sits on.
 _BUSHING_HINGE = {
+    "lower_arm_pivot": "lower_arm_hinge",
+    "upper_arm_pivot": "upper_arm_hinge",
     "lower_arm_front": "lower_arm_hinge",
     "lower_arm_rear": "lower_arm_hinge",
     "upper_arm_front": "upper_arm_hinge",
@@ -125,10 +128,22 @@ def valid_names(doc: dict) -> list[str]:
     return _hardpoint_names(doc)
 
 
+#: The pivot of each arm whose hinge bushings may place it (the bushing that names it).
+_BUSHED_PIVOT = {"upper_arm_pivot": "upper_arm_front", "lower_arm_pivot": "lower_arm_front"}
+
+
 def _bushing_points(doc: dict) -> set[str]:
-    """The arm bushing points of ``doc`` (hardpoints that a ``[bushings]`` table names)."""
+    """The points of ``doc`` tied to a bushed hinge axis.
+
+    The arm bushing points that a ``[bushings]`` table names, and the pivot of a
+    bushed arm (the bushings sit on the hinge through it: moving the pivot off
+    the axis would leave them off it, a file the reader refuses).
+    """
     bushings = doc.get("bushings", {})
-    return {k for k in _BUSHING_HINGE if isinstance(bushings, dict) and k in bushings}
+    if not isinstance(bushings, dict):
+        return set()
+    out = {k for k in _BUSHING_HINGE if k in bushings}
+    return out | {p for p, b in _BUSHED_PIVOT.items() if b in bushings}
 
 
 def _check_bushing_axis(doc: dict, name: str, axis: str) -> None:
@@ -143,7 +158,8 @@ def _check_bushing_axis(doc: dict, name: str, axis: str) -> None:
         along = False
     if not along:
         raise InputError(
-            f"{name}.{axis}: a bushing point sits on its hinge axis (axes.{key} = {hinge}); "
+            f"{name}.{axis}: a point of a bushed hinge sits on the hinge axis "
+            f"(axes.{key} = {hinge}); "
             "only the coordinate along that axis can be varied (none, if the axis is "
             "parallel to no ISO axis)"
         )

@@ -2,8 +2,10 @@
 
 :class:`CornerEvaluator` is what a study sends to every worker: the parsed
 document (never a file path), the varied coordinates and the sweep settings.
-Calling it with a vector of offsets builds the variant
-(:mod:`pinsusp.model.variant`, the base parsed once per worker process), runs
+Calling it with a vector of offsets builds the variant's document under its
+convention (design intent: the offsets written into the file; as built: the
+corner re-assembled from rigid parts, :mod:`pinsusp.corner.reassembly`), then
+its model (:mod:`pinsusp.model.variant`, the base parsed once per worker process), runs
 :func:`pinsusp.analysis.kc.run_kc` from scratch (no warm start carried from
 one sample to the next, so a sample's numbers depend on its offsets only) and
 returns one row:
@@ -30,9 +32,35 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pinsusp.analysis.kc import check_sweep_settings
+from pinsusp.errors import InputError
+from pinsusp.model.variant import CONVENTIONS, DESIGN_INTENT
 from pinsusp.study.coords import Coordinate, apply_offsets
 
-__all__ = ["CURVES", "CornerEvaluator", "KCSettings", "document_hash", "start_metrics"]
+__all__ = [
+    "CURVES",
+    "CornerEvaluator",
+    "KCSettings",
+    "check_convention",
+    "document_hash",
+    "start_metrics",
+]
+
+
+def check_convention(convention: str, realign_toe: bool = False) -> None:
+    """Refuse an unknown convention, or a toe re-alignment outside the as-built one.
+
+    Raises:
+        InputError: one line naming the value.
+    """
+    if convention not in CONVENTIONS:
+        raise InputError(
+            f"unknown convention {convention!r}; valid: {', '.join(sorted(CONVENTIONS))}"
+        )
+    if realign_toe and convention == DESIGN_INTENT:
+        raise InputError(
+            "--realign-toe needs --convention as-built (design intent keeps the file's toe)"
+        )
+
 
 #: Curves kept whole in a study's table (sweep, metric).
 CURVES = (
@@ -99,15 +127,23 @@ class CornerEvaluator:
         coords: the varied coordinates, in input order.
         settings: the sweeps.
         where: the document's name in messages.
+        convention: how a variant is made (:data:`pinsusp.model.variant.CONVENTIONS`):
+            ``"design-intent"`` (the offsets written into the file's points) or
+            ``"as-built"`` (the corner re-assembled from rigid parts,
+            :func:`pinsusp.corner.reassembly.as_built_document`).
+        realign_toe: as built, the tie-rod length solved so that static toe is the file's.
     """
 
     doc: dict
     coords: tuple[Coordinate, ...]
     settings: KCSettings = field(default_factory=KCSettings)
     where: str = "<document>"
+    convention: str = DESIGN_INTENT
+    realign_toe: bool = False
 
     def __post_init__(self) -> None:
         self._builder = None
+        check_convention(self.convention, self.realign_toe)
 
     def __getstate__(self) -> dict:
         state = dict(self.__dict__)
@@ -161,12 +197,29 @@ class CornerEvaluator:
             self._builder = VariantBuilder(build(geometry, name=info.name, source=self.where))
         return self._builder
 
+    def document(self, offsets) -> dict:
+        """The variant's hardpoint document under the evaluator's convention."""
+        if self.convention == DESIGN_INTENT:
+            return apply_offsets(self.doc, self.coords, offsets)
+        from pinsusp.corner.reassembly import as_built_document
+
+        points: dict[str, np.ndarray] = {}
+        scalars, values = [], []
+        for c, d in zip(self.coords, offsets, strict=True):
+            if c.index is None:
+                scalars.append(c)
+                values.append(d)
+                continue
+            name = c.path[-1] if c.path[0] == "hardpoints" else ".".join(c.path)
+            points.setdefault(name, np.zeros(3))[c.index] += float(d)
+        doc, _ = as_built_document(self.doc, points, realign_toe=self.realign_toe)
+        return apply_offsets(doc, scalars, values)
+
     def variant(self, offsets):
         """The variant's :class:`~pinsusp.model.suspension.Suspension` (validated, assembled)."""
         from pinsusp.model.variant import variant_from_document
 
-        doc = apply_offsets(self.doc, self.coords, offsets)
-        return variant_from_document(self.builder(), doc, where=self.where)
+        return variant_from_document(self.builder(), self.document(offsets), where=self.where)
 
     def kc(self, offsets):
         """The variant's :class:`~pinsusp.analysis.kc.KCResult`."""
@@ -216,4 +269,6 @@ class CornerEvaluator:
             "rack": list(s.rack),
             "steps": s.steps,
             "start": s.start,
+            "convention": self.convention,
+            "realign_toe": self.realign_toe,
         }

@@ -32,10 +32,18 @@ from pathlib import Path
 import numpy as np
 
 from pinsusp.errors import InputError, PinsuspError
-from pinsusp.study.coords import Coordinate, apply_offsets, parse_bounds, resolve
+from pinsusp.model.variant import DESIGN_INTENT
+from pinsusp.study.coords import Coordinate, parse_bounds, resolve
 from pinsusp.study.evaluate import CornerEvaluator, KCSettings
 
-__all__ = ["OptimiseResult", "Target", "optimise", "parse_target", "rewrite_document"]
+__all__ = [
+    "OptimiseResult",
+    "Target",
+    "changed_values",
+    "optimise",
+    "parse_target",
+    "rewrite_document",
+]
 
 PENALTY = 1e3
 
@@ -177,6 +185,8 @@ def optimise(
     settings: KCSettings | None = None,
     max_evaluations: int = 400,
     progress=None,
+    variant_convention: str = DESIGN_INTENT,
+    realign_toe: bool = False,
 ) -> OptimiseResult:
     """Least squares on the varied coordinates (bounded) to meet the targets.
 
@@ -188,6 +198,10 @@ def optimise(
         settings: the sweeps (their ranges are the assembly requirement).
         max_evaluations: limit of residual evaluations.
         progress: called with (evaluations, cost) after each evaluation.
+        variant_convention: ``"design-intent"`` (default: the designer moves points on
+            the drawing) or ``"as-built"`` (each design re-assembled from rigid parts;
+            the result's document is then the re-assembled corner).
+        realign_toe: as built, re-align each design's static toe by the tie-rod length.
 
     Raises:
         InputError: bad names/bounds, no targets, a target outside the travel range,
@@ -213,7 +227,8 @@ def optimise(
         if t.travel_mm is not None and (t.travel_mm.min() < lo_t - 1e-9
                                         or t.travel_mm.max() > hi_t + 1e-9):  # fmt: skip
             raise InputError(f"target {t.text!r} reaches outside --travel {lo_t:g}..{hi_t:g} mm")
-    ev = CornerEvaluator(doc, tuple(coords), settings, where)
+    ev = CornerEvaluator(doc, tuple(coords), settings, where,
+                         convention=variant_convention, realign_toe=realign_toe)  # fmt: skip
     n_res = sum(t.size for t in targets)
     counts = {"n": 0, "failed": 0}
 
@@ -260,10 +275,23 @@ def optimise(
         message=str(sol.message),
         before=before,
         after=after,
-        document=apply_offsets(doc, coords, offsets),
+        document=ev.document(offsets),
         targets=list(targets),
         nominal=np.array([c.nominal for c in coords]),
     )
+
+
+def _insert(lines: list[str], section: str, line: str) -> bool:
+    """Put ``line`` after the header of ``[section]`` (the top of the file for ""); done?"""
+    if section == "":
+        lines.insert(0, line)
+        return True
+    for i, ln in enumerate(lines):
+        head = re.match(r"^\s*\[([^\]]+)\]", ln)
+        if head and head.group(1).strip() == section:
+            lines.insert(i + 1, line)
+            return True
+    return False
 
 
 def _fmt(v) -> str:
@@ -272,11 +300,32 @@ def _fmt(v) -> str:
     return repr(float(v))
 
 
-def rewrite_document(text: str, new_doc: dict, coords) -> str:
+def changed_values(old: dict, new: dict, path: tuple = ()) -> list[Coordinate]:
+    """The values of ``new`` that differ from ``old`` (or are new), as coordinates by path.
+
+    Tables are compared key by key; a list or number is one value.  ``report_model``
+    is left out (:func:`rewrite_document` comments it out).
+    """
+    out = []
+    for k, v in new.items():
+        p = (*path, k)
+        if p == ("report_model",):
+            continue
+        o = old.get(k) if isinstance(old, dict) else None
+        if isinstance(v, dict):
+            out += changed_values(o if isinstance(o, dict) else {}, v, p)
+        elif v != o:
+            out.append(Coordinate(".".join(p), p, None, 0.0, ""))
+    return out
+
+
+def rewrite_document(text: str, new_doc: dict, coords, *, insert_missing: bool = False) -> str:
     """The hardpoint file ``text`` with the coordinates' values replaced from ``new_doc``.
 
     Comments and layout stay; ``report_model`` is commented out (the geometry
-    is no longer the report's).  The result is parsed back and checked.
+    is no longer the report's).  The result is parsed back and checked.  With
+    ``insert_missing`` a key absent from its section is written on the line after
+    the section's header (an as-built document's ``products``, say).
 
     Raises:
         InputError: a value could not be located in the text (multi-line arrays).
@@ -302,6 +351,8 @@ def rewrite_document(text: str, new_doc: dict, coords) -> str:
                 lines[i] = m.group(1) + _fmt(value) + (m.group(3) or "")
                 done = True
                 break
+        if not done and insert_missing:
+            done = _insert(lines, section, f"{key} = {_fmt(value)}")
         if not done:
             raise InputError(f"cannot locate {section}.{key} in the file to rewrite it")
     out = "\n".join(lines) + "\n"

@@ -1,9 +1,13 @@
 """Local sensitivity: d(K&C metric) / d(hardpoint coordinate) by central differences.
 
-Variants follow :data:`pinsusp.model.variant.CONVENTION` ("design intent"):
-the wheel axis of every perturbed document is rebuilt from the file's static
-camber and toe, so at the design pose camber and toe do not move with any
-hardpoint (their derivatives there are 0).  Pose (the default,
+Variants follow the design-intent convention by default
+(:data:`pinsusp.model.variant.CONVENTION`; a designer moves points on the
+drawing): the wheel axis of every perturbed document is rebuilt from the
+file's static camber and toe, so at the design pose camber and toe do not move
+with any hardpoint (their derivatives there are 0).  With
+``variant_convention="as-built"`` every perturbed corner is re-assembled from
+rigid parts (:mod:`pinsusp.corner.reassembly`), so the derivatives are those
+of a built car (a tolerance tilts the knuckle).  Pose (the default,
 ``at="equilibrium"``): each perturbed document is a new corner whose static
 equilibrium (ride height, rack centred) is solved again; the metric is read at
 that equilibrium, so the derivative of ``toe`` is the change of the toe met on
@@ -32,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pinsusp.errors import InputError
-from pinsusp.model.variant import CONVENTION, CONVENTION_KEY
+from pinsusp.model.variant import CONVENTION, CONVENTION_KEY, DESIGN_INTENT, convention_text
 from pinsusp.study.coords import Coordinate, resolve
 from pinsusp.study.evaluate import CornerEvaluator, KCSettings, start_metrics
 
@@ -54,8 +58,9 @@ class SensitivityResult:
         travel: the travel sweep's abscissa (m, from the start pose).
         curves: metric -> coordinates x points: d curve / d coordinate (SI per SI).
         convention: the pose convention in one sentence.
-        variant_convention: how the variants are built
-            (:data:`pinsusp.model.variant.CONVENTION`).
+        variant_convention: how the variants are built, in words
+            (:func:`pinsusp.model.variant.convention_text`).
+        variants: the convention's name (``design-intent`` or ``as-built``).
     """
 
     model: str
@@ -69,6 +74,7 @@ class SensitivityResult:
     curves: dict = field(default_factory=dict)
     convention: str = ""
     variant_convention: str = CONVENTION
+    variants: str = DESIGN_INTENT
 
     def display(self) -> tuple[np.ndarray, list[str]]:
         """Derivatives in display units per mm (lengths) and the row units."""
@@ -89,6 +95,7 @@ class SensitivityResult:
             "model": self.model,
             "at": self.at,
             "convention": self.convention,
+            "variants": self.variants,
             CONVENTION_KEY: self.variant_convention,
             "coordinates": self.coordinates,
             "steps": self.steps,
@@ -116,16 +123,22 @@ class SensitivityResult:
         }
 
 
-def _convention(at: str) -> str:
+def _convention(at: str, variants: str = DESIGN_INTENT) -> str:
+    if variants != DESIGN_INTENT:
+        angles = "toe and camber those of the re-assembled corner"
+    elif at == "equilibrium":
+        angles = "toe and camber move only by the travel from the design pose to it"
+    else:
+        angles = "toe and camber from the file"
     if at == "equilibrium":
         return (
             "at the static equilibrium of each perturbed corner (ride height solved again, rack "
-            "centred; toe and camber move only by the travel from the design pose to it); curves "
-            "at fixed wheel travel from that pose; central differences on the hardpoint document"
+            f"centred; {angles}); curves at fixed wheel travel from that pose; central "
+            "differences on the hardpoint document"
         )
     return (
-        "at the design pose of each perturbed file (s = 0, file geometry; toe and camber from the "
-        "file); curves at fixed wheel travel from the design pose; central differences"
+        f"at the design pose of each perturbed file (s = 0, file geometry; {angles}); curves at "
+        "fixed wheel travel from the design pose; central differences"
     )
 
 
@@ -140,6 +153,8 @@ def local_sensitivity(
     curve_metrics=("toe", "camber", "bump_steer", "camber_gain", "half_track_change"),
     settings: KCSettings | None = None,
     progress=None,
+    variant_convention: str = DESIGN_INTENT,
+    realign_toe: bool = False,
 ) -> SensitivityResult:
     """Central-difference derivatives of the K&C metrics with respect to coordinates.
 
@@ -153,6 +168,9 @@ def local_sensitivity(
         curve_metrics: metrics whose travel-sweep curve is differentiated too.
         settings: sweep settings (travel range, steps); ``start`` is set from ``at``.
         progress: called with (done, total) after each coordinate.
+        variant_convention: ``"design-intent"`` (default) or ``"as-built"``
+            (:data:`pinsusp.model.variant.CONVENTIONS`).
+        realign_toe: as built, re-align each variant's static toe by the tie-rod length.
 
     Raises:
         InputError: bad names, step or ``at``; a perturbed corner that fails.
@@ -175,7 +193,8 @@ def local_sensitivity(
             raise InputError(f"unknown metric {m!r}; valid: {', '.join(valid)}")
     base = settings or KCSettings()
     settings = KCSettings(travel=base.travel, rack=base.rack, steps=base.steps, start=at)
-    ev = CornerEvaluator(doc, tuple(coords), settings, where)
+    ev = CornerEvaluator(doc, tuple(coords), settings, where,
+                         convention=variant_convention, realign_toe=realign_toe)  # fmt: skip
     d = len(coords)
     h = [step if c.unit == "m" else step * max(abs(c.nominal), 1e-12) for c in coords]
     from pinsusp.errors import PinsuspError
@@ -216,7 +235,9 @@ def local_sensitivity(
         nominal={m: float(res0.at_start[m]) for m in metrics},
         travel=np.asarray(travel, dtype=float),
         curves=curves,
-        convention=_convention(at),
+        convention=_convention(at, variant_convention),
+        variant_convention=convention_text(variant_convention, realign_toe),
+        variants=variant_convention,
     )
 
 

@@ -12,6 +12,8 @@ seed.  It can be given on the command line or as a study file (TOML)::
     seed = 0
     chunk_size = 50
     outputs = ["start.toe", "start.bump_steer"]   # optional: analysed and plotted
+    convention = "as-built"          # as-built | design-intent (docs/studies.md)
+    realign_toe = false              # as built: tie-rod length re-aligns the static toe
 
     [tolerances]
     all = "±0.5mm"
@@ -38,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from pinsusp.errors import InputError, ModelFileError
-from pinsusp.model.variant import CONVENTION, CONVENTION_KEY
+from pinsusp.model.variant import AS_BUILT, CONVENTION_KEY, convention_text
 from pinsusp.study import coords as co
 from pinsusp.study import design as ds
 from pinsusp.study.evaluate import CURVES, CornerEvaluator, KCSettings
@@ -59,10 +61,12 @@ class StudySpec:
     chunk_size: int = 50
     settings: KCSettings = field(default_factory=KCSettings)
     outputs: list[str] | None = None
+    convention: str = AS_BUILT
+    realign_toe: bool = False
 
 
 _STUDY_KEYS = ("model", "samples", "design", "distribution", "seed", "chunk_size", "outputs",
-               "tolerances", "sweeps")  # fmt: skip
+               "tolerances", "sweeps", "convention", "realign_toe")  # fmt: skip
 
 
 def is_study_file(path: str) -> bool:
@@ -129,7 +133,16 @@ def read_study_file(path: str) -> StudySpec:
         chunk_size=get("chunk_size", int, 50),
         settings=settings,
         outputs=None if outputs is None else [str(o) for o in outputs],
+        convention=get("convention", str, AS_BUILT),
+        realign_toe=_flag(p, doc, "realign_toe"),
     )
+
+
+def _flag(p: Path, doc: dict, key: str) -> bool:
+    v = doc.get(key, False)
+    if not isinstance(v, bool):
+        raise ModelFileError(f"{p}: {key}: must be true or false, got {v!r}")
+    return v
 
 
 def resolve_tolerances(doc: dict, items) -> tuple[list[co.Coordinate], list[float]]:
@@ -192,7 +205,8 @@ def prepare(spec: StudySpec):
         raise InputError(f"--chunk-size must be at least 1, got {spec.chunk_size}")
     doc, where = co.model_document(spec.model)
     coords, tols = resolve_tolerances(doc, spec.tolerances)
-    ev = CornerEvaluator(doc, tuple(coords), spec.settings, where)
+    ev = CornerEvaluator(doc, tuple(coords), spec.settings, where,
+                         convention=spec.convention, realign_toe=spec.realign_toe)  # fmt: skip
     x = ds.sample(spec.design, spec.samples, ev.input_names, tols,
                   distribution=spec.distribution, seed=spec.seed)  # fmt: skip
     return ev, coords, tols, x
@@ -248,6 +262,7 @@ def run_study(
         if o not in valid:
             raise InputError(f"unknown output {o!r}; valid: {', '.join(sorted(valid))}")
     check_writable(out, directory=True)
+    words = convention_text(spec.convention, spec.realign_toe)
     runs = len(x)
     d = len(coords)
     line = f"study: {spec.design} design, {d} varied coordinates, {runs} runs"
@@ -268,11 +283,13 @@ def run_study(
         "sweeps": {"travel": list(s.travel), "rack": list(s.rack), "steps": s.steps,
                    "start": s.start},
         "units": "SI: m, rad, rad/m, N/m; in.* are offsets from the nominal value",
-        CONVENTION_KEY: CONVENTION,
+        "convention": spec.convention,
+        "realign_toe": spec.realign_toe,
+        CONVENTION_KEY: words,
     }  # fmt: skip
     run = run_samples(ev, x, out, chunk_size=spec.chunk_size, scheduler=scheduler,
                       workers=workers, progress=progress, metadata=meta,
-                      schema_metadata={f"pinsusp.{CONVENTION_KEY}": CONVENTION})  # fmt: skip
+                      schema_metadata={f"pinsusp.{CONVENTION_KEY}": words})  # fmt: skip
     table = run.table
     summary = _summary(table, outputs)
     problem = ds.problem(ev.input_names, tols, spec.distribution if spec.design == "sobol"
@@ -281,7 +298,9 @@ def run_study(
     outdir = Path(out)
     figures = []
     if plots:
-        title = f"{Path(ev.where).stem}: {spec.design}, {runs} runs, {d} coordinates"
+        title = (f"{Path(ev.where).stem} ({spec.convention}"
+                 f"{', toe re-aligned' if spec.realign_toe else ''}): {spec.design}, "
+                 f"{runs} runs, {d} coordinates")  # fmt: skip
         figures.append(pl.histograms(table, outputs, outdir / "histograms.png", title))
         steps = s.steps
         absc = {"travel": np.linspace(*s.travel, steps), "rack": np.linspace(*s.rack, steps)}
@@ -316,7 +335,9 @@ def run_study(
         "table": str(run.path),
         "figures": [str(f) for f in figures],
         "units": "SI (m, rad, rad/m, N/m); figures in mm and degrees",
-        CONVENTION_KEY: CONVENTION,
+        "convention": spec.convention,
+        "realign_toe": spec.realign_toe,
+        CONVENTION_KEY: words,
     }
     if gsa["method"] and not gsa["computed"]:
         result["warning"] = gsa["message"]

@@ -1,0 +1,49 @@
+"""Topology descriptions: one per shipped suspension kind, as data.
+
+:data:`TOPOLOGIES` maps a hardpoint file's ``kind`` to its
+:class:`~pinsusp.corner.topologies.description.Topology` (the format is
+documented in :mod:`pinsusp.corner.topologies.description`);
+:func:`topology` looks one up.  Adding a topology is one new module here and
+one entry in :data:`TOPOLOGIES`.
+"""
+
+from __future__ import annotations
+
+from pinsusp.corner.topologies import double_wishbone, macpherson
+from pinsusp.corner.topologies.description import (
+    JOINT_TYPES,
+    Axis,
+    Hardpoint,
+    Joint,
+    Part,
+    Topology,
+)
+from pinsusp.errors import InputError
+
+__all__ = [
+    "JOINT_TYPES",
+    "TOPOLOGIES",
+    "Axis",
+    "Hardpoint",
+    "Joint",
+    "Part",
+    "Topology",
+    "topology",
+]
+
+#: kind -> description.
+TOPOLOGIES: dict[str, Topology] = {
+    t.name: t for t in (macpherson.TOPOLOGY, double_wishbone.TOPOLOGY)
+}
+
+
+def topology(kind: str) -> Topology:
+    """The description of ``kind``.
+
+    Raises:
+        InputError: an unknown topology (one line listing the known ones).
+    """
+    try:
+        return TOPOLOGIES[kind]
+    except (KeyError, TypeError):
+        raise InputError(f"unknown topology {kind!r}; described: {', '.join(TOPOLOGIES)}") from None

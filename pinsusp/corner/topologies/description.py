@@ -1,0 +1,156 @@
+"""The vocabulary of a topology description: parts, hardpoints, axes, joints.
+
+A topology description says what a corner *is*, as data: its rigid parts, the
+hardpoints by their file role names (the keys of a hardpoint file's
+``[hardpoints]``, plus ``wheel.centre`` / ``wheel.contact_point`` /
+``wheel.travel_reference``) with the part that owns each one's tolerance, and
+the joints between parts.  It is the seed of issue 20's descriptions: the
+tolerance re-assembly (:mod:`pinsusp.corner.reassembly`) reads nothing else,
+and a later builder can derive from it the spanning tree (the chassis is the
+root; every joint joins ``parts[0]``, nearer the chassis, to ``parts[1]``),
+the loop cuts (the joints left over once every part is reached once) and the
+URDF.  Everything is frozen dataclasses of strings and numbers; nothing here
+computes.
+
+Frames: a part's frame is the ISO 8855 vehicle frame at the design pose (x
+forward, y left, z up, m), carried with the part; so a part's nominal points
+and directions are the file's numbers, and a hardpoint's tolerance "in the
+frame of the part that owns it" is the file's offset applied to that part's
+copy of the point.
+
+Joint types (the conditions the re-assembly imposes, between the two parts'
+copies of the named points and axes):
+
+- ``"ball"``: spherical at ``point``: the two copies of the point coincide.
+- ``"hinge"``: revolute about ``axis`` through ``point``: the point and the
+  axis direction of both parts coincide.
+- ``"universal"``: two revolute axes at ``point``: the point coincides, and
+  ``axis`` (fixed in ``parts[0]``) stays perpendicular to the second axis,
+  fixed in ``parts[1]`` and perpendicular to ``axis`` and to the line from
+  ``point`` to ``toward`` at the design pose.
+- ``"prismatic"``: sliding along ``axis`` (fixed in ``parts[1]``), no relative
+  rotation: ``parts[0]``'s copy of ``point`` lies on the line through
+  ``parts[1]``'s copy along the axis.
+- ``"slider"``: a prismatic joint whose travel is a driven coordinate (the
+  rack); a re-assembly holds it at its nominal travel, so the two parts keep
+  their nominal relative pose.
+
+An :class:`Axis` is a fixed ISO direction (``vector``), a file direction
+(``key``, an ``[axes]`` entry) or the line between two hardpoints
+(``through``), always taken from nominal values (a tolerance moves points,
+never a file direction).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["JOINT_TYPES", "Axis", "Hardpoint", "Joint", "Part", "Topology"]
+
+#: The joint types a description may use (see the module docstring).
+JOINT_TYPES = ("ball", "hinge", "universal", "prismatic", "slider")
+
+
+@dataclass(frozen=True)
+class Part:
+    """A rigid part.
+
+    Attributes:
+        name: the part's name (``chassis`` is the fixed root of every topology).
+        bodies: the ``[bodies.<name>]`` keys rigidly in this part (the knuckle
+            carries ``knuckle`` and ``wheel``).
+        role: one line saying what it is.
+    """
+
+    name: str
+    bodies: tuple[str, ...] = ()
+    role: str = ""
+
+
+@dataclass(frozen=True)
+class Hardpoint:
+    """A hardpoint by its file role name and the part that owns its tolerance.
+
+    Attributes:
+        name: the file key (``strut_top``; ``wheel.centre`` for the wheel).
+        owner: the part in whose frame the point's tolerance moves it; every
+            other part that carries a copy (a joint partner) keeps its nominal copy.
+        role: one line saying what it is.
+    """
+
+    name: str
+    owner: str
+    role: str = ""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A direction: exactly one of ``vector``, ``key``, ``through``.
+
+    Attributes:
+        vector: a fixed ISO direction.
+        key: an ``[axes]`` key of the file (``lower_arm_hinge``, ``rack``).
+        through: (from, to) hardpoint names: the direction from one to the other.
+    """
+
+    vector: tuple[float, float, float] | None = None
+    key: str | None = None
+    through: tuple[str, str] | None = None
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint between two parts.
+
+    Attributes:
+        name: the joint's name.
+        type: one of :data:`JOINT_TYPES`.
+        parts: (parent, child): the parent is the part nearer the chassis.
+        point: the hardpoint at the joint (ball centre, hinge point, the
+            universal's centre, the point on a prismatic line).
+        axis: the joint's axis (hinge, universal's first, prismatic), or ``None``.
+        toward: universal only: the hardpoint the child's link runs to.
+    """
+
+    name: str
+    type: str
+    parts: tuple[str, str]
+    point: str
+    axis: Axis | None = None
+    toward: str | None = None
+
+
+@dataclass(frozen=True)
+class Topology:
+    """One suspension topology.
+
+    Attributes:
+        name: the file's ``kind``.
+        parts: every part, the chassis first.
+        hardpoints: every hardpoint a file of this kind may give, with its owner.
+        joints: the joints.
+        wheel_carrier: the part that carries the wheel (its spin axis is fixed
+            in it: the file's static camber and toe at the design pose).
+        travel: the wheel-travel coordinate that fixes the corner's remaining
+            freedom once the driven joints are held: the height (ISO z) of the
+            wheel's contact point, the lowest point of its circle.
+        toe_link: the part whose length sets the toe (the tie rod), and the
+            hardpoint at its adjustable end: ``(part, hardpoint)``; a toe
+            re-alignment moves that end along the link.
+    """
+
+    name: str
+    parts: tuple[Part, ...]
+    hardpoints: tuple[Hardpoint, ...]
+    joints: tuple[Joint, ...]
+    wheel_carrier: str
+    travel: str = "contact point height"
+    toe_link: tuple[str, str] | None = None
+
+    def part(self, name: str) -> Part:
+        """The part called ``name``."""
+        return next(p for p in self.parts if p.name == name)
+
+    def owner(self, hardpoint: str) -> str:
+        """The part that owns ``hardpoint``'s tolerance."""
+        return next(h.owner for h in self.hardpoints if h.name == hardpoint)

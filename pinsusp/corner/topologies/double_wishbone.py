@@ -1,0 +1,94 @@
+"""The double wishbone (``kind = "double_wishbone"``) as a topology description.
+
+The knuckle hangs on two ball joints, one on each arm (each arm a hinge on the
+chassis); the kingpin axis runs from ``lower_ball_joint`` to
+``upper_ball_joint``.  The spring leg turns about ``spring_top`` (a universal
+joint), its lower part slides in it and ends in a ball joint on the lower arm;
+it carries the spring and damper and constrains nothing.  The tie rod joins the
+rack to the steering arm.
+"""
+
+from __future__ import annotations
+
+from pinsusp.corner.topologies.description import Axis, Hardpoint, Joint, Part, Topology
+
+__all__ = ["TOPOLOGY"]
+
+TOPOLOGY = Topology(
+    name="double_wishbone",
+    parts=(
+        Part("chassis", (), "the car body: every mount, the travel reference"),
+        Part("lower_arm", ("lower_arm",), "the lower wishbone"),
+        Part("upper_arm", ("upper_arm",), "the upper wishbone"),
+        Part("knuckle", ("knuckle", "wheel"), "the upright with the wheel"),
+        Part("rack", (), "the steering rack"),
+        Part("tie_rod", ("tie_rod",), "the tie rod"),
+        Part("spring_leg_upper", ("spring_leg_upper",), "the spring leg's upper part"),
+        Part("spring_leg_lower", ("spring_leg_lower",), "the spring leg's lower part"),
+    ),
+    hardpoints=(
+        Hardpoint("lower_arm_pivot", "chassis", "a point on the lower-arm hinge axis"),
+        Hardpoint("lower_ball_joint", "lower_arm", "the lower ball joint, in the lower arm"),
+        Hardpoint("upper_arm_pivot", "chassis", "a point on the upper-arm hinge axis"),
+        Hardpoint("upper_ball_joint", "upper_arm", "the upper ball joint, in the upper arm"),
+        Hardpoint("spring_top", "chassis", "the spring-leg top mount"),
+        Hardpoint("spring_lower", "lower_arm", "the spring leg's ball joint on the lower arm"),
+        Hardpoint("tie_rod_inner", "rack", "the inner tie-rod joint at the rack's end"),
+        Hardpoint("tie_rod_outer", "knuckle", "the tie-rod end's taper in the steering arm"),
+        Hardpoint("steering_arm_root", "knuckle", "visual: the steering arm on the kingpin"),
+        Hardpoint("spindle_root", "knuckle", "visual: the spindle on the kingpin"),
+        Hardpoint("wheel.centre", "knuckle", "the wheel centre"),
+        Hardpoint("wheel.contact_point", "knuckle", "the wheel's lowest point (design pose)"),
+        Hardpoint("wheel.travel_reference", "chassis", "the point wheel travel is measured from"),
+        Hardpoint("lower_arm_front", "chassis", "front lower-arm bushing (bushed files)"),
+        Hardpoint("lower_arm_rear", "chassis", "rear lower-arm bushing (bushed files)"),
+        Hardpoint("upper_arm_front", "chassis", "front upper-arm bushing (bushed files)"),
+        Hardpoint("upper_arm_rear", "chassis", "rear upper-arm bushing (bushed files)"),
+    ),
+    joints=(
+        Joint(
+            "lower_arm_hinge",
+            "hinge",
+            ("chassis", "lower_arm"),
+            "lower_arm_pivot",
+            Axis(key="lower_arm_hinge"),
+        ),
+        Joint(
+            "upper_arm_hinge",
+            "hinge",
+            ("chassis", "upper_arm"),
+            "upper_arm_pivot",
+            Axis(key="upper_arm_hinge"),
+        ),
+        Joint("lower_ball_joint", "ball", ("lower_arm", "knuckle"), "lower_ball_joint"),
+        Joint("upper_ball_joint", "ball", ("upper_arm", "knuckle"), "upper_ball_joint"),
+        Joint("rack", "slider", ("chassis", "rack"), "tie_rod_inner", Axis(key="rack")),
+        Joint(
+            "tie_rod_inner",
+            "universal",
+            ("rack", "tie_rod"),
+            "tie_rod_inner",
+            Axis(vector=(0.0, 0.0, 1.0)),
+            toward="tie_rod_outer",
+        ),
+        Joint("tie_rod_outer", "ball", ("tie_rod", "knuckle"), "tie_rod_outer"),
+        Joint(
+            "spring_mount",
+            "universal",
+            ("chassis", "spring_leg_upper"),
+            "spring_top",
+            Axis(vector=(0.0, 1.0, 0.0)),
+            toward="spring_lower",
+        ),
+        Joint(
+            "spring_slide",
+            "prismatic",
+            ("spring_leg_upper", "spring_leg_lower"),
+            "spring_top",
+            Axis(through=("spring_lower", "spring_top")),
+        ),
+        Joint("spring_lower", "ball", ("lower_arm", "spring_leg_lower"), "spring_lower"),
+    ),
+    wheel_carrier="knuckle",
+    toe_link=("tie_rod", "tie_rod_outer"),
+)
