@@ -1,0 +1,20 @@
+"""The design workbench: a local web app to move hardpoints and watch the K&C curves change.
+
+``pinsusp workbench MODEL`` (:mod:`pinsusp.cli.workbench`) serves it with viser
+on 127.0.0.1.  The modules:
+
+- :mod:`pinsusp.workbench.curves`: the engine (the library as it is: a document's
+  model, its K&C sweeps, poses, the sensitivity of one hardpoint);
+- :mod:`pinsusp.workbench.figures`: the curves as one Plotly figure (JSON built
+  here, drawn by the local plotly.js);
+- :mod:`pinsusp.workbench.state`: one browser tab's design (the document as
+  loaded, the edited one, undo/redo, the previous curves, targets);
+- :mod:`pinsusp.workbench.scene3d`: the corner in the 3D view (the MeshCat
+  viewer's parts and colours) and the hardpoint handles;
+- :mod:`pinsusp.workbench.session`: one tab's panel and its update worker;
+- :mod:`pinsusp.workbench.app`: the server (port checks, one session per tab).
+
+Display units are mm and deg; every number underneath is SI, as in the library.
+"""
+
+__all__: list[str] = []

@@ -1,0 +1,114 @@
+"""The workbench server: viser on 127.0.0.1, one session (:mod:`.session`) per tab.
+
+viser's traps, handled here: it binds 0.0.0.0 by default (the workbench
+binds 127.0.0.1); it moves to the next port when the one asked for is taken
+(the workbench checks the port first and compares the port viser got with it:
+either is a one-line :class:`~pinsusp.errors.InputError`); ``server.gui`` and
+``server.scene`` are shared by every tab (each tab gets its own session, panel
+and scene through ``client.gui`` / ``client.scene``); it shows a share button
+that would open a tunnel to the internet (hidden; the share request handlers
+are never reached from the page).  viser prints a banner on stdout: it is
+discarded, so that ``--json`` prints exactly one object.
+
+Assets: viser serves its client (one HTML file from the installed package) and
+sends plotly.js from the installed ``plotly`` package over the websocket; the
+page requests nothing from any other host (tests/test_workbench.py fails on any
+request not to 127.0.0.1).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import threading
+import warnings
+from pathlib import Path
+
+from pinsusp.errors import InputError
+from pinsusp.viz.server import port_is_free
+from pinsusp.workbench.session import Session
+from pinsusp.workbench.state import DesignState
+
+__all__ = ["HOST", "Workbench"]
+
+#: The only address the workbench listens on.
+HOST = "127.0.0.1"
+
+
+class Workbench:
+    """The running workbench (call :meth:`close`, or use it as a context manager).
+
+    Args:
+        model: ``macpherson``, ``double_wishbone`` or a hardpoint file.
+        port: the TCP port on 127.0.0.1.
+        save_dir: a folder where Save also writes the file (``None``: download only).
+
+    Raises:
+        UnknownModelError, ModelFileError: the model cannot be loaded.
+        InputError: the port is in use (one line), or viser took another one.
+    """
+
+    def __init__(self, model: str, *, port: int, save_dir: str | Path | None = None) -> None:
+        self.state = DesignState.open(model)  # a bad model fails before any server starts
+        self.save_dir = None if save_dir is None else Path(save_dir)
+        self.sessions: dict[int, Session] = {}
+        self._lock = threading.Lock()
+        if not port_is_free(port, HOST):
+            raise InputError(f"port {port} on {HOST} is in use; give another with --port")
+        import viser
+
+        # a tab closed while its worker still sends: viser warns, the workbench does not care
+        warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's banner
+            self.server = viser.ViserServer(host=HOST, port=port, verbose=False)
+        got = self.server.get_port()
+        if got != port:  # taken between the check and viser's bind
+            self.close()
+            raise InputError(f"port {port} on {HOST} is in use; give another with --port")
+        self.port = port
+        self.server.gui.configure_theme(
+            show_share_button=False, control_width="large", show_logo=False
+        )
+        self.server.gui.main_panel.dock_right()  # docked panels leave the 3D view uncovered
+        self.server.scene.set_up_direction("+z")
+        self.server.scene.configure_default_lights(cast_shadow=False)  # software WebGL: faster
+        self.server.on_client_connect(self._connect)
+        self.server.on_client_disconnect(self._disconnect)
+
+    @property
+    def url(self) -> str:
+        """The page's address."""
+        return f"http://{HOST}:{self.port}/"
+
+    def _connect(self, client) -> None:
+        st = self.state
+        state = DesignState(path=st.path, text=st.text, loaded=st.loaded, doc=st.loaded)
+        session = Session(client, state, self.save_dir)
+        with self._lock:
+            self.sessions[client.client_id] = session
+        if session.good is None:
+            session.worker.idle(30.0)
+        if session.good is not None:
+            session.scene.place_camera(client, session.good.susp)
+
+    def _disconnect(self, client) -> None:
+        with self._lock:
+            session = self.sessions.pop(client.client_id, None)
+        if session is not None:
+            session.close()
+
+    def close(self) -> None:
+        """Stop every session and the server."""
+        with self._lock:
+            sessions = list(self.sessions.values())
+            self.sessions.clear()
+        for s in sessions:
+            s.close()
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's "server stopped"
+            self.server.stop()
+
+    def __enter__(self) -> Workbench:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

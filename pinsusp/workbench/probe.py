@@ -1,0 +1,129 @@
+"""Drive the workbench page in headless Chromium (Playwright): the tests' and scripts' helpers.
+
+Playwright is not a dependency of the workbench (the ``test`` extra has it);
+it is imported by the caller.  The browser is Debian's Chromium
+(``executable_path``; never ``playwright install``, which downloads a browser)
+with the flags of :func:`pinsusp.viz.browser.browser_screenshot` (software
+WebGL, no background networking).  :func:`local_only` routes every request
+and aborts (and records) any that does not go to 127.0.0.1.
+
+The page holds the curves in the Plotly figure's traces (``gd.data``: x in mm,
+y in display units; ``meta.role``, ``meta.metric``, ``meta.sweep``) and the
+update's number in ``gd.layout.meta.revision``.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "CHROMIUM_FLAGS",
+    "figure",
+    "launch",
+    "local_only",
+    "timed_number_edit",
+    "trace",
+    "wait_revision",
+]
+
+#: The Chromium flags of pinsusp.viz.browser (headless is Playwright's option).
+CHROMIUM_FLAGS = (
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--hide-scrollbars",
+)
+
+_LOCAL = ("http://127.0.0.1:", "ws://127.0.0.1:", "data:", "blob:")
+
+_FIGURE_JS = """() => {
+  const g = document.querySelector('.js-plotly-plot');
+  if (!g || !g.data || !g.layout || !g.layout.meta) return null;
+  return {meta: g.layout.meta, traces: g.data.map(t => ({
+    role: t.meta.role, metric: t.meta.metric, sweep: t.meta.sweep,
+    x: Array.from(t.x), y: Array.from(t.y)}))};
+}"""
+
+_WAIT_JS = """(rev) => {
+  const g = document.querySelector('.js-plotly-plot');
+  return !!(g && g.layout && g.layout.meta && g.layout.meta.revision > rev);
+}"""
+
+# Type a value into the number input labelled LABEL (React's native-setter route), then
+# wait for the figure's next revision and one more animation frame (painted); resolve with
+# the elapsed ms (performance.now, the page's clock).
+_EDIT_JS = """async ([label, value]) => {
+  const lab = Array.from(document.querySelectorAll('label'))
+    .find(l => l.textContent.trim() === label);
+  const input = document.getElementById(lab.htmlFor);
+  const g = document.querySelector('.js-plotly-plot');
+  const rev = g.layout.meta.revision;
+  const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set;
+  const t0 = performance.now();
+  setter.call(input, String(value));
+  input.dispatchEvent(new Event('input', {bubbles: true}));
+  await new Promise((resolve, reject) => {
+    const limit = t0 + 30000;
+    const poll = () => {
+      if (g.layout.meta.revision > rev) resolve();
+      else if (performance.now() > limit) reject(new Error('no update within 30 s'));
+      else requestAnimationFrame(poll);
+    };
+    requestAnimationFrame(poll);
+  });
+  await new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+  const meta = g.layout.meta;
+  return {ms: performance.now() - t0, status: meta.status, revision: meta.revision};
+}"""
+
+
+def launch(playwright, executable: str):
+    """Headless Chromium at ``executable`` with :data:`CHROMIUM_FLAGS`."""
+    return playwright.chromium.launch(
+        executable_path=executable, headless=True, args=list(CHROMIUM_FLAGS)
+    )
+
+
+def local_only(page, blocked: list) -> None:
+    """Route every request of ``page``: 127.0.0.1 goes through, anything else is aborted."""
+
+    def route(r) -> None:
+        url = r.request.url
+        if url.startswith(_LOCAL):
+            r.continue_()
+        else:
+            blocked.append(url)
+            r.abort()
+
+    page.route("**/*", route)
+    page.on("websocket", lambda ws: None if ws.url.startswith(_LOCAL) else blocked.append(ws.url))
+
+
+def figure(page) -> dict | None:
+    """The curves the page holds: ``{"meta": ..., "traces": [...]}`` (``None`` before the first)."""
+    return page.evaluate(_FIGURE_JS)
+
+
+def trace(fig: dict, metric: str, *, sweep: str = "travel", role: str = "current") -> dict:
+    """One trace of :func:`figure`'s result.
+
+    Raises:
+        KeyError: no such trace.
+    """
+    for t in fig["traces"]:
+        if (t["metric"], t["sweep"], t["role"]) == (metric, sweep, role):
+            return t
+    raise KeyError(f"no {role} trace of {metric} against {sweep}")
+
+
+def wait_revision(page, above: int, timeout_s: float = 60.0) -> dict:
+    """Wait until the figure's revision exceeds ``above``; return :func:`figure`."""
+    page.wait_for_function(_WAIT_JS, arg=above, timeout=timeout_s * 1e3)
+    return figure(page)
+
+
+def timed_number_edit(page, label: str, value: float) -> dict:
+    """Type ``value`` into the input ``label``; ``{"ms", "status", "revision"}`` once drawn."""
+    return page.evaluate(_EDIT_JS, [label, value])

@@ -1,0 +1,361 @@
+"""The design workbench (``pinsusp workbench``) in a real browser: headless Chromium via Playwright.
+
+One workbench server runs in this process (a thread) for the module; every test
+opens its own tab(s), which the server keeps apart (one session per tab).  Every
+request of every page is routed (:func:`pinsusp.workbench.probe.local_only`); a
+request to any host but 127.0.0.1 fails the test.  The browser is Debian's
+Chromium (``executable_path``), never one downloaded by ``playwright install``;
+missing Chromium skips these tests, or fails them when CI=true.
+
+The numbers compared are those the page holds: the Plotly traces' y values
+(display units: deg, deg/m, mm, N/mm), read from the page's DOM, against
+``pinsusp kc FILE --steps 51 --json`` (SI, times the same display scale).  Both
+run the same code on the same numbers, so they agree to rounding (1e-13 seen);
+the bound 1e-9 (in display units) is the issue's.
+
+The drag test moves the gizmo through viser's own server-side message handlers
+(drag start, updates, drag end: the messages the browser sends while a handle
+is dragged); a pointer drag on a WebGL gizmo cannot be aimed reliably in
+software rendering.  Timing bounds are loose (a busy 2-core machine with
+software WebGL); scripts/benchmark_workbench.py measures the latency.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("viser")
+sync_api = pytest.importorskip("playwright.sync_api")
+
+from pinsusp import cli  # noqa: E402
+from pinsusp.analysis.kc_metrics import METRIC_BY_NAME  # noqa: E402
+from pinsusp.viz.browser import find_chromium  # noqa: E402
+from pinsusp.workbench import probe  # noqa: E402
+from pinsusp.workbench.app import Workbench  # noqa: E402
+from pinsusp.workbench.session import PLOTS  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL_FILE = ROOT / "models" / "macpherson.toml"
+TOL = 1e-9  # display units (the issue's bound; both sides run the same code: ~1e-13)
+PAGE_TIMEOUT_S = 90.0  # first page load on a busy machine (plotly.js is 4.8 MB)
+UPDATE_TIMEOUT_S = 60.0  # one edit -> redrawn curves, loose (software WebGL, busy CPU)
+_RUN_CLI = "import sys\nimport pinsusp.cli as cli\nsys.exit(cli.main(sys.argv[1:]))\n"
+
+
+# ------------------------------------------------------------------ fixtures
+def free_port() -> int:
+    """A port nothing listens on now (127.0.0.1)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    """The headless browser; skipped when missing, a failure when CI=true."""
+    exe = find_chromium()
+    if exe is None:
+        msg = "Chromium not found (Debian package 'chromium', or set PINSUSP_CHROMIUM)"
+        if os.environ.get("CI") == "true":
+            pytest.fail(msg + " and CI=true")
+        pytest.skip(msg)
+    return exe
+
+
+@pytest.fixture(scope="module")
+def save_dir(tmp_path_factory) -> Path:
+    """The workbench's --save-dir."""
+    return tmp_path_factory.mktemp("saved")
+
+
+@pytest.fixture(scope="module")
+def bench(save_dir):
+    """The workbench on a free port, in this process."""
+    wb = Workbench("macpherson", port=free_port(), save_dir=save_dir)
+    yield wb
+    wb.close()
+
+
+@pytest.fixture(scope="module")
+def browser(chromium):
+    """Headless Chromium (Playwright), for the module."""
+    with sync_api.sync_playwright() as pw:
+        b = probe.launch(pw, chromium)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def blocked() -> list[str]:
+    """Requests not to 127.0.0.1 of every page (each test checks it stays empty)."""
+    return []
+
+
+def _open(browser, bench, blocked: list[str]):
+    ctx = browser.new_context(viewport={"width": 1200, "height": 800}, accept_downloads=True)
+    page = ctx.new_page()
+    probe.local_only(page, blocked)
+    page.goto(bench.url)
+    probe.wait_revision(page, 0, PAGE_TIMEOUT_S)
+    return ctx, page
+
+
+@pytest.fixture(scope="module")
+def shared_tab(browser, bench, blocked):
+    """One tab that the tests below edit in turn (a page load costs ~10 s here)."""
+    ctx, page = _open(browser, bench, blocked)
+    yield page
+    ctx.close()
+
+
+@pytest.fixture
+def tab(shared_tab, blocked):
+    """The shared tab; the test fails on any request not to 127.0.0.1."""
+    yield shared_tab
+    assert not blocked, f"requests not to 127.0.0.1: {blocked[:5]}"
+
+
+@pytest.fixture
+def second_tab(browser, bench, blocked):
+    """Another tab on the same server."""
+    ctx, page = _open(browser, bench, blocked)
+    yield page
+    ctx.close()
+    assert not blocked, f"requests not to 127.0.0.1: {blocked[:5]}"
+
+
+def session_of(bench, page):
+    """The server-side session of the tab ``page`` (``layout.meta.token`` is its client id)."""
+    token = probe.figure(page)["meta"]["token"]
+    return next(s for s in list(bench.sessions.values()) if str(s.client.client_id) == token)
+
+
+def edit(page, label: str, value: float) -> dict:
+    """Type ``value`` into the input ``label`` and return the redrawn figure."""
+    res = probe.timed_number_edit(page, label, value)
+    return {"timing": res, "figure": probe.figure(page)}
+
+
+def kc_json(path: Path, capsys) -> dict:
+    """``pinsusp kc PATH --steps 51 --json`` in this process."""
+    capsys.readouterr()
+    code = cli.main(["kc", str(path), "--steps", "51", "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    return json.loads(out.out)
+
+
+def edited_file(tmp_path: Path, z: float) -> Path:
+    """models/macpherson.toml with tie_rod_inner's z replaced and report_model removed."""
+    text = MODEL_FILE.read_text(encoding="utf-8")
+    text = re.sub(r"(?m)^report_model\s*=.*$", "", text)
+    line = re.compile(r"(?m)^tie_rod_inner = \[(.*), (.*), (.*)\]")
+    text, n = line.subn(lambda m: f"tie_rod_inner = [{m.group(1)}, {m.group(2)}, {z!r}]", text)
+    assert n == 1
+    p = tmp_path / "edited.toml"
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def assert_curves_equal(fig: dict, kc: dict, *, role: str = "current") -> None:
+    """Every curve of the page equals the kc JSON's (display units, to :data:`TOL`)."""
+    for sweep, metric in PLOTS:
+        page_y = np.array(probe.trace(fig, metric, sweep=sweep, role=role)["y"], dtype=float)
+        si = np.array(kc[f"{sweep}_sweep"][metric], dtype=float)
+        want = si * METRIC_BY_NAME[metric].scale
+        assert page_y.shape == want.shape == (51,)
+        err = float(np.max(np.abs(page_y - want)))
+        assert err <= TOL, f"{sweep}/{metric}: page and pinsusp kc differ by {err:.3g}"
+
+
+# ------------------------------------------------------------------ tests
+def test_page_loads_with_the_models_curves(tab, capsys):
+    """The first page shows the 12 curves of ``pinsusp kc models/macpherson.toml --steps 51``."""
+    page = tab
+    fig = probe.figure(page)
+    assert fig["meta"]["status"] == "ok"
+    assert_curves_equal(fig, kc_json(MODEL_FILE, capsys))
+    assert "pinsusp workbench" in page.inner_text("body")
+
+
+def test_typed_z_gives_the_curves_of_pinsusp_kc(tab, capsys, tmp_path):
+    """Typing z = 110 mm for tie_rod_inner gives the curves of kc on the same edited file.
+
+    The previous design stays as the ghost line.
+    """
+    page = tab
+    before = probe.figure(page)
+    res = edit(page, "z (mm)", 110)
+    fig = res["figure"]
+    assert fig["meta"]["status"] == "ok"
+    assert_curves_equal(fig, kc_json(edited_file(tmp_path, 0.11), capsys))
+    old = probe.trace(before, "bump_steer")["y"]
+    assert probe.trace(fig, "bump_steer", role="ghost")["y"] == old
+    new = probe.trace(fig, "bump_steer")["y"]
+    assert max(abs(a - b) for a, b in zip(new, old, strict=True)) > 1.0  # deg/m: it moved
+    assert "tie_rod_inner.z" in page.inner_text("body")  # the changes table
+    assert res["timing"]["ms"] < UPDATE_TIMEOUT_S * 1e3
+
+
+def test_an_edit_that_breaks_the_assembly_says_so_and_undo_recovers(tab):
+    """An edit that folds the linkage within the travel range is shown in words.
+
+    z = 400 mm: the page says which sweep fails and where, keeps working; Undo brings the
+    curves before it back.
+    """
+    page = tab
+    first = probe.figure(page)
+    fig = edit(page, "z (mm)", 400)["figure"]
+    status = fig["meta"]["status"]
+    assert "does not assemble over the travel sweep" in status
+    assert "unreachable at" in status
+    page.wait_for_function(
+        "() => document.body.innerText.includes('does not assemble over the travel sweep')"
+    )
+    rev = fig["meta"]["revision"]
+    page.get_by_role("button", name="Undo").click()
+    fig = probe.wait_revision(page, rev, UPDATE_TIMEOUT_S)
+    assert fig["meta"]["status"] == "ok"
+    assert probe.trace(fig, "bump_steer")["y"] == probe.trace(first, "bump_steer")["y"]
+
+
+def test_save_writes_a_file_that_kc_reads_with_the_same_curves(tab, save_dir, capsys):
+    """Save: a browser download and --save-dir's file, equal; kc on it gives the page's curves."""
+    page = tab
+    fig = edit(page, "y (mm)", -70)["figure"]
+    assert fig["meta"]["status"] == "ok"
+    target = save_dir / "macpherson-workbench.toml"
+    with contextlib.suppress(FileNotFoundError):
+        target.unlink()
+    page.get_by_text("File", exact=True).click()
+    with page.expect_download(timeout=UPDATE_TIMEOUT_S * 1e3) as dl:
+        page.get_by_role("button", name="Save").click()
+    downloaded = Path(dl.value.path()).read_text(encoding="utf-8")
+    assert target.read_text(encoding="utf-8") == downloaded
+    assert re.search(r"(?m)^tie_rod_inner = \[-0\.108, -0\.07, ", downloaded)
+    assert_curves_equal(fig, kc_json(target, capsys))
+
+
+def _drag(bench, session, positions, *, pause_s: float) -> None:
+    """The messages a browser sends for a drag of the gizmo, through viser's handlers."""
+    from viser import _messages as vm
+
+    scene, cid, loop = session.client.scene, session.client.client_id, bench.server._event_loop
+
+    def run(coro) -> None:
+        asyncio.run_coroutine_threadsafe(coro, loop).result(10.0)
+
+    run(scene._handle_transform_controls_drag_start(
+        cid, vm.TransformControlsDragStartMessage(name="/gizmo")))  # fmt: skip
+    for p in positions:
+        msg = vm.TransformControlsUpdateMessage(
+            name="/gizmo", wxyz=(1.0, 0.0, 0.0, 0.0), position=tuple(float(v) for v in p)
+        )
+        run(scene._handle_transform_controls_updates(cid, msg))
+        time.sleep(pause_s)
+    run(scene._handle_transform_controls_drag_end(
+        cid, vm.TransformControlsDragEndMessage(name="/gizmo")))  # fmt: skip
+
+
+def test_a_drag_moves_the_handle_and_updates_the_curves(bench, tab):
+    """A drag moves the handle and updates the curves.
+
+    tie_rod_inner dragged 20 mm up (40 gizmo messages over ~2 s): the page is redrawn during
+    the drag (the latest edit only), and ends with the design at the release point.
+    """
+    from pinsusp.workbench.curves import evaluate
+
+    page = tab
+    session = session_of(bench, page)
+    rev0 = probe.figure(page)["meta"]["revision"]
+    start = np.array(session.scene.gizmo.position, dtype=float)
+    path = [start + np.array([0.0, 0.0, 0.02 * k / 40]) for k in range(1, 41)]
+    seen: list[int] = []
+    page.expose_function("pinsuspSeen", lambda r: seen.append(r))
+    page.evaluate("""() => { const g = document.querySelector('.js-plotly-plot');
+        g.on('plotly_afterplot', () => window.pinsuspSeen(g.layout.meta.revision)); }""")
+    _drag(bench, session, path, pause_s=0.05)
+    assert session.worker.idle(UPDATE_TIMEOUT_S)
+    fig = probe.wait_revision(page, rev0, UPDATE_TIMEOUT_S)
+    page.wait_for_function("(r) => document.querySelector('.js-plotly-plot').layout.meta"
+                           ".revision >= r", arg=session.revision)  # fmt: skip
+    fig = probe.figure(page)
+    z = session.state.point("tie_rod_inner")[2]
+    assert z == pytest.approx(start[2] + 0.02, abs=1e-12)
+    assert session.state.undo_stack  # the drag is one undoable edit
+    want = evaluate(session.state.doc, session.state.path).result.travel.columns["bump_steer"]
+    got = np.array(probe.trace(fig, "bump_steer")["y"])
+    assert np.max(np.abs(got - want * METRIC_BY_NAME["bump_steer"].scale)) <= TOL
+    handle = np.array(session.scene.handles["tie_rod_inner"].position)
+    assert handle[2] == pytest.approx(start[2] + 0.02, abs=1e-9)
+    assert len(set(seen)) >= 2, f"the page was redrawn {len(set(seen))} times during the drag"
+
+
+def test_two_tabs_keep_their_own_designs(tab, second_tab):
+    """Tab A's edit does not change tab B's curves, nor B's A's."""
+    a, b = tab, second_tab
+    original = probe.trace(probe.figure(b), "bump_steer")["y"]
+    fa = edit(a, "z (mm)", 90)["figure"]
+    time.sleep(1.0)
+    assert probe.trace(probe.figure(b), "bump_steer")["y"] == original
+    fb = edit(b, "z (mm)", 95)["figure"]
+    ya, yb = probe.trace(fa, "bump_steer")["y"], probe.trace(fb, "bump_steer")["y"]
+    assert ya != yb and yb != original
+    time.sleep(1.0)
+    assert probe.trace(probe.figure(a), "bump_steer")["y"] == ya
+
+
+def _start_cli(*argv) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-c", _RUN_CLI, *map(str, argv)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+
+
+def test_ctrl_c_stops_the_server_cleanly():
+    """``pinsusp workbench --json``: one JSON object, the page served; SIGINT: exit 0, one line."""
+    port = free_port()
+    proc = _start_cli("workbench", "macpherson", "--no-browser", "--port", port, "--json")
+    try:
+        line = proc.stdout.readline()
+        info = json.loads(line)
+        assert info["url"] == f"http://127.0.0.1:{port}/" and info["port"] == port
+        with urllib.request.urlopen(info["url"], timeout=30) as r:
+            assert r.status == 200 and b"<html" in r.read()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 0, err
+    assert out == ""
+    assert err == "pinsusp: workbench stopped\n"
+
+
+def test_a_port_in_use_is_a_one_line_error(capsys):
+    """A port something listens on: exit 2, one line naming the port, nothing started."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        code = cli.main(["workbench", "macpherson", "--no-browser", "--port", str(port)])
+    out = capsys.readouterr()
+    assert code == 2
+    assert out.out == ""
+    assert out.err == (
+        f"pinsusp: error: port {port} on 127.0.0.1 is in use; give another with --port\n"
+    )
