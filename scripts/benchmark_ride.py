@@ -42,7 +42,7 @@ import numpy as np
 import pinsusp
 from pinsusp.ride.checks import frf_versus_simulation
 from pinsusp.ride.linear import frf, linearise, modes, quarter_car
-from pinsusp.ride.rig import build_rig
+from pinsusp.ride.rig import RigParameters, build_rig
 from pinsusp.ride.road import make_road
 from pinsusp.ride.simulate import ride
 
@@ -112,13 +112,19 @@ def bench(model: str, *, repeat: int, duration: float) -> dict:
 
 
 def checks(model: str) -> dict:
-    """FRF against simulation at six frequencies; energy balance of a bump at three steps."""
-    lin = linearise(build_rig(pinsusp.load(model)))
+    """FRF against simulation at six frequencies; energy balance of a bump at three steps.
+
+    With the report's tyre damping (the figures of docs/ride.md were measured on it, when it
+    was the rig's default); ``energy_balance_at_default_step`` has the rig's default too.
+    """
+    base = pinsusp.load(model)
+    lin = linearise(build_rig(base, RigParameters(tyre_damping=base.geometry.forces.ct)))
+    lin_default = linearise(build_rig(base))
     rows = frf_versus_simulation(lin, [0.5, 1.2, 3.0, 8.0, 13.0, 20.0])
     bump = make_road("bump", height=0.05, length=0.5, speed=10.0, t0=0.1)
     energy = {}
     for dt in (1e-3, 5e-4, 2.5e-4):
-        res = ride(lin.rig, bump, duration=1.0, dt=dt, lin=lin)
+        res = ride(lin.rig, bump, duration=1.0, dt=dt, lin=lin, tyre="bilateral")
         energy[str(dt)] = res.metrics["energy_balance"]["relative"]
     at_default = {}
     for name, road, duration in (
@@ -126,9 +132,10 @@ def checks(model: str) -> dict:
                                           duration=10.0), 10.0),
         ("bump_50mm_0.5m_10mps_2s", make_road("bump", height=0.05, length=0.5, speed=10.0), 2.0),
     ):  # fmt: skip
-        for tyre in ("bilateral", "unilateral"):
-            res = ride(lin.rig, road, duration=duration, tyre=tyre, lin=lin)
-            at_default[f"{name}_{tyre}"] = {
+        for tyre, damping, lin_ in (("bilateral", "report", lin), ("unilateral", "report", lin),
+                                    ("unilateral", "default", lin_default)):  # fmt: skip
+            res = ride(lin_.rig, road, duration=duration, tyre=tyre, lin=lin_)
+            at_default[f"{name}_{tyre}" + ("_default_damping" if damping == "default" else "")] = {
                 "dt": res.settings["dt"],
                 "relative": res.metrics["energy_balance"]["relative"],
                 "lift_off_s": res.metrics["lift_off"]["duration"],

@@ -51,7 +51,15 @@ def frf_versus_simulation(lin: LinearModel, freqs, *, amplitude: float = 1e-3) -
         periods = max(2, int(np.ceil(0.5 * f)))
         dur = round(np.ceil((settle + periods / f) / 1e-3) * 1e-3 / dt) * dt
         road = make_road("sine", amplitude=amplitude, frequency=float(f))
-        res = ride(rig, road, duration=dur, dt=dt, lin=lin, every=max(1, round(2e-4 / dt)))
+        res = ride(
+            rig,
+            road,
+            duration=dur,
+            dt=dt,
+            lin=lin,
+            every=max(1, round(2e-4 / dt)),
+            tyre="bilateral",
+        )  # the linear model's tyre (two-way)
         keep = res.t >= dur - periods / f
         row = {"frequency_hz": float(f), "dt": dt}
         for key, rkey in _PAIRS:
