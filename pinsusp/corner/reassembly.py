@@ -17,9 +17,10 @@ the nominal.
 
 The solve is Gauss-Newton on the stacked conditions with analytic Jacobians
 (poses perturbed on the left: R <- exp([dw]) R, t <- t + dt) and minimum-norm
-least-squares steps (redundant rows, such as the three columns of a locked
-relative rotation, are rank deficient by construction), from the nominal poses
-(identity), to a largest residual of :data:`TOLERANCE`; a start whose
+least-squares steps (the pseudo-inverse: redundant rows, such as the three
+columns of a locked relative rotation, are rank deficient by construction),
+from the nominal poses (identity), to a largest residual of :data:`TOLERANCE`;
+a Jacobian is reused while the residual falls tenfold a step (chord Newton); a start whose
 conditions already hold (no offsets) takes no step, so the nominal design comes
 back bit for bit.  Everything is in the file's ISO 8855 frame (m); the chassis
 is fixed.  numpy only.
@@ -47,8 +48,11 @@ __all__ = ["TOLERANCE", "AsBuilt", "as_built_document", "reassemble", "wheel_ang
 TOLERANCE = 1e-13
 #: Gauss-Newton iterations before a re-assembly is declared failed.
 MAX_ITERATIONS = 50
-#: Singular values below this fraction of the largest are rank deficiency (lstsq rcond).
+#: Singular values below this fraction of the largest are rank deficiency (pinv rcond).
 _RCOND = 1e-10
+#: A step that does not shrink the residual below this fraction of the last one gets a new
+#: Jacobian (chord Newton: one Jacobian serves while the steps converge fast).
+_CHORD = 0.1
 _Z = np.array([0.0, 0.0, 1.0])
 _WHEEL_KEYS = ("wheel.centre", "wheel.contact_point")
 
@@ -234,7 +238,7 @@ class _Pose:
 
     def rt(self, part: str):
         if part == "chassis":
-            return np.eye(3), np.zeros(3)
+            return _EYE, _ORIGIN
         return self.R[part], self.t[part]
 
     def point(self, part: str, name: str) -> np.ndarray:
@@ -255,6 +259,7 @@ class _Pose:
 #: Condition rows of each joint type.
 _ROWS = {"ball": 3, "hinge": 6, "universal": 4, "prismatic": 12, "slider": 12}
 _EYE = np.eye(3)
+_ORIGIN = np.zeros(3)
 
 
 class _Rows:
@@ -271,9 +276,12 @@ class _Rows:
     def take(self, r) -> int:
         """Store residual rows ``r``; the index of their first row."""
         r0 = self.k
-        r = np.atleast_1d(r)
-        self.res[r0 : r0 + len(r)] = r
-        self.k += len(r)
+        if isinstance(r, np.ndarray) and r.ndim:
+            self.res[r0 : r0 + len(r)] = r
+            self.k += len(r)
+        else:
+            self.res[r0] = r
+            self.k += 1
         return r0
 
     def point(self, r0: int, part: str, x, name: str, sign: float, left=None) -> None:
@@ -356,7 +364,7 @@ def _prismatic(rows: _Rows, joint, c: dict) -> None:
     u = pose.rt(b)[0] @ c["d"]
     xa, xb = pose.point(a, joint.point), pose.point(b, joint.point)
     dl = xa - xb
-    r0 = rows.take(np.cross(dl, u))
+    r0 = rows.take(_skew(dl) @ u)
     su = -_skew(u)
     rows.point(r0, a, xa, joint.point, 1.0, su)
     rows.point(r0, b, xb, joint.point, -1.0, su)
@@ -431,15 +439,17 @@ def reassemble(doc: dict, offsets: dict | None = None, *, realign_toe: bool = Fa
     pb = _Problem(topo, doc, dict(offsets or {}), realign_toe)
     pose = _Pose(pb)
     res = _system(pose, jacobian=False)[0]
-    it = 0
-    while np.max(np.abs(res)) > TOLERANCE:
-        if it == MAX_ITERATIONS or not np.all(np.isfinite(res)):
+    it, pinv, last = 0, None, math.inf
+    while (err := float(np.max(np.abs(res)))) > TOLERANCE:
+        if it == MAX_ITERATIONS or not math.isfinite(err):
             raise ModelFileError(
                 f"as built: the {topo.name} corner does not re-assemble with these hardpoint "
-                f"offsets (largest residual {np.max(np.abs(res)):.3g} after {it} iterations)"
+                f"offsets (largest residual {err:.3g} after {it} iterations)"
             )
-        res, jac = _system(pose)
-        pose.step(np.linalg.lstsq(jac, -res, rcond=_RCOND)[0])
+        if pinv is None or err > _CHORD * last:  # a new Jacobian when the old one stops paying
+            pinv = np.linalg.pinv(_system(pose)[1], rcond=_RCOND)
+        last = err
+        pose.step(-(pinv @ res))
         res = _system(pose, jacobian=False)[0]
         it += 1
     c, a, contact = _wheel_state(pose)
