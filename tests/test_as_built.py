@@ -428,3 +428,96 @@ def test_sensitivity_and_optimise_name_their_convention(tmp_path, capsys):
     written, _ = model_document(str(out))
     nominal = _doc("macpherson")["hardpoints"]["tie_rod_outer"]
     assert written["hardpoints"]["tie_rod_outer"] != nominal
+
+
+# --- an independent solve -----------------------------------------------------------------
+
+
+def _rot(axis, angle) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_rotvec(np.asarray(axis, float) * angle).as_matrix()
+
+
+def _independent(doc: dict, off: dict) -> tuple[float, float, dict]:
+    """Camber, toe and knuckle points of the corner as built, in reduced coordinates.
+
+    Written for the test from the hardpoints alone (no topology description, no pinsusp
+    solver): each arm turns by an angle about its hinge, whose pivot the chassis offset
+    moved; the knuckle is a free rigid body (rotation vector, translation).  Equations: the
+    ball joints (the arm's offset copy, the knuckle's nominal one), the strut top on the
+    knuckle's strut line (MPS), the tie rod's nominal length (inner end on the held rack),
+    the contact point's nominal height.  scipy's least_squares from the nominal pose.
+    """
+    from scipy.optimize import least_squares
+    from scipy.spatial.transform import Rotation
+
+    hp = {k: np.array(v, float) for k, v in doc["hardpoints"].items()}
+    moved = {k: hp[k] + off.get(k, 0.0) for k in hp}
+    wheel = doc["wheel"]
+    cam0 = math.radians(wheel.get("static_camber_deg", 0.0))
+    toe0 = math.radians(wheel.get("static_toe_deg", 0.0))
+    a0 = np.array([math.sin(toe0) * math.cos(cam0), math.cos(toe0) * math.cos(cam0),
+                   -math.sin(cam0)])  # fmt: skip
+    radius = float(wheel["radius"])
+
+    def up(a):
+        v = np.array([0.0, 0.0, 1.0]) - a[2] * a
+        return v / np.linalg.norm(v)
+
+    contact0 = np.array(wheel["contact_point"], float)
+    centre0 = contact0 + radius * up(a0)
+    arms = [("lower_arm_pivot", "lower_arm_hinge", "lower_ball_joint")]
+    if "upper_ball_joint" in hp:
+        arms.append(("upper_arm_pivot", "upper_arm_hinge", "upper_ball_joint"))
+    rod = np.linalg.norm(hp["tie_rod_outer"] - hp["tie_rod_inner"])
+
+    def knuckle(x):
+        r = Rotation.from_rotvec(x[-6:-3]).as_matrix()
+        return lambda p: r @ p + x[-3:], r
+
+    def f(x):
+        k, r = knuckle(x)
+        out = []
+        for i, (pivot, hinge, ball) in enumerate(arms):
+            e = np.array(doc["axes"][hinge], float)
+            e /= np.linalg.norm(e)
+            arm_ball = moved[pivot] + _rot(e, x[i]) @ (moved[ball] - hp[pivot])
+            out.extend(k(hp[ball]) - arm_ball)
+        if "strut_top" in hp:
+            u = r @ (hp["strut_top"] - hp["lower_ball_joint"])
+            d = moved["strut_top"] - k(hp["lower_ball_joint"])
+            out.extend(np.cross(d, u / np.linalg.norm(u))[:2])
+        p4 = k(hp["tie_rod_outer"] + off.get("tie_rod_outer", 0.0))
+        out.append(np.linalg.norm(p4 - moved["tie_rod_inner"]) - rod)
+        a = r @ a0
+        out.append((k(centre0) - radius * up(a))[2] - contact0[2])
+        return np.array(out)
+
+    x = least_squares(f, np.zeros(len(arms) + 6), xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+    assert np.max(np.abs(f(x))) < 1e-13
+    k, r = knuckle(x)
+    a = r @ a0
+    pts = {"tie_rod_outer": k(hp["tie_rod_outer"] + off.get("tie_rod_outer", 0.0)),
+           "lower_ball_joint": k(hp["lower_ball_joint"]), "wheel.centre": k(centre0)}  # fmt: skip
+    return -math.asin(a[2]), math.atan2(a[0], a[1]), pts
+
+
+@pytest.mark.parametrize(("model", "seed"), itertools.product(MODELS, (4, 5, 6)))
+def test_as_built_equals_an_independent_reduced_coordinate_solve(model, seed):
+    """±1 mm on every linkage coordinate: camber, toe and knuckle points agree, to 1e-11.
+
+    The independent solve (above) shares nothing with pinsusp.corner.reassembly but the
+    ownership it models (ball joints in their arms, tie_rod_outer in the knuckle, the rest
+    in the chassis or rack); both converge to residuals below 1e-13 m on lever arms of
+    0.1-0.4 m, so camber and toe agree to about 1e-13 rad and the points to 1e-13 m
+    (measured: 1.3e-13 at most); 1e-11 leaves two orders for the conditioning.
+    """
+    doc = _doc(model)
+    off = _random_offsets(doc, 1e-3, seed)
+    camber, toe, pts = _independent(doc, off)
+    ab = reassemble(doc, off)
+    assert abs(ab.camber - camber) <= 1e-11 and abs(ab.toe - toe) <= 1e-11
+    for k, v in pts.items():
+        assert np.max(np.abs(ab.points[k] - v)) <= 1e-11, k
+    assert abs(camber - math.radians(doc["wheel"].get("static_camber_deg", 0.0))) > 1e-4
