@@ -103,3 +103,25 @@ def test_special_files_are_refused_in_one_line(capsys, tmp_path, argv):
     named = next(a for a in argv if str(tmp_path) in a)
     assert os.path.basename(named) in cap.err
     assert fifo.exists() and not fifo.is_file() and folder.is_dir() and file.read_text() == "x"
+
+
+def test_tyre_damping_bound_holds_for_a_file_and_the_library(capsys, tmp_path):
+    """A hardpoint file's ``[rig] tyre_damping = 1e300`` is refused like the option (library check).
+
+    The bound is :data:`pinsusp.limits.MAX_TYRE_DAMPING`, read by the parser and by
+    :func:`pinsusp.ride.rig.build_rig`: one line naming the value and the limit, exit 2.
+    """
+    from pathlib import Path
+
+    import pinsusp
+    from pinsusp.errors import InputError
+    from pinsusp.ride.rig import RigParameters, build_rig
+
+    with pytest.raises(InputError, match=r"1e\+300 N s/m is above the limit of 1e\+06"):
+        build_rig(pinsusp.load("macpherson"), RigParameters(tyre_damping=1e300))
+    src = Path(__file__).resolve().parents[1] / "models" / "macpherson.toml"
+    p = tmp_path / "mps.toml"
+    p.write_text(src.read_text(encoding="utf-8") + "\n[rig]\ntyre_damping = 1e300\n")
+    code = main(["ride", str(p), "--road", "flat", "--duration", "0.01"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and "1e+300" in err, err

@@ -81,6 +81,33 @@ def test_simulate_stops_on_the_signal_and_keeps_its_rows(tmp_path, sig):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
+@pytest.mark.parametrize("sig", SIGNALS, ids=["SIGINT", "SIGTERM"])
+def test_ride_stops_on_the_signal_and_writes_nothing(tmp_path, sig):
+    """SIGINT or SIGTERM during a long ride: one line "interrupted at t = ...", exit 1.
+
+    Nothing is written: no CSV, no temporary file, and the ``--plots`` folder (and its
+    parent) the command created are removed again.  The signal comes after the imports
+    (3 s); whether the run was still being prepared (t = 0) or stepping, the line is the
+    same.
+    """
+    argv = ["ride", "macpherson", "--road", "iso8608", "--class", "C", "--speed", "20",
+            "--duration", "200", "--csv", "x.csv", "--plots", "new/pl"]  # fmt: skip
+    proc = _start(argv, tmp_path)
+    try:
+        assert _wait_for(lambda: (tmp_path / "new" / "pl").is_dir(), 120.0)
+        time.sleep(1.0)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    lines = err.splitlines()
+    assert proc.returncode == 1, err
+    assert len(lines) == 1 and "Traceback" not in err, err
+    m = LINE.match(lines[0])
+    assert m and m.group(2) == "nothing written", err
+    assert sorted(p.name for p in tmp_path.iterdir()) == [], list(tmp_path.iterdir())
+
+
 def test_interruption_is_a_class_with_the_rows_kept(monkeypatch):
     """The driver's interruption is an InterruptedRunError carrying t, the rows and the trajectory.
 
