@@ -36,9 +36,19 @@ copies of the named points and axes):
   their nominal relative pose.
 
 An :class:`Axis` is a fixed ISO direction (``vector``), a file direction
-(``key``, an ``[axes]`` entry) or the line between two hardpoints
-(``through``), always taken from nominal values (a tolerance moves points,
-never a file direction).
+(``key``, an ``[axes]`` entry; a tolerance moves points, never a file
+direction) or the line between two hardpoints (``through``: between the
+copies of the part that carries the axis, the joint's child).
+
+Deriving the rest (a later session's builder): the parts are the bodies of
+the open tree (their ``bodies`` the file's ``[bodies.<name>]``), the chassis
+its root; a spanning tree keeps one joint into every part and every other
+joint is a loop cut (a ball joint: Pinocchio's CONTACT_3D).  Today's models
+(``pinsusp.model.suspension.CUTS``) reach the MPS knuckle through the strut and
+cut the lower ball joint and the outer tie-rod joint, and reach the DWB knuckle
+through the lower ball joint and cut the upper ball joint, the outer tie-rod
+joint and the spring leg's ball joint; a builder that must keep those trees
+needs the cuts as hints (issue 20 allows them); the descriptions carry none yet.
 """
 
 from __future__ import annotations
