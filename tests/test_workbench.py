@@ -22,7 +22,6 @@ software WebGL); scripts/benchmark_workbench.py measures the latency.
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import json
 import os
@@ -250,27 +249,6 @@ def test_save_writes_a_file_that_kc_reads_with_the_same_curves(tab, save_dir, ca
     assert_curves_equal(fig, kc_json(target, capsys))
 
 
-def _drag(bench, session, positions, *, pause_s: float) -> None:
-    """The messages a browser sends for a drag of the gizmo, through viser's handlers."""
-    from viser import _messages as vm
-
-    scene, cid, loop = session.client.scene, session.client.client_id, bench.server._event_loop
-
-    def run(coro) -> None:
-        asyncio.run_coroutine_threadsafe(coro, loop).result(10.0)
-
-    run(scene._handle_transform_controls_drag_start(
-        cid, vm.TransformControlsDragStartMessage(name="/gizmo")))  # fmt: skip
-    for p in positions:
-        msg = vm.TransformControlsUpdateMessage(
-            name="/gizmo", wxyz=(1.0, 0.0, 0.0, 0.0), position=tuple(float(v) for v in p)
-        )
-        run(scene._handle_transform_controls_updates(cid, msg))
-        time.sleep(pause_s)
-    run(scene._handle_transform_controls_drag_end(
-        cid, vm.TransformControlsDragEndMessage(name="/gizmo")))  # fmt: skip
-
-
 def test_a_drag_moves_the_handle_and_updates_the_curves(bench, tab):
     """A drag moves the handle and updates the curves.
 
@@ -284,11 +262,8 @@ def test_a_drag_moves_the_handle_and_updates_the_curves(bench, tab):
     rev0 = probe.figure(page)["meta"]["revision"]
     start = np.array(session.scene.gizmo.position, dtype=float)
     path = [start + np.array([0.0, 0.0, 0.02 * k / 40]) for k in range(1, 41)]
-    seen: list[int] = []
-    page.expose_function("pinsuspSeen", lambda r: seen.append(r))
-    page.evaluate("""() => { const g = document.querySelector('.js-plotly-plot');
-        g.on('plotly_afterplot', () => window.pinsuspSeen(g.layout.meta.revision)); }""")
-    _drag(bench, session, path, pause_s=0.05)
+    probe.count_redraws(page)
+    probe.drag(bench, session, path, pause_s=0.05)
     assert session.worker.idle(UPDATE_TIMEOUT_S)
     fig = probe.wait_revision(page, rev0, UPDATE_TIMEOUT_S)
     page.wait_for_function("(r) => document.querySelector('.js-plotly-plot').layout.meta"
@@ -302,7 +277,8 @@ def test_a_drag_moves_the_handle_and_updates_the_curves(bench, tab):
     assert np.max(np.abs(got - want * METRIC_BY_NAME["bump_steer"].scale)) <= TOL
     handle = np.array(session.scene.handles["tie_rod_inner"].position)
     assert handle[2] == pytest.approx(start[2] + 0.02, abs=1e-9)
-    assert len(set(seen)) >= 2, f"the page was redrawn {len(set(seen))} times during the drag"
+    seen = probe.redraws(page)
+    assert len(seen) >= 3, f"the page was redrawn {len(seen)} times for the drag"
 
 
 def test_two_tabs_keep_their_own_designs(tab, second_tab):

@@ -7,6 +7,11 @@ with the flags of :func:`pinsusp.viz.browser.browser_screenshot` (software
 WebGL, no background networking).  :func:`local_only` routes every request
 and aborts (and records) any that does not go to 127.0.0.1.
 
+:func:`drag` moves a tab's gizmo through viser's own server-side handlers of
+the messages a browser sends while a handle is dragged (drag start, pose
+updates, drag end): a pointer drag on a WebGL gizmo cannot be aimed reliably in
+software rendering.  It reaches into viser's private handlers (viser is pinned).
+
 The page holds the curves in the Plotly figure's traces (``gd.data``: x in mm,
 y in display units; ``meta.role``, ``meta.metric``, ``meta.sweep``) and the
 update's number in ``gd.layout.meta.revision``.
@@ -16,9 +21,12 @@ from __future__ import annotations
 
 __all__ = [
     "CHROMIUM_FLAGS",
+    "count_redraws",
+    "drag",
     "figure",
     "launch",
     "local_only",
+    "redraws",
     "timed_number_edit",
     "trace",
     "wait_revision",
@@ -127,3 +135,49 @@ def wait_revision(page, above: int, timeout_s: float = 60.0) -> dict:
 def timed_number_edit(page, label: str, value: float) -> dict:
     """Type ``value`` into the input ``label``; ``{"ms", "status", "revision"}`` once drawn."""
     return page.evaluate(_EDIT_JS, [label, value])
+
+
+def drag(workbench, session, positions, *, pause_s: float = 0.0) -> None:
+    """Drag ``session``'s gizmo through ``positions`` (world, m) as a browser would, then release.
+
+    Args:
+        workbench: the running :class:`~pinsusp.workbench.app.Workbench`.
+        session: the tab's :class:`~pinsusp.workbench.session.Session`.
+        positions: the gizmo positions, in order.
+        pause_s: wait between two positions (s).
+    """
+    import asyncio
+    import time
+
+    from viser import _messages as vm
+
+    scene, cid = session.client.scene, session.client.client_id
+    loop = workbench.server._event_loop
+
+    def run(coro) -> None:
+        asyncio.run_coroutine_threadsafe(coro, loop).result(10.0)
+
+    start = vm.TransformControlsDragStartMessage(name="/gizmo")
+    run(scene._handle_transform_controls_drag_start(cid, start))
+    for p in positions:
+        pose = tuple(float(v) for v in p)
+        msg = vm.TransformControlsUpdateMessage(name="/gizmo", wxyz=(1.0, 0.0, 0.0, 0.0),
+                                                position=pose)  # fmt: skip
+        run(scene._handle_transform_controls_updates(cid, msg))
+        time.sleep(pause_s)
+    end = vm.TransformControlsDragEndMessage(name="/gizmo")
+    run(scene._handle_transform_controls_drag_end(cid, end))
+
+
+def count_redraws(page) -> None:
+    """Start recording the figure's redraws (revision, page time ms) in the page."""
+    page.evaluate("""() => { const g = document.querySelector('.js-plotly-plot');
+        window.pinsuspRedraws = [];
+        g.on('plotly_afterplot',
+             () => window.pinsuspRedraws.push([g.layout.meta.revision, performance.now()])); }""")
+
+
+def redraws(page) -> list[int]:
+    """The distinct revisions drawn since :func:`count_redraws`, in order."""
+    revs = page.evaluate("() => window.pinsuspRedraws.map(r => r[0])")
+    return list(dict.fromkeys(revs))

@@ -255,7 +255,7 @@ class Session:
 
     def _status(self, ev: eng.Evaluation, pose_error: str | None) -> str:
         if ev.ok:
-            text = f"design assembles; sweeps {ev.seconds * 1e3:.0f} ms (2 x 51 points)"
+            text = "the design assembles over both sweeps (51 points each)"
         else:
             text = f"**this design {ev.error}**; showing the last design that assembles"
         if pose_error:
