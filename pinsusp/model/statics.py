@@ -208,7 +208,6 @@ class StaticProblem:
         self.z_ref = float(susp.chart.p8_reference[1])
         self.spring = self.fm.spring
         self.tyre_element = self.fm.tyre()
-        self.y_free = self.tyre_element.free_height
         self._setup_points()
 
     # ------------------------------------------------------------ kinematics
