@@ -335,3 +335,43 @@ def test_a_port_in_use_is_a_one_line_error(capsys):
     assert out.err == (
         f"pinsusp: error: port {port} on 127.0.0.1 is in use; give another with --port\n"
     )
+
+
+def test_the_sensitivity_panel_shows_the_numbers_of_pinsusp_sensitivity(second_tab, capsys):
+    """The panel's derivatives for tie_rod_inner are ``pinsusp sensitivity``'s (per mm)."""
+    page = second_tab
+    page.wait_for_function(
+        "() => document.body.innerText.includes('per mm of x, y, z')", timeout=120_000
+    )
+    capsys.readouterr()
+    coords = [f"tie_rod_inner.{a}" for a in "xyz"]
+    code = cli.main(["sensitivity", "macpherson", "--coordinates", *coords, "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    per_mm = json.loads(out.out)["display_per_mm"]
+    text = page.inner_text("body")
+    for metric in ("bump_steer", "camber_gain", "roll_centre_height"):
+        cells = "\t".join(f"{per_mm[metric][c]:+.2g}" for c in coords)
+        unit = per_mm[metric]["unit"].removesuffix("/mm")
+        assert f"{metric} ({unit})\t{cells}" in text, f"{metric}: {cells} not on the page"
+
+
+def test_the_optimiser_shows_progress_and_can_be_cancelled(bench, tab):
+    """Optimise with a bump-steer target: progress is shown; Cancel leaves the design as it was."""
+    page = tab
+    session = session_of(bench, page)
+    doc = session.state.doc
+    page.get_by_text("Targets and optimiser", exact=True).click()
+    probe.set_text(page, "targets", "bump_steer=0@-50:50")
+    page.get_by_role("button", name="Optimise").click()
+    page.wait_for_function(
+        "() => /evaluation \\d+ \\(at most 200\\)/.test(document.body.innerText)", timeout=120_000
+    )
+    page.get_by_role("button", name="Cancel").click()
+    page.wait_for_function(
+        "() => document.body.innerText.includes('cancelled: the design is unchanged')",
+        timeout=60_000,
+    )
+    assert session.state.doc is doc
+    fig = probe.figure(page)
+    assert any(t["role"] == "target" and t["metric"] == "bump_steer" for t in fig["traces"])

@@ -27,6 +27,7 @@ __all__ = [
     "launch",
     "local_only",
     "redraws",
+    "set_text",
     "timed_number_edit",
     "trace",
     "wait_revision",
@@ -181,3 +182,19 @@ def redraws(page) -> list[int]:
     """The distinct revisions drawn since :func:`count_redraws`, in order."""
     revs = page.evaluate("() => window.pinsuspRedraws.map(r => r[0])")
     return list(dict.fromkeys(revs))
+
+
+_TEXT_JS = """([label, text]) => {
+  const lab = Array.from(document.querySelectorAll('label'))
+    .find(l => l.textContent.trim() === label);
+  let node = lab, input = null;
+  while (node && !(input = node.querySelector('input, textarea'))) node = node.parentElement;
+  const proto = input.tagName === 'TEXTAREA' ? HTMLTextAreaElement : HTMLInputElement;
+  Object.getOwnPropertyDescriptor(proto.prototype, 'value').set.call(input, text);
+  input.dispatchEvent(new Event('input', {bubbles: true}));
+}"""
+
+
+def set_text(page, label: str, text: str) -> None:
+    """Type ``text`` into the text input labelled ``label`` (the nearest input to the label)."""
+    page.evaluate(_TEXT_JS, [label, text])

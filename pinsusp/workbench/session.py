@@ -298,13 +298,13 @@ class Session:
         lines = [
             f"**{point}**, per mm of x, y, z (`pinsusp sensitivity`, at ride height)",
             "",
-            "| metric | unit/mm | x | y | z |",
-            "|---|---|---:|---:|---:|",
+            "| metric (per mm) | x | y | z |",
+            "|---|---:|---:|---:|",
         ]
         shown = [i for i, m in enumerate(res.metrics) if m in _SENSITIVITY_METRICS]
         for i in sorted(shown, key=lambda i: -np.abs(disp[i]).max()):
-            cells = " | ".join(f"{v:+.3g}" for v in disp[i])
-            lines.append(f"| {res.metrics[i]} | {units[i]} | {cells} |")
+            cells = " | ".join(f"{v:+.2g}" for v in disp[i])
+            lines.append(f"| {res.metrics[i]} ({units[i]}) | {cells} |")
         self.panel.sensitivity.content = "\n".join(lines)
 
     # ------------------------------------------------------------ optimiser
