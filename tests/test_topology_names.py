@@ -1,0 +1,336 @@
+"""No new code branches on a topology's name (issue 20 §1): a ratchet over pinsusp/.
+
+An ast scan of the package (outside the report-only layers, which are the
+report's two models by definition, and outside the descriptions themselves)
+finds every place that decides something by a topology's name:
+
+- ``comparison``: a comparison or ``match`` case with a kind name
+  (``kind == "macpherson"``, ``kind in ("macpherson", ...)``), or with one of the
+  report's parameter classes (``type(p) is MacPhersonParams``);
+- ``table``: a per-kind table: a dict display whose key is (or holds) a kind
+  name, or ``dict(macpherson=...)``;
+- ``lookup``: a subscript by a kind name (``HARDPOINT_NAMES["macpherson"]``);
+- ``kinds``: the kind names written out as a tuple, list or set
+  (``KINDS = ("macpherson", "double_wishbone")``);
+- ``isinstance``: ``isinstance(x, MacPhersonParams)`` and the like;
+- ``literal``: any other kind name written in code (not a docstring), e.g. a
+  default argument.
+
+The kind names are the described topologies' (``pinsusp.corner.topologies.TOPOLOGIES``),
+so a new description's name is scanned as soon as it exists.  :data:`ALLOWED`
+lists what remains, per (file, enclosing scope, category) with its count: the
+test fails when a place outside it appears or a count grows, and when a count
+shrinks (so the list is lowered with the code and the count stays honest).
+
+Run ``python tests/test_topology_names.py`` to print every place, file:line.
+"""
+
+from __future__ import annotations
+
+import ast
+import sys
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "pinsusp"
+
+#: Layers that are the report's two models by definition (issue 20 §1 excepts them),
+#: and the descriptions, where a topology's name belongs.
+EXCEPTED = (
+    "pinsusp/lagrange/",
+    "pinsusp/corner/report.py",
+    "pinsusp/corner/params.py",
+    "pinsusp/corner/hardpoint_report.py",
+    "pinsusp/corner/topologies/",
+)
+
+#: The report's per-kind parameter classes.
+PARAM_CLASSES = frozenset({"MacPhersonParams", "DoubleWishboneParams"})
+
+
+def kind_names() -> frozenset[str]:
+    """Every described topology's name (a hardpoint file's ``kind``)."""
+    from pinsusp.corner.topologies import TOPOLOGIES
+
+    return frozenset(TOPOLOGIES) | {"macpherson", "double_wishbone"}
+
+
+@dataclass(frozen=True)
+class Place:
+    """One branch on a topology's name.
+
+    Attributes:
+        file: path relative to the repository root.
+        line: 1-based line.
+        scope: the enclosing ``Class.function`` (or the module-level name assigned).
+        category: see the module docstring.
+        text: the source segment (one line, shortened).
+    """
+
+    file: str
+    line: int
+    scope: str
+    category: str
+    text: str
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}: {self.category:10s} [{self.scope}] {self.text}"
+
+
+class _Scanner(ast.NodeVisitor):
+    def __init__(self, file: str, source: str, kinds: frozenset[str]):
+        self.file, self.source, self.kinds = file, source, kinds
+        self.scope: list[str] = []
+        self.places: list[Place] = []
+        self._claimed: set[int] = set()  # nodes already counted inside a larger place
+
+    # --- helpers ---------------------------------------------------------------
+    def _is_kind(self, node: ast.AST) -> bool:
+        return isinstance(node, ast.Constant) and node.value in self.kinds
+
+    def _is_param_class(self, node: ast.AST) -> bool:
+        name = node.id if isinstance(node, ast.Name) else getattr(node, "attr", None)
+        return name in PARAM_CLASSES
+
+    def _mentions(self, node: ast.AST) -> bool:
+        return any(self._is_kind(n) or self._is_param_class(n) for n in ast.walk(node))
+
+    def _claim(self, node: ast.AST) -> None:
+        self._claimed.update(id(n) for n in ast.walk(node))
+
+    def _add(self, node: ast.AST, category: str) -> None:
+        if id(node) in self._claimed:
+            return
+        self._claim(node)
+        text = (ast.get_source_segment(self.source, node) or "").split("\n")[0].strip()
+        scope = ".".join(self.scope) or "<module>"
+        self.places.append(Place(self.file, node.lineno, scope, category, text[:90]))
+
+    # --- scopes ----------------------------------------------------------------
+    def _visit_scope(self, node, name: str) -> None:
+        self.scope.append(name)
+        body = node.body
+        if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+            self._claim(body[0])  # a docstring names kinds; it decides nothing
+        self.generic_visit(node)
+        self.scope.pop()
+
+    def visit_FunctionDef(self, node: ast.FunctionDef) -> None:
+        self._visit_scope(node, node.name)
+
+    visit_AsyncFunctionDef = visit_FunctionDef
+
+    def visit_ClassDef(self, node: ast.ClassDef) -> None:
+        self._visit_scope(node, node.name)
+
+    def visit_Module(self, node: ast.Module) -> None:
+        body = node.body
+        if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+            self._claim(body[0])
+        self.generic_visit(node)
+
+    def visit_Assign(self, node: ast.Assign | ast.AnnAssign) -> None:
+        targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+        names = [t.id for t in targets if isinstance(t, ast.Name)]
+        if not self.scope and names:  # a module-level table is named by its target
+            self.scope.append(names[0])
+            super().generic_visit(node)
+            self.scope.pop()
+        else:
+            super().generic_visit(node)
+
+    def generic_visit(self, node: ast.AST) -> None:
+        # Match and AnnAssign by hand: vulture's whitelist of ast visitors predates them.
+        if isinstance(node, ast.Match):
+            self._match(node)
+        if isinstance(node, ast.AnnAssign):
+            return self.visit_Assign(node)
+        return super().generic_visit(node)
+
+    # --- the categories --------------------------------------------------------
+    def visit_Compare(self, node: ast.Compare) -> None:
+        if self._mentions(node):
+            self._add(node, "comparison")
+        self.generic_visit(node)
+
+    def _match(self, node: ast.Match) -> None:
+        for case in node.cases:
+            values = [n for n in ast.walk(case.pattern) if isinstance(n, ast.MatchValue)]
+            if any(self._is_kind(v.value) for v in values):
+                self._add(case.pattern, "comparison")
+
+    def visit_Dict(self, node: ast.Dict) -> None:
+        if any(k is not None and self._mentions(k) for k in node.keys):
+            self._add(node, "table")
+        self.generic_visit(node)
+
+    def visit_Subscript(self, node: ast.Subscript) -> None:
+        if self._mentions(node.slice):
+            self._add(node, "lookup")
+        self.generic_visit(node)
+
+    def visit_Call(self, node: ast.Call) -> None:
+        func = node.func
+        is_isinstance = isinstance(func, ast.Name) and func.id == "isinstance"
+        if is_isinstance and any(self._is_param_class(n) for n in ast.walk(node.args[-1])):
+            self._add(node, "isinstance")
+        if any(k.arg in self.kinds for k in node.keywords):
+            self._add(node, "table")
+        self.generic_visit(node)
+
+    def _visit_sequence(self, node: ast.Tuple | ast.List | ast.Set) -> None:
+        if any(self._is_kind(e) for e in node.elts):
+            self._add(node, "kinds")
+        self.generic_visit(node)
+
+    visit_Tuple = visit_List = visit_Set = _visit_sequence
+
+    def visit_Constant(self, node: ast.Constant) -> None:
+        if self._is_kind(node):
+            self._add(node, "literal")
+
+
+def scan_source(file: str, source: str, kinds: frozenset[str] | None = None) -> list[Place]:
+    """Every branch on a topology name in one module's source."""
+    scanner = _Scanner(file, source, kind_names() if kinds is None else kinds)
+    scanner.visit(ast.parse(source, filename=file))
+    return sorted(scanner.places, key=lambda p: p.line)
+
+
+def scan_package() -> list[Place]:
+    """Every branch on a topology name in pinsusp/, outside :data:`EXCEPTED`."""
+    kinds = kind_names()
+    places: list[Place] = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel.startswith(EXCEPTED):
+            continue
+        places += scan_source(rel, path.read_text(encoding="utf-8"), kinds)
+    return places
+
+
+_R = "remaining: issue 20 §1"
+_REPORT_MODELS = "remaining: the report's built-in models by name (pinsusp.load)"
+_REPORT_FIGURES = "remaining: the report's figure numbers per model (report-only data)"
+
+#: (file, scope, category) -> (count, reason): the places left to move into the
+#: descriptions.  Lower a count (or drop the entry) when a place goes.
+ALLOWED: dict[tuple[str, str, str], tuple[int, str]] = {
+    ("pinsusp/analysis/kc_metrics.py", "kc_constants", "comparison"): (1, _R),
+    ("pinsusp/corner/assembly.py", "assemble_linkage", "comparison"): (3, _R),
+    ("pinsusp/corner/assembly.py", "default_com", "comparison"): (2, _R),
+    ("pinsusp/corner/bushing_file.py", "BUSHING_HARDPOINTS", "table"): (1, _R),
+    ("pinsusp/corner/geometry.py", "BODY_NAMES", "table"): (1, _R),
+    ("pinsusp/corner/geometry.py", "BUSHING_MOUNTS", "table"): (1, _R),
+    ("pinsusp/corner/geometry.py", "HARDPOINT_NAMES", "table"): (1, _R),
+    ("pinsusp/corner/geometry.py", "from_report", "comparison"): (3, _R),
+    ("pinsusp/corner/geometry.py", "from_report", "isinstance"): (1, _R),
+    ("pinsusp/corner/geometry.py", "spring_mount_length", "comparison"): (1, _R),
+    ("pinsusp/corner/hardpoint_file.py", "_assemble_linkage", "comparison"): (2, _R),
+    ("pinsusp/corner/hardpoint_file.py", "_read_axes", "comparison"): (1, _R),
+    ("pinsusp/corner/hardpoint_reader.py", "HARDPOINT_KEYS", "table"): (1, _R),
+    ("pinsusp/corner/hardpoint_reader.py", "KINDS", "kinds"): (1, _R),
+    ("pinsusp/export/crosscheck.py", "main", "kinds"): (1, _R),
+    ("pinsusp/export/mjcf.py", "SPRING_SITES", "table"): (1, _R),
+    ("pinsusp/model/coordinates.py", "make_chart", "comparison"): (2, _R),
+    ("pinsusp/model/coordinates.py", "pin_q", "comparison"): (1, _R),
+    ("pinsusp/model/forces.py", "force_model", "comparison"): (1, _R),
+    ("pinsusp/model/suspension.py", "CUTS", "table"): (1, _R),
+    ("pinsusp/model/suspension.py", "FRAME_NAMES", "table"): (1, _R),
+    ("pinsusp/model/suspension.py", "REGISTRY", "table"): (1, _REPORT_MODELS),
+    ("pinsusp/model/urdf.py", "JOINT_NAMES", "table"): (1, _R),
+    ("pinsusp/model/urdf.py", "_common", "comparison"): (1, _R),
+    ("pinsusp/model/urdf.py", "urdf_tree", "comparison"): (1, _R),
+    ("pinsusp/study/tolerance.py", "read_study_file", "comparison"): (1, _R),
+    ("pinsusp/viz/keyframes.py", "_csv_kind", "kinds"): (1, _R),
+    ("pinsusp/viz/plots.py", "_FIGURES", "table"): (1, _REPORT_FIGURES),
+    ("pinsusp/viz/scene.py", "_spring_points", "comparison"): (1, _R),
+    ("pinsusp/viz/scene.py", "scene_parts", "comparison"): (1, _R),
+}
+
+
+def check(places: list[Place], allowed=None) -> list[str]:
+    """The ratchet's complaints: new or grown places, and counts to lower."""
+    allowed = ALLOWED if allowed is None else allowed
+    found = Counter((p.file, p.scope, p.category) for p in places)
+    problems = []
+    for key, n in sorted(found.items()):
+        limit = allowed.get(key, (0, ""))[0]
+        if n > limit:
+            where = [str(p) for p in places if (p.file, p.scope, p.category) == key]
+            problems.append(
+                f"new branch on a topology name ({n} > {limit} allowed for {key}); "
+                "read the topology description instead:\n  " + "\n  ".join(where)
+            )
+    for key, (limit, _) in sorted(allowed.items()):
+        if found.get(key, 0) < limit:
+            problems.append(f"{key}: {found.get(key, 0)} found, {limit} allowed: lower ALLOWED")
+    return problems
+
+
+def test_no_new_branch_on_a_topology_name():
+    """The branches on a kind name are exactly :data:`ALLOWED`.
+
+    Outside the descriptions and report-only layers: none new, none grown, and the
+    list lowered as they go.
+    """
+    places = scan_package()
+    print(f"\n{len(places)} branches on a topology name:")
+    for p in places:
+        print(p)
+    problems = check(places)
+    assert not problems, "\n".join(problems)
+
+
+PLANTED = '''
+"""A docstring naming "macpherson" decides nothing."""
+KINDS = ("macpherson", "double_wishbone")
+TABLE: dict = {"macpherson": 1, "double_wishbone": 2}
+def f(kind, geom, params, hp):
+    """Also "macpherson" here."""
+    top = hp["o2"] if kind == "macpherson" else hp["p2"]
+    if geom.kind in ("macpherson",):
+        pass
+    if isinstance(params, (MacPhersonParams, DoubleWishboneParams)):
+        pass
+    match kind:
+        case "double_wishbone":
+            pass
+    return TABLE["macpherson"], dict(macpherson=1), g(kind="double_wishbone")
+'''
+
+
+def test_the_scan_catches_a_planted_example():
+    """The scan finds a planted branch of each category, and the ratchet fails on it.
+
+    Each category at its line, a docstring not at all; an allowance above what is
+    found is reported too (the scan and the ratchet can fail).
+    """
+    places = scan_source("planted.py", PLANTED)
+    got = [(p.line, p.category, p.scope) for p in places]
+    assert got == [
+        (3, "kinds", "KINDS"),
+        (4, "table", "TABLE"),
+        (7, "comparison", "f"),
+        (8, "comparison", "f"),
+        (10, "isinstance", "f"),
+        (13, "comparison", "f"),
+        (15, "lookup", "f"),
+        (15, "table", "f"),
+        (15, "literal", "f"),
+    ], got
+    problems = check(places, allowed={})
+    assert len(problems) == 7 and all("new branch" in p for p in problems), problems
+    stale = check([], allowed={("x.py", "f", "table"): (1, _R)})
+    assert stale and "lower ALLOWED" in stale[0]
+
+
+if __name__ == "__main__":
+    found = scan_package()
+    for p in found:
+        print(p)
+    print(f"{len(found)} branches on a topology name in pinsusp/ (outside {', '.join(EXCEPTED)})")
+    print(Counter(p.category for p in found))
+    sys.exit(0)
