@@ -356,8 +356,21 @@ def test_the_sensitivity_panel_shows_the_numbers_of_pinsusp_sensitivity(second_t
         assert f"{metric} ({unit})\t{cells}" in text, f"{metric}: {cells} not on the page"
 
 
-def test_the_optimiser_shows_progress_and_can_be_cancelled(bench, tab):
-    """Optimise with a bump-steer target: progress is shown; Cancel leaves the design as it was."""
+def test_the_optimiser_shows_progress_and_can_be_cancelled(bench, tab, monkeypatch):
+    """Optimise with a bump-steer target: progress is shown; Cancel leaves the design as it was.
+
+    Each of the optimiser's evaluations is slowed by 0.2 s here, so that it cannot converge
+    before the click on Cancel arrives (on a busy machine that can take seconds).
+    """
+    from pinsusp.study.evaluate import CornerEvaluator
+
+    kc = CornerEvaluator.kc
+
+    def slow_kc(self, offsets):
+        time.sleep(0.2)
+        return kc(self, offsets)
+
+    monkeypatch.setattr(CornerEvaluator, "kc", slow_kc)
     page = tab
     session = session_of(bench, page)
     doc = session.state.doc
@@ -375,3 +388,32 @@ def test_the_optimiser_shows_progress_and_can_be_cancelled(bench, tab):
     assert session.state.doc is doc
     fig = probe.figure(page)
     assert any(t["role"] == "target" and t["metric"] == "bump_steer" for t in fig["traces"])
+
+
+def test_the_travel_slider_moves_the_pose_and_the_cursor(bench, second_tab):
+    """Travel 30 mm: the cursor of every travel curve at 30 mm, the handles read-only there.
+
+    The handles sit at the points' frames of that pose (wheel travel 30 mm from ride height,
+    rack centred), solved by the engine: the lower ball joint is away from its design place.
+    """
+    from pinsusp.workbench import curves
+
+    page = second_tab
+    session = session_of(bench, page)
+    z0 = float(session.scene.handles["lower_ball_joint"].position[2])
+    rev = probe.figure(page)["meta"]["revision"]
+    probe.set_text(page, "travel (mm)", "30")
+    fig = probe.wait_revision(page, rev, UPDATE_TIMEOUT_S)
+    page.wait_for_function(
+        "() => document.body.innerText.includes('handles read-only away from the design pose')"
+    )
+    shapes = page.evaluate("() => document.querySelector('.js-plotly-plot').layout.shapes")
+    travel_shapes = [s for s, (sweep, _) in zip(shapes, PLOTS, strict=True) if sweep == "travel"]
+    assert all(s["x0"] == 30 for s in travel_shapes)
+    assert fig["meta"]["status"] == "ok"
+    assert session.scene.gizmo is None or not session.scene.gizmo.visible
+    q = curves.pose(session.good, 0.03, 0.0, design=False)
+    want = curves.frame_points(session.good.susp, q, ["lower_ball_joint"])["lower_ball_joint"]
+    got = np.array(session.scene.handles["lower_ball_joint"].position, dtype=float)
+    assert np.max(np.abs(got - want)) <= 1e-9  # m; viser keeps the numbers sent
+    assert abs(got[2] - z0) > 1e-3

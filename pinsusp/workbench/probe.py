@@ -74,10 +74,10 @@ _EDIT_JS = """async ([label, value]) => {
   setter.call(input, String(value));
   input.dispatchEvent(new Event('input', {bubbles: true}));
   await new Promise((resolve, reject) => {
-    const limit = t0 + 30000;
+    const limit = t0 + 60000;
     const poll = () => {
       if (g.layout.meta.revision > rev) resolve();
-      else if (performance.now() > limit) reject(new Error('no update within 30 s'));
+      else if (performance.now() > limit) reject(new Error('no update within 60 s'));
       else requestAnimationFrame(poll);
     };
     requestAnimationFrame(poll);
@@ -187,8 +187,9 @@ def redraws(page) -> list[int]:
 _TEXT_JS = """([label, text]) => {
   const lab = Array.from(document.querySelectorAll('label'))
     .find(l => l.textContent.trim() === label);
+  const sel = 'input:not([type=hidden]), textarea';
   let node = lab, input = null;
-  while (node && !(input = node.querySelector('input, textarea'))) node = node.parentElement;
+  while (node && !(input = node.querySelector(sel))) node = node.parentElement;
   const proto = input.tagName === 'TEXTAREA' ? HTMLTextAreaElement : HTMLInputElement;
   Object.getOwnPropertyDescriptor(proto.prototype, 'value').set.call(input, text);
   input.dispatchEvent(new Event('input', {bubbles: true}));
