@@ -43,6 +43,9 @@ _SENSITIVITY_METRICS = (
 )  # fmt: skip
 #: A typed value closer than this to the point is the point (the inputs round for display).
 _TYPED_TOL_MM = 0.004
+#: Least time between two updates sent to a tab (s): at most 20 per second (a browser
+#: without a GPU draws fewer: docs/workbench.md); a drag's newest position is sent next.
+_MIN_UPDATE_INTERVAL_S = 0.05
 #: The sensitivity panel waits this long after a design for a newer one (s).
 _SENSITIVITY_DELAY_S = 0.25
 
@@ -92,7 +95,8 @@ class Session:
         self.scene.selected = "tie_rod_inner" if "tie_rod_inner" in points else points[0]
         self.panel.point.value = self.scene.selected
         self._connect()
-        self.worker = LatestWorker(self._update, on_error=self._failed, name="workbench-update")
+        self.worker = LatestWorker(self._update, on_error=self._failed, name="workbench-update",
+                                   min_interval=_MIN_UPDATE_INTERVAL_S)  # fmt: skip
         self.sens_worker = LatestWorker(self._sensitivity, on_error=self._failed,
                                         name="workbench-sensitivity")  # fmt: skip
         self.request(state.doc)

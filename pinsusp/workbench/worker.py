@@ -3,12 +3,16 @@
 A drag sends tens of pose updates per second; evaluating each in turn would
 queue work behind the pointer.  :class:`LatestWorker` keeps one pending request:
 a new one replaces it, so after each evaluation the next one is the newest
-edit, and the page shows designs at the rate the engine can give them.
+edit.  ``min_interval`` spaces the jobs' starts: a browser that draws a few
+updates per second is not sent more than it can draw (a backlog of stale
+designs would be drawn one by one), and the newest request is taken when the
+interval has passed.
 """
 
 from __future__ import annotations
 
 import threading
+import time
 import traceback
 from collections.abc import Callable
 
@@ -22,6 +26,7 @@ class LatestWorker:
         job: the work; exceptions it raises are passed to ``on_error``.
         on_error: called with the exception (default: print the traceback to stderr).
         name: the thread's name.
+        min_interval: least time between the starts of two jobs (s).
     """
 
     def __init__(
@@ -30,8 +35,11 @@ class LatestWorker:
         *,
         on_error: Callable[[BaseException], None] | None = None,
         name: str = "workbench",
+        min_interval: float = 0.0,
     ) -> None:
         self._job, self._on_error = job, on_error
+        self._min_interval = float(min_interval)
+        self._last_start = -float("inf")
         self._cv = threading.Condition()
         self._pending: object = None
         self._has_pending = False
@@ -66,8 +74,14 @@ class LatestWorker:
         while True:
             with self._cv:
                 self._cv.wait_for(lambda: self._has_pending or self._closed)
+                while (
+                    not self._closed
+                    and (left := self._last_start + self._min_interval - time.monotonic()) > 0
+                ):
+                    self._cv.wait(left)  # newer requests replace the pending one meanwhile
                 if self._closed:
                     return
+                self._last_start = time.monotonic()
                 request, self._pending, self._has_pending = self._pending, None, False
                 self._busy = True
             try:
