@@ -417,3 +417,25 @@ def test_the_travel_slider_moves_the_pose_and_the_cursor(bench, second_tab):
     got = np.array(session.scene.handles["lower_ball_joint"].position, dtype=float)
     assert np.max(np.abs(got - want)) <= 1e-9  # m; viser keeps the numbers sent
     assert abs(got[2] - z0) > 1e-3
+
+
+def test_open_loads_another_hardpoint_file(bench, second_tab, capsys):
+    """File > Open a server-side path: the tab's design becomes that file's (kc's curves)."""
+    page = second_tab
+    other = ROOT / "models" / "macpherson_bushed.toml"
+    rev = probe.figure(page)["meta"]["revision"]
+    page.get_by_text("File", exact=True).click()
+    probe.set_text(page, "hardpoint file", str(other))
+    page.get_by_role("button", name="Open").click()
+    page.wait_for_function("() => document.body.innerText.includes('opened ')")
+    fig = probe.wait_revision(page, rev, UPDATE_TIMEOUT_S)
+    session = session_of(bench, page)
+    assert session.worker.idle(UPDATE_TIMEOUT_S)
+    page.wait_for_function(
+        "(r) => document.querySelector('.js-plotly-plot').layout.meta.revision >= r",
+        arg=session.revision,
+    )
+    fig = probe.figure(page)
+    assert fig["meta"]["status"] == "ok"
+    assert session.state.path == str(other)
+    assert_curves_equal(fig, kc_json(other, capsys))

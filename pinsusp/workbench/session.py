@@ -378,7 +378,7 @@ class Session:
             self.panel.saved.content = "**open**: a file of another kind needs a new workbench"
             return
         self.state = state
-        self.shown = None
+        self.shown, self.last = None, None  # the next update is of the new file's design
         self.panel.saved.content = f"opened {state.path}"
         self.select(eng.editable_points(state.doc)[0])
 
