@@ -212,42 +212,38 @@ def scan_package() -> list[Place]:
 
 
 _R = "remaining: issue 20 §1"
-_REPORT_MODELS = "remaining: the report's built-in models by name (pinsusp.load)"
-_REPORT_FIGURES = "remaining: the report's figure numbers per model (report-only data)"
 
 #: (file, scope, category) -> (count, reason): the places left to move into the
 #: descriptions.  Lower a count (or drop the entry) when a place goes.
 ALLOWED: dict[tuple[str, str, str], tuple[int, str]] = {
-    ("pinsusp/analysis/kc_metrics.py", "kc_constants", "comparison"): (1, _R),
-    ("pinsusp/corner/assembly.py", "assemble_linkage", "comparison"): (3, _R),
-    ("pinsusp/corner/assembly.py", "default_com", "comparison"): (2, _R),
-    ("pinsusp/corner/bushing_file.py", "BUSHING_HARDPOINTS", "table"): (1, _R),
-    ("pinsusp/corner/geometry.py", "BODY_NAMES", "table"): (1, _R),
-    ("pinsusp/corner/geometry.py", "BUSHING_MOUNTS", "table"): (1, _R),
-    ("pinsusp/corner/geometry.py", "HARDPOINT_NAMES", "table"): (1, _R),
-    ("pinsusp/corner/geometry.py", "from_report", "comparison"): (3, _R),
-    ("pinsusp/corner/geometry.py", "from_report", "isinstance"): (1, _R),
-    ("pinsusp/corner/geometry.py", "spring_mount_length", "comparison"): (1, _R),
-    ("pinsusp/corner/hardpoint_file.py", "_assemble_linkage", "comparison"): (2, _R),
-    ("pinsusp/corner/hardpoint_file.py", "_read_axes", "comparison"): (1, _R),
-    ("pinsusp/corner/hardpoint_reader.py", "HARDPOINT_KEYS", "table"): (1, _R),
-    ("pinsusp/corner/hardpoint_reader.py", "KINDS", "kinds"): (1, _R),
-    ("pinsusp/export/crosscheck.py", "main", "kinds"): (1, _R),
-    ("pinsusp/export/mjcf.py", "SPRING_SITES", "table"): (1, _R),
-    ("pinsusp/model/coordinates.py", "make_chart", "comparison"): (2, _R),
-    ("pinsusp/model/coordinates.py", "pin_q", "comparison"): (1, _R),
-    ("pinsusp/model/forces.py", "force_model", "comparison"): (1, _R),
-    ("pinsusp/model/suspension.py", "CUTS", "table"): (1, _R),
-    ("pinsusp/model/suspension.py", "FRAME_NAMES", "table"): (1, _R),
-    ("pinsusp/model/suspension.py", "REGISTRY", "table"): (1, _REPORT_MODELS),
-    ("pinsusp/model/urdf.py", "JOINT_NAMES", "table"): (1, _R),
-    ("pinsusp/model/urdf.py", "_common", "comparison"): (1, _R),
-    ("pinsusp/model/urdf.py", "urdf_tree", "comparison"): (1, _R),
-    ("pinsusp/study/tolerance.py", "read_study_file", "comparison"): (1, _R),
-    ("pinsusp/viz/keyframes.py", "_csv_kind", "kinds"): (1, _R),
-    ("pinsusp/viz/plots.py", "_FIGURES", "table"): (1, _REPORT_FIGURES),
-    ("pinsusp/viz/scene.py", "_spring_points", "comparison"): (1, _R),
-    ("pinsusp/viz/scene.py", "scene_parts", "comparison"): (1, _R),
+    ("pinsusp/corner/assembly.py", "assemble_linkage", "comparison"): (
+        1,
+        f"{_R}: the hand-written trees' joint axes (strut chain vs upper arm and spring "
+        "leg); goes with the builder derived from the description",
+    ),
+    ("pinsusp/corner/geometry.py", "from_report", "comparison"): (
+        3,
+        f"{_R}: the report's parameter names differ per model (o3, upper_arm_euler, m6, "
+        "inertia_arm); the bridge from the report-only params",
+    ),
+    ("pinsusp/model/coordinates.py", "make_chart", "comparison"): (
+        1,
+        f"{_R}: the report's coordinates (l2 vs psi, l8, delta1, delta2) per report "
+        "model; a description's optional report chart",
+    ),
+    ("pinsusp/model/suspension.py", "REGISTRY", "table"): (
+        1,
+        f"{_R}: the report's built-in models by name (pinsusp.load) and their params",
+    ),
+    ("pinsusp/model/urdf.py", "_tree_builder", "table"): (
+        1,
+        f"{_R}: the hand-written tree per kind (one-line InputError for any other); "
+        "the builder derived from the description is a later step",
+    ),
+    ("pinsusp/viz/plots.py", "_FIGURES", "table"): (
+        1,
+        f"{_R}: the report's figure numbers per report model (report-only data)",
+    ),
 }
 
 
@@ -325,6 +321,93 @@ def test_the_scan_catches_a_planted_example():
     assert len(problems) == 7 and all("new branch" in p for p in problems), problems
     stale = check([], allowed={("x.py", "f", "table"): (1, _R)})
     assert stale and "lower ALLOWED" in stale[0]
+
+
+def test_descriptions_hold_their_per_kind_facts_consistently():
+    """Each description's facts name its own parts, points and joints.
+
+    The bodies are exactly the parts' bodies; every internal name a field uses
+    (the file keys' symbols, the kingpin top, the spring's slide points) is a
+    geometry point; the spring joint and the chain are tree joints; the bushable
+    mounts are parts or the strut top; the chain parent is a part.
+    """
+    from pinsusp.corner.topologies import TOPOLOGIES
+
+    for kind, t in TOPOLOGIES.items():
+        assert t.name == kind
+        assert sorted(t.body_names) == sorted(b for p in t.parts for b in p.bodies), kind
+        points = set(t.geometry_points)
+        assert set(t.hardpoint_keys().values()) <= points, kind
+        assert {t.kingpin_top, *t.spring_points} <= points, kind
+        assert t.spring_joint in t.tree_joints and len(set(t.tree_joints)) == len(t.tree_joints)
+        parts = {p.name for p in t.parts}
+        assert {m for _, m in t.bushing_mounts} <= parts | {"strut_top"}, kind
+        assert set(t.bushing_points) <= {h.name for h in t.hardpoints}, kind
+        assert t.chain_parent in parts and t.slide_name and t.coil_radius > 0.0, kind
+
+
+def test_the_models_are_what_their_descriptions_say():
+    """The built models' frames, cuts, joint order and spring slide are the descriptions'.
+
+    The URDF's movable joints in document order equal ``tree_joints`` (and are
+    Pinocchio's movable joints), the loop closures
+    are ``cuts`` (names and both frames), every ``geometry_points`` name and both
+    ``spring_sites`` are frames, and the spring joint's slide length at the design
+    pose equals the distance between ``spring_points`` (1e-12 m: one subtraction
+    and a norm of ~0.5 m vectors).
+    """
+    import numpy as np
+    import pinocchio as pin
+
+    from pinsusp.corner.topologies import topology
+    from pinsusp.model.forces import force_model
+    from pinsusp.model.suspension import load
+    from pinsusp.model.urdf import urdf_tree
+
+    for name in ("macpherson", "double_wishbone"):
+        susp = load(name)
+        t = topology(susp.kind)
+        model = susp.model
+        written = [j.name for j in urdf_tree(susp.geometry).joints if j.kind != "fixed"]
+        assert tuple(written) == t.tree_joints, name
+        assert sorted(model.names[1:]) == sorted(t.tree_joints), name
+        assert susp.constraint_names == tuple(c for c, _ in t.cuts), name
+        got = [tuple(model.frames[f].name for f in pair) for pair in susp.cut_frames]
+        assert got == [frames for _, frames in t.cuts], name
+        for frame in (*t.geometry_points, *t.spring_sites):
+            assert model.existFrame(frame), (name, frame)
+        top, bottom = (np.asarray(susp.geometry.hardpoints[p]) for p in t.spring_points)
+        fm = force_model(susp)
+        assert abs(fm.slide_design - np.linalg.norm(top - bottom)) < 1e-12, name
+        assert fm.slide_index == susp.joint_q[t.spring_joint], name
+        assert pin.neutral(model).shape == (model.nq,) and model.nq == len(t.tree_joints)
+
+
+def test_an_unknown_kind_is_a_one_line_error():
+    """The registry, the linkage assembly and the URDF builder refuse an unknown kind.
+
+    One line naming it (an InputError, exit 2 at the CLI), never the double
+    wishbone's path.
+    """
+    import numpy as np
+    import pytest
+
+    from pinsusp.corner.assembly import assemble_linkage
+    from pinsusp.corner.topologies import names, topology
+    from pinsusp.errors import InputError
+
+    assert names() == ("macpherson", "double_wishbone")
+    for call in (
+        lambda: topology("multilink"),
+        lambda: assemble_linkage(
+            "multilink", {"p1": np.zeros(3)}, lower_arm_axis=(0, 0, 1), rack_axis=(1, 0, 0),
+            dead_length=0.1,
+        ),
+    ):  # fmt: skip
+        with pytest.raises(InputError) as exc:
+            call()
+        text = str(exc.value)
+        assert "'multilink'" in text and "\n" not in text and "macpherson" in text, text
 
 
 if __name__ == "__main__":

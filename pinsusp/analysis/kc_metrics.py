@@ -77,6 +77,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError
 from pinsusp.model.forces import force_model
 
@@ -219,7 +220,7 @@ def kc_constants(susp, *, half_track: float | None = None) -> KCConstants:
     pin.forwardKinematics(model, data, pin.neutral(model))
     m0 = data.oMi[jid]
     hp = {k: susp.to_world(np.asarray(v, dtype=float)) for k, v in g.hardpoints.items()}
-    top = hp["o2"] if susp.kind == "macpherson" else hp["p2"]
+    top = hp[topology(susp.kind).kingpin_top]
     k_world = (top - hp["p1"]) / np.linalg.norm(top - hp["p1"])
     a_world = susp.to_world(np.asarray(g.wheel_axis, dtype=float))
     a_world /= np.linalg.norm(a_world)

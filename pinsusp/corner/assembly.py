@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pinsusp.corner.topologies import topology
+
 __all__ = [
     "DegenerateLinkageError",
     "Linkage",
@@ -176,19 +178,16 @@ def assemble_linkage(
     Raises:
         DegenerateLinkage: a joint's axes are undefined at this pose.
     """
+    topo = topology(kind)  # an unknown kind: a one-line InputError
     hp = dict(points)
     l7 = dead_length
-    top = hp["o2"] if kind == "macpherson" else hp["p2"]
-    x2 = direction(top - hp["p1"])
-    if kind == "macpherson":
-        strut = float(np.linalg.norm(top - hp["p1"]))
-        if not l7 < strut:
-            raise DegenerateLinkageError("dead_length", strut)
+    x2 = direction(hp[topo.kingpin_top] - hp["p1"])
+    slide_top, slide_bottom = topo.spring_points
+    slide = float(np.linalg.norm(hp[slide_top] - hp[slide_bottom]))
+    if not l7 < slide:
+        raise DegenerateLinkageError("dead_length", slide)
+    if "knuckle_top" in topo.geometry_points:  # the strut body's top, l7 up the strut
         hp["knuckle_top"] = hp["p1"] + l7 * x2
-    else:
-        leg = float(np.linalg.norm(hp["o3"] - hp["p7"]))
-        if not l7 < leg:
-            raise DegenerateLinkageError("dead_length", leg)
     if "p3" not in hp:
         hp["p3"] = hp["p1"] + float((hp["p4"] - hp["p1"]) @ x2) * x2
     if "p6" not in hp:
@@ -263,9 +262,10 @@ def default_com(kind: str, name: str, hp: dict, dead_length: float, mass: float)
     if name == "strut_tube":
         return 0.5 * (hp["knuckle_top"] + hp["o2"])
     if name == "knuckle":
-        top = hp["o2"] if kind == "macpherson" else hp["p2"]
+        top = hp[topology(kind).kingpin_top]
         x2 = direction(top - hp["p1"])
-        lk = l7 if kind == "macpherson" else float(np.linalg.norm(hp["p2"] - hp["p1"]))
+        # the kingpin segment: l7 up to a strut body's top, else the whole kingpin
+        lk = l7 if "knuckle_top" in hp else float(np.linalg.norm(top - hp["p1"]))
         l4 = float(np.linalg.norm(hp["p4"] - hp["p3"]))
         m_seg, m_arm = mass * lk / (lk + l4), mass * l4 / (lk + l4)
         c_seg = hp["p1"] + 0.5 * lk * x2

@@ -44,14 +44,13 @@ import numpy as np
 
 from pinsusp.corner import geometry as geo
 from pinsusp.corner.hardpoint_reader import to0
+from pinsusp.corner.topologies import TOPOLOGIES, topology
 
 __all__ = ["BUSHING_HARDPOINTS", "BUSHING_KEYS", "read_bushings"]
 
-#: New hardpoint keys (ISO) that place arm bushings.
-BUSHING_HARDPOINTS = {
-    "macpherson": ("lower_arm_front", "lower_arm_rear"),
-    "double_wishbone": ("lower_arm_front", "lower_arm_rear", "upper_arm_front", "upper_arm_rear"),
-}
+#: New hardpoint keys (ISO) that place arm bushings, per kind: each description's
+#: ``bushing_points``.
+BUSHING_HARDPOINTS = {kind: t.bushing_points for kind, t in TOPOLOGIES.items()}
 #: Keys of one bushing table.
 BUSHING_KEYS = ("stiffness", "damping", "radial_table")
 _PAIRS = (("lower_arm_front", "lower_arm_rear"), ("upper_arm_front", "upper_arm_rear"))
@@ -125,7 +124,8 @@ def read_bushings(rd, kind: str, iso: dict, origin: np.ndarray, axes0: dict) -> 
             missing or non-finite stiffness, a missing partner or hardpoint.
     """
     table = rd.table("bushings", required=False)
-    allowed = geo.BUSHING_MOUNTS[kind]
+    topo = topology(kind)
+    allowed = dict(topo.bushing_mounts)
     for name in table:
         if name not in allowed:
             why = _NOT_BUSHABLE.get(name, "no such joint")
@@ -133,7 +133,7 @@ def read_bushings(rd, kind: str, iso: dict, origin: np.ndarray, axes0: dict) -> 
                 f"bushings.{name}",
                 f"cannot take a bushing: {why} (bushable here: {', '.join(allowed)})",
             )
-    for hp_key in BUSHING_HARDPOINTS[kind]:
+    for hp_key in topo.bushing_points:
         if hp_key in iso and hp_key not in table:
             raise rd.fail(f"hardpoints.{hp_key}", f"given without bushings.{hp_key}")
     for a, b in _PAIRS:

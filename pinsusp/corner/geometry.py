@@ -30,12 +30,8 @@ from pinsusp.corner.assembly import (
     wheel_points,
     wheel_spin_axis,
 )
-from pinsusp.corner.params import (
-    DoubleWishboneParams,
-    MacPhersonParams,
-    SuspensionParams,
-    inertia_diag_in_frame0,
-)
+from pinsusp.corner.params import SuspensionParams, inertia_diag_in_frame0
+from pinsusp.corner.topologies import TOPOLOGIES, topology
 from pinsusp.errors import InputError
 
 __all__ = [
@@ -56,15 +52,8 @@ __all__ = [
     "spring_mount_length",
 ]
 
-#: Hardpoint names per kind (design pose, frame {0}).
-HARDPOINT_NAMES = {
-    "macpherson": (
-        "o1", "o2", "p1", "knuckle_top", "p3", "p4", "p5", "p6", "p8", "wheel_centre",
-    ),
-    "double_wishbone": (
-        "o1", "o2", "o3", "p1", "p2", "p3", "p4", "p5", "p6", "p7", "p8", "wheel_centre",
-    ),
-}  # fmt: skip
+#: Hardpoint names per kind (design pose, frame {0}): each description's ``geometry_points``.
+HARDPOINT_NAMES = {kind: t.geometry_points for kind, t in TOPOLOGIES.items()}
 
 
 @dataclass(frozen=True)
@@ -137,22 +126,9 @@ class ForceElements:
     g: float
 
 
-#: Bushable chassis-side connections per kind: bushing name -> mount (the body it frees).
-BUSHING_MOUNTS = {
-    "macpherson": {
-        "lower_arm_front": "lower_arm",
-        "lower_arm_rear": "lower_arm",
-        "strut_top": "strut_top",
-        "rack": "rack",
-    },
-    "double_wishbone": {
-        "lower_arm_front": "lower_arm",
-        "lower_arm_rear": "lower_arm",
-        "upper_arm_front": "upper_arm",
-        "upper_arm_rear": "upper_arm",
-        "rack": "rack",
-    },
-}
+#: Bushable chassis-side connections per kind: bushing name -> mount (the body it frees);
+#: each description's ``bushing_mounts``.
+BUSHING_MOUNTS = {kind: dict(t.bushing_mounts) for kind, t in TOPOLOGIES.items()}
 
 
 @dataclass(frozen=True)
@@ -246,19 +222,9 @@ class SuspensionGeometry:
         return np.array(self.hardpoints[name])
 
 
-#: Bodies of each kind's open tree (a hardpoint file lists the same).
-BODY_NAMES = {
-    "macpherson": ("lower_arm", "knuckle", "wheel", "tie_rod", "strut_tube"),
-    "double_wishbone": (
-        "lower_arm",
-        "upper_arm",
-        "knuckle",
-        "wheel",
-        "tie_rod",
-        "spring_leg_upper",
-        "spring_leg_lower",
-    ),
-}
+#: Bodies of each kind's open tree (a hardpoint file lists the same): each
+#: description's ``body_names``.
+BODY_NAMES = {kind: t.body_names for kind, t in TOPOLOGIES.items()}
 
 
 def assemble(
@@ -292,7 +258,7 @@ def assemble(
     hp = linkage.hardpoints
     return SuspensionGeometry(
         kind=kind,
-        hardpoints={n: vec3(hp[n]) for n in HARDPOINT_NAMES[kind]},
+        hardpoints={n: vec3(hp[n]) for n in topology(kind).geometry_points},
         axes=linkage.axes,
         bodies=bodies,
         forces=forces,
@@ -318,9 +284,7 @@ def from_report(params: SuspensionParams) -> SuspensionGeometry:
     Args:
         params: :class:`MacPhersonParams` or :class:`DoubleWishboneParams`.
     """
-    if not isinstance(params, (MacPhersonParams, DoubleWishboneParams)):  # pragma: no cover
-        raise TypeError(type(params).__name__)
-    kind = params.kind
+    kind = topology(params.kind).name  # an unknown kind: a one-line InputError
     pts = report.points(params, report.design_q(params))
     names = ("o2", "p1", "p3", "p4", "p5", "p6")
     if kind == "double_wishbone":
@@ -359,7 +323,7 @@ def from_report(params: SuspensionParams) -> SuspensionGeometry:
         knuckle=params.inertia_knuckle, wheel=params.inertia_wheel, tie_rod=params.inertia_tie_rod
     )
     bodies = {}
-    for b in BODY_NAMES[kind]:
+    for b in topology(kind).body_names:
         com = default_com(kind, b, linkage.hardpoints, params.l7, masses[b])
         diag = inertia_diag_in_frame0(inertias[b]) if b in inertias else (0.0, 0.0, 0.0)
         bodies[b] = Body.diagonal(masses[b], com, diag)
@@ -385,7 +349,10 @@ def from_report(params: SuspensionParams) -> SuspensionGeometry:
 
 
 def spring_mount_length(geom: SuspensionGeometry) -> float:
-    """Design length of the sliding joint: |o2 - p1| (MPS) or |o3 - p7| (DWB), m."""
-    if geom.kind == "macpherson":
-        return float(np.linalg.norm(geom.point("o2") - geom.point("p1")))
-    return float(np.linalg.norm(geom.point("o3") - geom.point("p7")))
+    """Design length of the sliding joint that carries the spring, m.
+
+    The distance between the description's ``spring_points``: |o2 - p1| (MPS) or
+    |o3 - p7| (DWB).
+    """
+    top, bottom = topology(geom.kind).spring_points
+    return float(np.linalg.norm(geom.point(top) - geom.point(bottom)))

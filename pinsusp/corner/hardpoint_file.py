@@ -143,7 +143,7 @@ import numpy as np
 
 from pinsusp.corner import assembly as asm
 from pinsusp.corner import geometry as geo
-from pinsusp.corner.bushing_file import BUSHING_HARDPOINTS, read_bushings
+from pinsusp.corner.bushing_file import read_bushings
 from pinsusp.corner.geometry import BODY_NAMES
 from pinsusp.corner.hardpoint_reader import (
     FORMAT_VERSION,
@@ -160,6 +160,7 @@ from pinsusp.corner.hardpoint_reader import (
 )
 from pinsusp.corner.hardpoint_report import report_params
 from pinsusp.corner.params import GRAVITY
+from pinsusp.corner.topologies import topology
 
 __all__ = [
     "BODY_NAMES",
@@ -217,15 +218,16 @@ def _read_header(rd: Reader, stem: str) -> tuple[str, str, str, str | None]:
 
 def _read_hardpoints(rd: Reader, kind: str) -> tuple[dict, dict]:
     """``[hardpoints]`` (ISO, m): the linkage's, and those plus the bushings' placements."""
-    keys = HARDPOINT_KEYS[kind]
-    rd.check_keys("hardpoints", rd.table("hardpoints"), (*keys, *BUSHING_HARDPOINTS[kind]))
+    topo = topology(kind)
+    keys = topo.hardpoint_keys()
+    rd.check_keys("hardpoints", rd.table("hardpoints"), (*keys, *topo.bushing_points))
     iso: dict[str, np.ndarray] = {}
     for k in keys:
         v = rd.vector(f"hardpoints.{k}", required=k not in OPTIONAL_HARDPOINTS)
         if v is not None:
             iso[k] = v
     bush_iso = dict(iso)
-    for k in BUSHING_HARDPOINTS[kind]:
+    for k in topo.bushing_points:
         v = rd.vector(f"hardpoints.{k}", required=False)
         if v is not None:
             bush_iso[k] = v
@@ -234,9 +236,7 @@ def _read_hardpoints(rd: Reader, kind: str) -> tuple[dict, dict]:
 
 def _read_axes(rd: Reader, kind: str) -> dict[str, np.ndarray]:
     """``[axes]``: non-zero ISO directions, normalised."""
-    axis_keys = ["lower_arm_hinge", "rack"]
-    if kind == "double_wishbone":
-        axis_keys += ["upper_arm_hinge", "upper_arm_reference"]
+    axis_keys = topology(kind).axis_keys
     rd.check_keys("axes", rd.table("axes"), axis_keys)
     axes_iso = {}
     for k in axis_keys:
@@ -315,16 +315,17 @@ def _assemble_linkage(rd: Reader, kind: str, hp: dict, axes_iso: dict, l7: float
             lower_arm_axis=to0(axes_iso["lower_arm_hinge"]),
             rack_axis=to0(axes_iso["rack"]),
             dead_length=l7,
-            upper_arm_axis=to0(axes_iso["upper_arm_hinge"]) if kind != "macpherson" else None,
+            upper_arm_axis=to0(axes_iso["upper_arm_hinge"])
+            if "upper_arm_hinge" in axes_iso
+            else None,
             upper_arm_reference=to0(axes_iso["upper_arm_reference"]) if has_ref else None,
         )
     except asm.DegenerateLinkageError as exc:
         if exc.part == "dead_length":
-            what = (
-                "strut (|strut_top - lower_ball_joint|"
-                if kind == "macpherson"
-                else "spring leg (|spring_top - spring_lower|"
-            )
+            topo = topology(kind)
+            keys = {sym: key for key, sym in topo.hardpoint_keys().items()}
+            top, bottom = (keys[p] for p in topo.spring_points)
+            what = f"{topo.slide_name} (|{top} - {bottom}|"
             raise rd.fail(
                 "spring.dead_length",
                 f"{l7!r} m is not shorter than the {what} = {exc.length:.6g} m)",
@@ -347,7 +348,7 @@ def _assemble_linkage(rd: Reader, kind: str, hp: dict, axes_iso: dict, l7: float
 
 def _read_bodies(rd: Reader, kind: str, hp: dict, l7: float, origin: np.ndarray) -> dict:
     """``[bodies.<name>]``: mass, centre of mass (default docs/model.md's rule), inertia ({0})."""
-    names = BODY_NAMES[kind]
+    names = topology(kind).body_names
     rd.check_keys("bodies", rd.table("bodies"), names)
     bodies: dict[str, geo.Body] = {}
     for b in names:
@@ -391,7 +392,7 @@ def geometry_from_document(doc: dict, *, where: str = "<document>", stem: str = 
     rd = Reader(doc, where)
     kind, name, description, report_model = _read_header(rd, stem)
     iso, bush_iso = _read_hardpoints(rd, kind)
-    keys = HARDPOINT_KEYS[kind]
+    keys = topology(kind).hardpoint_keys()
     origin = iso["lower_arm_pivot"].copy()
     hp = {keys[k]: to0(v - origin) for k, v in iso.items()}
     axes_iso = _read_axes(rd, kind)

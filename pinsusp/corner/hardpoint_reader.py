@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from pinsusp.corner import geometry as geo
+from pinsusp.corner import topologies
 from pinsusp.errors import ModelFileError
 from pinsusp.io import read_input
 
@@ -43,33 +44,13 @@ __all__ = [
 #: The hardpoint-file format version pinsusp reads.
 FORMAT_VERSION = 1
 
-KINDS = ("macpherson", "double_wishbone")
+#: The kinds a file may give: the described topologies (:mod:`pinsusp.corner.topologies`).
+KINDS = topologies.names()
 
 #: File key -> internal hardpoint name ({0},
-#: :data:`pinsusp.corner.geometry.HARDPOINT_NAMES`), per kind.
-HARDPOINT_KEYS = {
-    "macpherson": {
-        "lower_arm_pivot": "o1",
-        "lower_ball_joint": "p1",
-        "strut_top": "o2",
-        "tie_rod_inner": "p5",
-        "tie_rod_outer": "p4",
-        "steering_arm_root": "p3",
-        "spindle_root": "p6",
-    },
-    "double_wishbone": {
-        "lower_arm_pivot": "o1",
-        "lower_ball_joint": "p1",
-        "upper_arm_pivot": "o2",
-        "upper_ball_joint": "p2",
-        "spring_top": "o3",
-        "spring_lower": "p7",
-        "tie_rod_inner": "p5",
-        "tie_rod_outer": "p4",
-        "steering_arm_root": "p3",
-        "spindle_root": "p6",
-    },
-}
+#: :data:`pinsusp.corner.geometry.HARDPOINT_NAMES`), per kind: each description's
+#: :meth:`~pinsusp.corner.topologies.Topology.hardpoint_keys`.
+HARDPOINT_KEYS = {kind: t.hardpoint_keys() for kind, t in topologies.TOPOLOGIES.items()}
 OPTIONAL_HARDPOINTS = ("steering_arm_root", "spindle_root")
 
 #: Hardpoints closer than this are "coincident" (m).

@@ -288,10 +288,11 @@ def main(argv: list[str] | None = None) -> int:
     import json
 
     from pinsusp.io import json_value
+    from pinsusp.model.suspension import MODEL_NAMES
 
     ap = argparse.ArgumentParser(description="MuJoCo against pinsusp: free fall and rest")
     ap.add_argument("--duration", type=float, default=0.5, help="free-fall time (s)")
-    ap.add_argument("--models", nargs="+", default=["macpherson", "double_wishbone"])
+    ap.add_argument("--models", nargs="+", default=list(MODEL_NAMES))
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args(argv)
     lines, result = _table(args.models, args.duration)

@@ -59,6 +59,7 @@ from xml.sax.saxutils import escape, quoteattr
 import numpy as np
 import pinocchio as pin
 
+from pinsusp.corner.topologies import TOPOLOGIES, topology
 from pinsusp.errors import InputError
 from pinsusp.export.options import (
     DEFAULT_INTEGRATOR,
@@ -90,8 +91,9 @@ __all__ = [
 
 #: Rotational inertia given to point masses (kg m^2, each principal axis).
 POINT_INERTIA = 1e-12
-#: Sites of the spring tendon: (top mount, lower point on the slide axis).
-SPRING_SITES = {"macpherson": ("o2", "p1"), "double_wishbone": ("o3", "spring_leg_p7")}
+#: Sites of the spring tendon per kind: (top mount, lower point on the slide axis);
+#: each description's ``spring_sites``.
+SPRING_SITES = {kind: t.spring_sites for kind, t in TOPOLOGIES.items()}
 #: Rack and wheel travel (s, y) of the ``free_fall`` keyframe (m), the report's start.
 FREE_FALL_START = (0.05, 0.05)
 
@@ -334,7 +336,7 @@ def _inertial(model: pin.Model, j: int) -> str:
 
 
 def _site_names(susp) -> list[str]:
-    names = set(susp.frames) | set(SPRING_SITES[susp.kind])
+    names = set(susp.frames) | set(topology(susp.kind).spring_sites)
     for fa, fb in susp.cut_frames:
         names |= {susp.model.frames[fa].name, susp.model.frames[fb].name}
     return sorted(names, key=susp.model.getFrameId)
@@ -450,7 +452,7 @@ def mjcf_xml(
     attached = _attachments(susp, bodies)
     fm = force_model(susp)
     fe = susp.geometry.forces
-    top, low = SPRING_SITES[susp.kind]
+    top, low = topology(susp.kind).spring_sites
     z_free = fm.p8_free_height
     cs, ct = (fm.cs, fm.ct) if damper else (0.0, 0.0)
     source = escape(susp.source).replace("--", "- -")  # XML comments cannot hold "--"

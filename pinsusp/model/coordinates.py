@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from pinsusp.corner import report
 from pinsusp.corner.geometry import SuspensionGeometry, chain_axes
+from pinsusp.corner.topologies import topology
 
 __all__ = [
     "ReportChart",
@@ -69,8 +70,7 @@ def make_chart(geom: SuspensionGeometry) -> ReportChart:
     kind = geom.kind
     p1 = hp["p1"]
     theta = float(np.arctan2(p1[1] - hp["o1"][1], p1[0] - hp["o1"][0]))
-    top = hp["o2"] if kind == "macpherson" else hp["p2"]
-    x2 = _unit(top - p1)
+    x2 = _unit(hp[topology(kind).kingpin_top] - p1)
     arm = hp["p4"] - hp["p3"]
     y2 = _unit(arm - np.dot(arm, x2) * x2)
     r2 = np.column_stack([x2, y2, np.cross(x2, y2)])
@@ -222,7 +222,7 @@ def pin_q(susp, q_report, q_ref: np.ndarray | None = None) -> np.ndarray:
         q[susp.joint_q[jname]] = vals[rname] - design
     r2 = report.rodrigues((vals["c1"], vals["c2"], vals["c3"]))
     r_link = r2 @ ch.r2_design.T
-    if ch.kind == "double_wishbone":  # the chain hangs from the lower arm: undo its rotation
+    if topology(ch.kind).chain_parent == "lower_arm":  # undo the arm's rotation
         axis = np.asarray(susp.geometry.axes["lower_arm"], dtype=float)
         r_link = pin.exp3(axis * q[susp.joint_q["lower_arm_theta"]]).T @ r_link
     b = ch.chain_basis

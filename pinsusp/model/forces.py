@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.corner.geometry import spring_mount_length
+from pinsusp.corner.topologies import topology
 from pinsusp.model.elements import JointSpringDamper, VerticalTyre
 
 __all__ = [
@@ -113,7 +114,7 @@ class ForceModel:
 def force_model(susp) -> ForceModel:
     """The :class:`ForceModel` of a suspension."""
     fe = susp.geometry.forces
-    slide = "strut_l2" if susp.kind == "macpherson" else "leg_l8"
+    slide = topology(susp.kind).spring_joint
     return ForceModel(
         slide_index=susp.joint_q[slide],
         slide_design=spring_mount_length(susp.geometry),

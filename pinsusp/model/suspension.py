@@ -28,6 +28,7 @@ import pinocchio as pin
 from pinsusp.corner import geometry as geo
 from pinsusp.corner import hardpoint_file as hpf
 from pinsusp.corner.params import DoubleWishboneParams, MacPhersonParams
+from pinsusp.corner.topologies import TOPOLOGIES, topology
 from pinsusp.errors import ModelFileError, UnknownModelError
 from pinsusp.model.coordinates import ReportChart, make_chart
 from pinsusp.model.kinematics import closure_system
@@ -51,21 +52,13 @@ __all__ = [
 REGISTRY = {"macpherson": MacPhersonParams, "double_wishbone": DoubleWishboneParams}
 MODEL_NAMES = tuple(REGISTRY)
 
-#: Loop-closure cuts: name -> (frame on the knuckle/leg side, frame on the other body).
-CUTS = {
-    "macpherson": {"p1": ("p1", "lower_arm_p1"), "p4": ("p4", "tie_rod_p4")},
-    "double_wishbone": {
-        "p2": ("p2", "upper_arm_p2"),
-        "p4": ("p4", "tie_rod_p4"),
-        "p7": ("spring_leg_p7", "p7"),
-    },
-}
+#: Loop-closure cuts per kind: name -> (frame on the knuckle/leg side, frame on the
+#: other body); each description's ``cuts`` hint.
+CUTS = {kind: dict(t.cuts) for kind, t in TOPOLOGIES.items()}
 
-#: Named hardpoint frames of each kind (all are Pinocchio frames of the model).
-FRAME_NAMES = {
-    "macpherson": geo.HARDPOINT_NAMES["macpherson"],
-    "double_wishbone": geo.HARDPOINT_NAMES["double_wishbone"],
-}
+#: Named hardpoint frames of each kind (all are Pinocchio frames of the model): each
+#: description's ``geometry_points``.
+FRAME_NAMES = {kind: t.geometry_points for kind, t in TOPOLOGIES.items()}
 
 
 @dataclass(frozen=True)
@@ -166,7 +159,7 @@ def cut_constraints(model: pin.Model, kind: str):
     """
     cmodels = pin.StdVec_RigidConstraintModel()
     cut_frames = []
-    for cut, (fa_name, fb_name) in CUTS[kind].items():
+    for cut, (fa_name, fb_name) in topology(kind).cuts:
         fa, fb = model.getFrameId(fa_name), model.getFrameId(fb_name)
         a, b = model.frames[fa], model.frames[fb]
         cm = pin.RigidConstraintModel(
@@ -211,7 +204,8 @@ def build(
     visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL)
     kind = geometry.kind
     cmodels, cut_frames = cut_constraints(model, kind)
-    frames = {n: model.getFrameId(n) for n in FRAME_NAMES[kind]}
+    topo = topology(kind)
+    frames = {n: model.getFrameId(n) for n in topo.geometry_points}
     joint_q = {model.names[j]: model.joints[j].idx_q for j in range(1, model.njoints)}
     return Suspension(
         name=name,
@@ -220,7 +214,7 @@ def build(
         visual_model=visual,
         constraint_models=cmodels,
         constraint_list=list(cmodels),
-        constraint_names=tuple(CUTS[kind]),
+        constraint_names=tuple(name for name, _ in topo.cuts),
         cut_frames=tuple(cut_frames),
         frames=frames,
         params=params,

@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pinsusp.corner.geometry import Body, SuspensionGeometry, spring_mount_length
+from pinsusp.corner.topologies import TOPOLOGIES, topology
+from pinsusp.errors import InputError
 
 __all__ = [
     "BUSHING_JOINTS",
@@ -40,18 +42,9 @@ __all__ = [
 #: Rotation from {0} axes to ISO 8855 chassis axes: columns are X0, Y0, Z0 in ISO.
 ISO_R_FRAME0 = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
-#: Movable joints in tree order (the order of Pinocchio's q).
-JOINT_NAMES = {
-    "macpherson": (
-        "lower_arm_theta", "strut_tilt_a", "strut_tilt_b", "strut_spin", "strut_l2",
-        "rack_s", "tie_rod_beta", "tie_rod_gamma",
-    ),
-    "double_wishbone": (
-        "lower_arm_theta", "knuckle_tilt_a", "knuckle_tilt_b", "knuckle_spin",
-        "upper_arm_psi", "leg_delta1", "leg_delta2", "leg_l8", "rack_s",
-        "tie_rod_beta", "tie_rod_gamma",
-    ),
-}  # fmt: skip
+#: Movable joints in the URDF's document order (Pinocchio's q follows its own tree
+#: traversal): each description's ``tree_joints`` hint.
+JOINT_NAMES = {kind: t.tree_joints for kind, t in TOPOLOGIES.items()}
 
 #: Suffixes of a bushed mount's compliant joints: translations along the bushing's
 #: radial 1, radial 2 and axial directions, rotations about radial 1 and 2.
@@ -311,7 +304,7 @@ def _common(t: _Tree, g: SuspensionGeometry) -> None:
     mount = _bushed_mount(t, g, "frame0", "lower_arm", hp["o1"])
     t.joint("lower_arm_theta", "revolute", mount, "lower_arm", g.axes["lower_arm"], _ANGLE)
     t.fixed_point("lower_arm", "lower_arm_p1", hp["p1"], [_ball("p1_ball", hp["p1"])])
-    if g.kind == "double_wishbone":
+    if "p7" in hp:  # the spring leg's lower ball joint is on the lower arm (DWB)
         t.fixed_point("lower_arm", "p7", hp["p7"], [_ball("p7_ball", hp["p7"], 0.025)])
 
 
@@ -440,13 +433,24 @@ def urdf_tree(geom: SuspensionGeometry):
     ``origin``, ``body``) and ``joints`` (list with ``name``, ``kind``,
     ``parent``, ``child``, ``axis``), in document order.
     """
+    builder = _tree_builder(geom.kind)
     t = _Tree()
     _common(t, geom)
-    if geom.kind == "macpherson":
-        _macpherson(t, geom)
-    else:
-        _double_wishbone(t, geom)
+    builder(t, geom)
     return t
+
+
+def _tree_builder(kind: str):
+    """The hand-written tree of a kind below the common part (:func:`_common`).
+
+    Raises:
+        InputError: an unknown kind, or a described one without a tree builder yet.
+    """
+    name = topology(kind).name
+    builders = {"macpherson": _macpherson, "double_wishbone": _double_wishbone}
+    if name not in builders:
+        raise InputError(f"topology {name!r} has no model builder yet (issue 20 §1)")
+    return builders[name]
 
 
 def urdf_xml(geom: SuspensionGeometry, robot_name: str | None = None) -> str:

@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from pinsusp.errors import InputError, ModelFileError
+from pinsusp.model.suspension import MODEL_NAMES
 from pinsusp.model.variant import AS_BUILT, CONVENTION_KEY, convention_text
 from pinsusp.study import coords as co
 from pinsusp.study import design as ds
@@ -105,7 +106,7 @@ def read_study_file(path: str) -> StudySpec:
         return v
 
     model = get("model", str, "")
-    if model not in ("macpherson", "double_wishbone"):
+    if model not in MODEL_NAMES:  # a registry name, else a file path relative to the study
         model = str((p.parent / model).resolve()) if not Path(model).is_absolute() else model
     tol = doc.get("tolerances", {})
     if not isinstance(tol, dict) or not all(isinstance(v, str) for v in tol.values()):

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from pinsusp.corner import topologies
 from pinsusp.corner.report import coordinate_names
 from pinsusp.dynamics.configuration import project
 from pinsusp.errors import (
@@ -130,7 +131,7 @@ def _csv_kind(header: list[str], extra: tuple[str, ...] = ()) -> str | None:
 
     ``extra``: the bushing coordinates a bushed corner's CSV has after the report's.
     """
-    for kind in ("macpherson", "double_wishbone"):
+    for kind in topologies.names():
         names = [*coordinate_names(kind), *extra]
         n = len(names)
         if header[:3] == ["t", "s", "y"] and header[3 : 4 + n] == [*names, "constraint_residual"]:

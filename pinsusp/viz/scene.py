@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pinocchio as pin
 
+from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError
 from pinsusp.model.suspension import Suspension
 from pinsusp.model.urdf import COLOURS
@@ -97,18 +98,17 @@ def _visual_names(urdf: str) -> dict[str, tuple[str, str]]:
 def _spring_points(susp: Suspension, data) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper spring seat (world, m), after the frame placements are updated.
 
-    MPS: frame ``knuckle_top`` (knuckle) to ``o2`` (chassis).  DWB: the seat
-    l7 along the leg from ``spring_leg_p7`` towards ``o3``, to ``o3``.
+    The description's ``spring_sites`` (top, bottom): the lower seat is l7 along
+    the slide from the bottom site towards the top, the upper seat the top site.
+    MPS: ``p1`` towards ``o2`` (the seat is the knuckle top), DWB:
+    ``spring_leg_p7`` towards ``o3``.
     """
     model = susp.model
-    if susp.kind == "macpherson":
-        a = data.oMf[model.getFrameId("knuckle_top")].translation.copy()
-        b = data.oMf[model.getFrameId("o2")].translation.copy()
-        return a, b
-    p7 = data.oMf[model.getFrameId("spring_leg_p7")].translation.copy()
-    b = data.oMf[model.getFrameId("o3")].translation.copy()
-    u = (b - p7) / np.linalg.norm(b - p7)
-    return p7 + susp.geometry.forces.l7 * u, b
+    top, bottom = topology(susp.kind).spring_sites
+    low = data.oMf[model.getFrameId(bottom)].translation.copy()
+    b = data.oMf[model.getFrameId(top)].translation.copy()
+    u = (b - low) / np.linalg.norm(b - low)
+    return low + susp.geometry.forces.l7 * u, b
 
 
 def scene_parts(susp: Suspension) -> list[Part]:
@@ -160,7 +160,7 @@ def scene_parts(susp: Suspension) -> list[Part]:
     data = susp.model.createData()
     pin.framesForwardKinematics(susp.model, data, pin.neutral(susp.model))
     a, b = _spring_points(susp, data)
-    coil = 0.06 if susp.kind == "macpherson" else 0.05
+    coil = topology(susp.kind).coil_radius
     parts.append(
         Part(
             "spring",

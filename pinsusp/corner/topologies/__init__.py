@@ -3,8 +3,9 @@
 :data:`TOPOLOGIES` maps a hardpoint file's ``kind`` to its
 :class:`~pinsusp.corner.topologies.description.Topology` (the format is
 documented in :mod:`pinsusp.corner.topologies.description`);
-:func:`topology` looks one up.  Adding a topology is one new module here and
-one entry in :data:`TOPOLOGIES`.
+:func:`topology` looks one up (an unknown kind is a one-line
+:class:`~pinsusp.errors.InputError`), :func:`names` lists them.  Adding a
+topology is one new module here and one entry in :data:`TOPOLOGIES`.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ __all__ = [
     "Joint",
     "Part",
     "Topology",
+    "names",
     "topology",
 ]
 
@@ -35,6 +37,11 @@ __all__ = [
 TOPOLOGIES: dict[str, Topology] = {
     t.name: t for t in (macpherson.TOPOLOGY, double_wishbone.TOPOLOGY)
 }
+
+
+def names() -> tuple[str, ...]:
+    """The described kinds, in registry order (the valid ``kind`` values of a file)."""
+    return tuple(TOPOLOGIES)
 
 
 def topology(kind: str) -> Topology:

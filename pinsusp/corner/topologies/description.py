@@ -44,11 +44,18 @@ Deriving the rest (a later session's builder): the parts are the bodies of
 the open tree (their ``bodies`` the file's ``[bodies.<name>]``), the chassis
 its root; a spanning tree keeps one joint into every part and every other
 joint is a loop cut (a ball joint: Pinocchio's CONTACT_3D).  Today's models
-(``pinsusp.model.suspension.CUTS``) reach the MPS knuckle through the strut and
-cut the lower ball joint and the outer tie-rod joint, and reach the DWB knuckle
-through the lower ball joint and cut the upper ball joint, the outer tie-rod
-joint and the spring leg's ball joint; a builder that must keep those trees
-needs the cuts as hints (issue 20 allows them); the descriptions carry none yet.
+reach the MPS knuckle through the strut and cut the lower ball joint and the
+outer tie-rod joint, and reach the DWB knuckle through the lower ball joint and
+cut the upper ball joint, the outer tie-rod joint and the spring leg's ball
+joint; the descriptions carry those cuts and today's joint order as hints
+(``cuts``, ``tree_joints``; issue 20 allows them), which today's hand-written
+builder (:mod:`pinsusp.model.suspension`) reads.
+
+Besides parts and joints a description carries the per-kind facts the rest of
+the package reads instead of branching on the kind's name (the fields from
+``geometry_points`` on, documented in :class:`Topology`): the internal point
+names, the bodies, the bushable mounts, the kingpin's upper point, the slide
+that carries the spring.
 """
 
 from __future__ import annotations
@@ -86,11 +93,15 @@ class Hardpoint:
         owner: the part in whose frame the point's tolerance moves it; every
             other part that carries a copy (a joint partner) keeps its nominal copy.
         role: one line saying what it is.
+        symbol: the internal name of a ``[hardpoints]`` key (the report's symbol,
+            a key of ``SuspensionGeometry.hardpoints`` and a frame of the model:
+            ``o2``); ``None`` for the wheel points and bushing points.
     """
 
     name: str
     owner: str
     role: str = ""
+    symbol: str | None = None
 
 
 @dataclass(frozen=True)
@@ -147,6 +158,37 @@ class Topology:
         toe_link: the part whose length sets the toe (the tie rod), and the
             hardpoint at its adjustable end: ``(part, hardpoint)``; a toe
             re-alignment moves that end along the link.
+        axis_keys: the ``[axes]`` keys a file of this kind may give
+            (``upper_arm_reference`` optional, the others required).
+        geometry_points: the internal hardpoint names of the corner's geometry
+            (``SuspensionGeometry.hardpoints``, frame {0}), which are also the
+            model's named hardpoint frames, in today's order.
+        body_names: the bodies of the open tree (the ``[bodies.<name>]`` keys of a
+            file; every part's ``bodies``), in today's order.
+        bushing_points: the ``[hardpoints]`` keys that place arm bushings (a
+            bushed file's extra points).
+        bushing_mounts: the bushable chassis-side connections: (bushing name, the
+            mount it frees: ``lower_arm``, ``upper_arm``, ``strut_top`` or ``rack``).
+        kingpin_top: the internal point at the kingpin's upper end (the axis
+            from ``p1`` to it is the knuckle's x2: the strut top ``o2`` of a
+            MacPherson strut, the upper ball joint ``p2`` of a double wishbone).
+        slide_name: what the spring's slide is called in a message
+            (``strut``, ``spring leg``).
+        spring_joint: the model's prismatic joint that carries the spring and
+            damper (its travel is the slide length).
+        spring_points: (top, bottom) internal points whose distance is the slide's
+            design length.
+        spring_sites: (top, bottom) model frames between which an export draws
+            the spring (MJCF sites).
+        chain_parent: the part the knuckle's 3-revolute ball-joint chain hangs
+            from in the model's tree: ``chassis`` or ``lower_arm`` (the report
+            chart undoes the lower arm's rotation).
+        coil_radius: visual only: the drawn spring's coil radius (m).
+        tree_joints: hint: the model's movable joints in the URDF's document
+            order, as today's builder writes them (Pinocchio orders its q by its
+            own traversal of the tree).
+        cuts: hint: the model's loop cuts, (name, (frame on the knuckle or leg
+            side, frame on the other body)), as today's models cut them.
     """
 
     name: str
@@ -156,6 +198,20 @@ class Topology:
     wheel_carrier: str
     travel: str = "contact point height"
     toe_link: tuple[str, str] | None = None
+    axis_keys: tuple[str, ...] = ()
+    geometry_points: tuple[str, ...] = ()
+    body_names: tuple[str, ...] = ()
+    bushing_points: tuple[str, ...] = ()
+    bushing_mounts: tuple[tuple[str, str], ...] = ()
+    kingpin_top: str = ""
+    slide_name: str = ""
+    spring_joint: str = ""
+    spring_points: tuple[str, str] = ("", "")
+    spring_sites: tuple[str, str] = ("", "")
+    chain_parent: str = "chassis"
+    coil_radius: float = 0.05
+    tree_joints: tuple[str, ...] = ()
+    cuts: tuple[tuple[str, tuple[str, str]], ...] = ()
 
     def part(self, name: str) -> Part:
         """The part called ``name``."""
@@ -164,3 +220,7 @@ class Topology:
     def owner(self, hardpoint: str) -> str:
         """The part that owns ``hardpoint``'s tolerance."""
         return next(h.owner for h in self.hardpoints if h.name == hardpoint)
+
+    def hardpoint_keys(self) -> dict[str, str]:
+        """``[hardpoints]`` file key -> internal name, for the keys that have one."""
+        return {h.name: h.symbol for h in self.hardpoints if h.symbol is not None}
