@@ -129,7 +129,7 @@ def _knuckle_points(doc, kind) -> list[str]:
     return sorted(carried | own)
 
 
-@pytest.mark.parametrize(("model", "seed"), itertools.product(FILES, (1, 2)))
+@pytest.mark.parametrize(("model", "seed"), list(itertools.product(FILES, (1, 2))))
 def test_reassembled_parts_are_rigid_and_joined(model, seed):
     """±0.5 mm on every linkage coordinate: the parts stay rigid and joined, to 1e-12 m.
 
@@ -503,7 +503,7 @@ def _independent(doc: dict, off: dict) -> tuple[float, float, dict]:
     return -math.asin(a[2]), math.atan2(a[0], a[1]), pts
 
 
-@pytest.mark.parametrize(("model", "seed"), itertools.product(MODELS, (4, 5, 6)))
+@pytest.mark.parametrize(("model", "seed"), list(itertools.product(MODELS, (4, 5, 6))))
 def test_as_built_equals_an_independent_reduced_coordinate_solve(model, seed):
     """±1 mm on every linkage coordinate: camber, toe and knuckle points agree, to 1e-11.
 
