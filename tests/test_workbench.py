@@ -439,3 +439,20 @@ def test_open_loads_another_hardpoint_file(bench, second_tab, capsys):
     assert fig["meta"]["status"] == "ok"
     assert session.state.path == str(other)
     assert_curves_equal(fig, kc_json(other, capsys))
+
+
+@pytest.mark.parametrize(
+    ("argv", "names"),
+    [
+        (["nosuch"], "unknown model 'nosuch'"),
+        (["macpherson", "--save-dir", "/nonexistent-dir"], "--save-dir '/nonexistent-dir'"),
+        (["macpherson", "--port", "0"], "--port"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2(capsys, argv, names):
+    """A bad model, --save-dir or --port: exit 2, one stderr line naming the value."""
+    code = cli.main(["workbench", *argv, "--no-browser"])
+    out = capsys.readouterr()
+    assert code == 2
+    assert out.out == ""
+    assert out.err.count("\n") == 1 and names in out.err and out.err.startswith("pinsusp: error:")
