@@ -62,6 +62,11 @@ def _text(res: dict) -> str:
     lines.append(
         f"timings: start-up {t['startup_s']:.2f} s, wall {t['wall_s']:.2f} s, "
         f"compute {t['compute_s']:.2f} s on {t['workers']} workers"
+        + (
+            f" ({res['resumed_runs']} runs resumed from the folder's earlier parts, not rerun)"
+            if res.get("resumed_runs")
+            else ""
+        )
     )
     return "\n".join(lines)
 
