@@ -11,8 +11,12 @@ on 127.0.0.1.  The modules:
   loaded, the edited one, undo/redo, the previous curves, targets);
 - :mod:`pinsusp.workbench.scene3d`: the corner in the 3D view (the MeshCat
   viewer's parts and colours) and the hardpoint handles;
-- :mod:`pinsusp.workbench.session`: one tab's panel and its update worker;
-- :mod:`pinsusp.workbench.app`: the server (port checks, one session per tab).
+- :mod:`pinsusp.workbench.panel`: one tab's controls (in ``client.gui``);
+- :mod:`pinsusp.workbench.worker`: a thread that runs only the latest request;
+- :mod:`pinsusp.workbench.session`: one tab: its callbacks, updates, sensitivity,
+  optimiser and files;
+- :mod:`pinsusp.workbench.app`: the server (port checks, one session per tab);
+- :mod:`pinsusp.workbench.probe`: drives the page in headless Chromium (tests, scripts).
 
 Display units are mm and deg; every number underneath is SI, as in the library.
 """
