@@ -176,6 +176,14 @@ def _residuals(res, targets) -> np.ndarray:
     return np.asarray(out, dtype=float)
 
 
+def _design_kc(ev, offsets: np.ndarray, error: type[PinsuspError], what: str):
+    """The K&C outputs of the design at ``offsets`` (m), or ``error`` saying ``what`` failed."""
+    try:
+        return ev.kc(offsets)
+    except (PinsuspError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        raise error(f"{what}: {' '.join(str(exc).split())}") from None
+
+
 def optimise(
     doc: dict,
     where: str,
@@ -244,24 +252,14 @@ def optimise(
         return r
 
     x0 = np.zeros(len(coords))
-    try:
-        before = ev.kc(x0)
-    except (PinsuspError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        raise InputError(
-            f"{where}: the starting design fails: {' '.join(str(exc).split())}"
-        ) from None
+    before = _design_kc(ev, x0, InputError, f"{where}: the starting design fails")
     r0 = _residuals(before, targets)
     lo = np.array([b[0] for b in bounds]) * 1e3
     hi = np.array([b[1] for b in bounds]) * 1e3
     sol = least_squares(fun, x0, bounds=(lo, hi), method="trf", diff_step=1e-3,
                         xtol=1e-10, ftol=1e-12, gtol=1e-12, max_nfev=max_evaluations)  # fmt: skip
     offsets = sol.x * 1e-3
-    try:
-        after = ev.kc(offsets)
-    except (PinsuspError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        raise PinsuspError(
-            f"{where}: the optimiser's final design fails: {' '.join(str(exc).split())}"
-        ) from None
+    after = _design_kc(ev, offsets, PinsuspError, f"{where}: the optimiser's final design fails")
     return OptimiseResult(
         coordinates=[c.name for c in coords],
         bounds=bounds,

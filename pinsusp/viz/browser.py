@@ -13,11 +13,26 @@ from pathlib import Path
 from pinsusp.errors import InputError, SimulationError
 
 __all__ = [
+    "CHROMIUM_FLAGS",
     "browser_screenshot",
     "find_chromium",
     "has_display",
     "stdout_to_stderr",
 ]
+
+#: Chromium's flags for a headless render offline as root (``--headless`` apart: Playwright
+#: sets it itself): no sandbox, software WebGL, none of the background connections that
+#: a closed network refuses.
+CHROMIUM_FLAGS = (
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--hide-scrollbars",
+)
 
 
 def find_chromium() -> str | None:
@@ -69,14 +84,7 @@ def browser_screenshot(
         cmd = [
             exe,
             "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-unsafe-swiftshader",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--no-first-run",
-            "--hide-scrollbars",
+            *CHROMIUM_FLAGS,
             f"--user-data-dir={profile}",
             f"--screenshot={out}",
             f"--window-size={int(width)},{int(height)}",

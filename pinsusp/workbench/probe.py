@@ -19,8 +19,9 @@ update's number in ``gd.layout.meta.revision``.
 
 from __future__ import annotations
 
+from pinsusp.viz.browser import CHROMIUM_FLAGS
+
 __all__ = [
-    "CHROMIUM_FLAGS",
     "count_redraws",
     "drag",
     "figure",
@@ -33,17 +34,6 @@ __all__ = [
     "wait_revision",
 ]
 
-#: The Chromium flags of pinsusp.viz.browser (headless is Playwright's option).
-CHROMIUM_FLAGS = (
-    "--no-sandbox",
-    "--disable-gpu",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--hide-scrollbars",
-)
 
 _LOCAL = ("http://127.0.0.1:", "ws://127.0.0.1:", "data:", "blob:")
 
@@ -89,7 +79,7 @@ _EDIT_JS = """async ([label, value]) => {
 
 
 def launch(playwright, executable: str):
-    """Headless Chromium at ``executable`` with :data:`CHROMIUM_FLAGS`."""
+    """Headless Chromium at ``executable`` with :data:`pinsusp.viz.browser.CHROMIUM_FLAGS`."""
     return playwright.chromium.launch(
         executable_path=executable, headless=True, args=list(CHROMIUM_FLAGS)
     )
