@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from pinsusp.cli.common import add_model_arguments, emit, pos_int, positive
+from pinsusp.cli.common import add_model_arguments, emit, output_folder, pos_int, positive
 from pinsusp.cli.paths import check_distinct
-from pinsusp.cli.ride import add_rig_arguments, make_parents, make_rig
+from pinsusp.cli.ride import add_rig_arguments, make_rig
 
 __all__ = ["FMAX", "FMIN", "MAX_POINTS", "register"]
 
@@ -47,7 +47,7 @@ def _cmd_frf(args) -> int:
     if args.csv is not None:
         check_writable(args.csv)
     if args.plots is not None:
-        make_parents(args.plots)
+        output_folder(args.plots, parents=True)
     rig, stops = make_rig(args)
     lin = linearise(rig, damper=args.damper, stops=stops)
     md = modes(lin)

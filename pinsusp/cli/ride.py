@@ -29,7 +29,7 @@ from pinsusp.limits import (
     UNILATERAL_STEP_POLE_PRODUCT,
 )
 
-__all__ = ["add_rig_arguments", "make_parents", "make_rig", "register", "tyre_damping"]
+__all__ = ["add_rig_arguments", "make_rig", "register", "tyre_damping"]
 
 
 def tyre_damping(text: str) -> float:
@@ -130,15 +130,6 @@ def make_rig(args):
     return build_rig(susp, params), (stops if stops.active else None)
 
 
-def make_parents(folder: str) -> None:
-    """Check an output folder early, creating it and its missing parents.
-
-    :func:`pinsusp.cli.common.output_folder` with ``parents``: a failed command
-    removes the folders it created that are still empty.
-    """
-    output_folder(folder, parents=True)
-
-
 def _road(args):
     """The road profile of the parsed road options."""
     from pinsusp.ride.road import make_road
@@ -181,7 +172,7 @@ def _cmd_ride(args) -> int:
         if args.csv is not None:
             check_writable(args.csv)
         if args.plots is not None:
-            make_parents(args.plots)
+            output_folder(args.plots, parents=True)
         if args.html is not None:
             check_writable(args.html)
         road = _road(args)
