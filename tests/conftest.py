@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import signal
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +25,27 @@ def susp(request):
 def data(susp):
     """A fresh workspace for the suspension under test."""
     return pinsusp.create_data(susp)
+
+
+@pytest.fixture()
+def ctrl_c_after_first_rows(monkeypatch):
+    """Send this process one SIGINT (Ctrl-C) once the driver has recorded more than one row.
+
+    The run then stops at its next chunk boundary, as on a terminal.
+    """
+    from pinsusp.dynamics import integrators
+
+    orig = integrators.Recorder.add
+    sent = []
+
+    def add(self, times, states):
+        ok = orig(self, times, states)
+        if self.rows_total > 1 and not sent:
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)
+        return ok
+
+    monkeypatch.setattr(integrators.Recorder, "add", add)
 
 
 @pytest.fixture(scope="session")

@@ -19,7 +19,6 @@ from pathlib import Path
 import pytest
 
 from pinsusp.cli import main
-from pinsusp.dynamics import integrators
 from pinsusp.dynamics.simulate import simulate
 from pinsusp.errors import InterruptedRunError, SimulationError, interruption_at
 
@@ -108,23 +107,12 @@ def test_ride_stops_on_the_signal_and_writes_nothing(tmp_path, sig):
     assert sorted(p.name for p in tmp_path.iterdir()) == [], list(tmp_path.iterdir())
 
 
-def test_interruption_is_a_class_with_the_rows_kept(monkeypatch):
+def test_interruption_is_a_class_with_the_rows_kept(ctrl_c_after_first_rows):
     """The driver's interruption is an InterruptedRunError carrying t, the rows and the trajectory.
 
     Property: code tests ``isinstance`` (the class, a SimulationError: exit 1), and the
     error's ``rows`` and ``partial`` are the trajectory's (every row up to ``t``).
     """
-    orig = integrators.Recorder.add
-    sent = []
-
-    def add(self, times, states):
-        ok = orig(self, times, states)
-        if self.rows_total > 1 and not sent:
-            sent.append(True)
-            os.kill(os.getpid(), signal.SIGINT)
-        return ok
-
-    monkeypatch.setattr(integrators.Recorder, "add", add)
     res = simulate("macpherson", duration=1.0, chunk_steps=10)
     err, tr = res.error, res.trajectory
     assert isinstance(err, InterruptedRunError) and isinstance(err, SimulationError)

@@ -174,7 +174,7 @@ def test_kept_rows_are_thinned_and_the_summary_covers_all():
 
 
 # ------------------------------------------------------------------------------ Ctrl-C
-def test_sigint_stops_the_run_and_keeps_valid_rows(monkeypatch):
+def test_sigint_stops_the_run_and_keeps_valid_rows(ctrl_c_after_first_rows):
     """SIGINT during a run ends it with "interrupted at t = ..." and the rows so far.
 
     Property: the signal is honoured at the next chunk boundary (the run does
@@ -182,18 +182,6 @@ def test_sigint_stops_the_run_and_keeps_valid_rows(monkeypatch):
     of the last integrated step, and the streamed rows are valid up to it.
     """
     buf = io.StringIO()
-    sent = []
-
-    orig = integrators.Recorder.add
-
-    def add(self, times, states):
-        ok = orig(self, times, states)
-        if self.rows_total > 1 and not sent:
-            sent.append(True)
-            os.kill(os.getpid(), signal.SIGINT)
-        return ok
-
-    monkeypatch.setattr(integrators.Recorder, "add", add)
     res = simulate("macpherson", duration=1.0, chunk_steps=10, csv_out=buf)
     err = res.error
     assert isinstance(err, SimulationError) and "interrupted at t = " in str(err)
