@@ -107,7 +107,8 @@ def test_ride_stops_on_the_signal_and_writes_nothing(tmp_path, sig):
     assert sorted(p.name for p in tmp_path.iterdir()) == [], list(tmp_path.iterdir())
 
 
-def test_interruption_is_a_class_with_the_rows_kept(ctrl_c_after_first_rows):
+@pytest.mark.usefixtures("ctrl_c_after_first_rows")
+def test_interruption_is_a_class_with_the_rows_kept():
     """The driver's interruption is an InterruptedRunError carrying t, the rows and the trajectory.
 
     Property: code tests ``isinstance`` (the class, a SimulationError: exit 1), and the

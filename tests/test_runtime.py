@@ -174,7 +174,8 @@ def test_kept_rows_are_thinned_and_the_summary_covers_all():
 
 
 # ------------------------------------------------------------------------------ Ctrl-C
-def test_sigint_stops_the_run_and_keeps_valid_rows(ctrl_c_after_first_rows):
+@pytest.mark.usefixtures("ctrl_c_after_first_rows")
+def test_sigint_stops_the_run_and_keeps_valid_rows():
     """SIGINT during a run ends it with "interrupted at t = ..." and the rows so far.
 
     Property: the signal is honoured at the next chunk boundary (the run does
