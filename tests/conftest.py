@@ -49,6 +49,20 @@ def ctrl_c_after_first_rows(monkeypatch):
 
 
 @pytest.fixture(scope="session")
+def chromium() -> str:
+    """The headless browser; skipped when missing, a failure when CI=true."""
+    from pinsusp.viz.browser import find_chromium
+
+    exe = find_chromium()
+    if exe is None:
+        msg = "Chromium not found (Debian package 'chromium', or set PINSUSP_CHROMIUM)"
+        if os.environ.get("CI") == "true":
+            pytest.fail(msg + " and CI=true")
+        pytest.skip(msg)
+    return exe
+
+
+@pytest.fixture(scope="session")
 def mps():
     """The MacPherson strut."""
     return pinsusp.load("macpherson")

@@ -102,18 +102,6 @@ def occupied_port():
         s.close()
 
 
-@pytest.fixture(scope="module")
-def chromium() -> str:
-    """The headless browser; skipped when missing, a failure when CI=true."""
-    exe = viz.find_chromium()
-    if exe is None:
-        msg = "Chromium not found (Debian package 'chromium', or set PINSUSP_CHROMIUM)"
-        if os.environ.get("CI") == "true":
-            pytest.fail(msg + " and CI=true")
-        pytest.skip(msg)
-    return exe
-
-
 def screenshot(chromium: str, url: str, png: Path) -> np.ndarray:
     """RGB pixels (H x W x 3, uint8) of ``url`` in headless Chromium."""
     from PIL import Image

@@ -42,7 +42,6 @@ sync_api = pytest.importorskip("playwright.sync_api")
 
 from pinsusp import cli  # noqa: E402
 from pinsusp.analysis.kc_metrics import METRIC_BY_NAME  # noqa: E402
-from pinsusp.viz.browser import find_chromium  # noqa: E402
 from pinsusp.workbench import probe  # noqa: E402
 from pinsusp.workbench.app import Workbench  # noqa: E402
 from pinsusp.workbench.session import PLOTS  # noqa: E402
@@ -61,18 +60,6 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def chromium() -> str:
-    """The headless browser; skipped when missing, a failure when CI=true."""
-    exe = find_chromium()
-    if exe is None:
-        msg = "Chromium not found (Debian package 'chromium', or set PINSUSP_CHROMIUM)"
-        if os.environ.get("CI") == "true":
-            pytest.fail(msg + " and CI=true")
-        pytest.skip(msg)
-    return exe
 
 
 @pytest.fixture(scope="module")
