@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from pinsusp.analysis.kc import KCResult, run_kc
 from pinsusp.corner.hardpoint_file import geometry_from_document
+from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError, PinsuspError, UnreachableError
 from pinsusp.model import kinematics
 from pinsusp.model.suspension import Suspension, build, check_assembly, create_data
@@ -29,7 +30,6 @@ from pinsusp.study.coords import linkage_coordinates
 from pinsusp.study.evaluate import KCSettings
 
 __all__ = [
-    "HANDLE_FRAMES",
     "RACK_CURVES",
     "SETTINGS",
     "TRAVEL_CURVES",
@@ -59,20 +59,6 @@ TRAVEL_CURVES = (
 )
 #: The curves against rack travel.
 RACK_CURVES = ("toe",)
-#: Hardpoint key -> the model frame at that point (both kinds; each model has its own subset).
-HANDLE_FRAMES = {
-    "lower_arm_pivot": "o1",
-    "lower_ball_joint": "p1",
-    "strut_top": "o2",
-    "upper_arm_pivot": "o2",
-    "upper_ball_joint": "p2",
-    "spring_top": "o3",
-    "spring_lower": "p7",
-    "tie_rod_inner": "p5",
-    "tie_rod_outer": "p4",
-    "steering_arm_root": "p3",
-    "spindle_root": "p6",
-}
 
 
 @dataclass
@@ -160,12 +146,17 @@ def pose(ev: Evaluation, travel: float, rack: float, *, design: bool) -> np.ndar
 
 
 def frame_points(susp: Suspension, q: np.ndarray, names) -> dict[str, np.ndarray]:
-    """World positions (m) of the hardpoints ``names`` at ``q`` (their :data:`HANDLE_FRAMES`)."""
+    """World positions (m) of the hardpoints ``names`` at ``q``.
+
+    Each at the model frame its topology description names for the file key
+    (:meth:`~pinsusp.corner.topologies.description.Topology.hardpoint_keys`).
+    """
+    frames = topology(susp.kind).hardpoint_keys()
     data = susp.model.createData()
     pin.framesForwardKinematics(susp.model, data, q)
     out = {}
     for n in names:
-        f = HANDLE_FRAMES.get(n)
+        f = frames.get(n)
         if f is not None and susp.model.existFrame(f):
             out[n] = data.oMf[susp.model.getFrameId(f)].translation.copy()
     return out
@@ -173,10 +164,11 @@ def frame_points(susp: Suspension, q: np.ndarray, names) -> dict[str, np.ndarray
 
 def editable_points(doc: dict) -> list[str]:
     """The hardpoints a user may move: those of ``all`` (:mod:`pinsusp.study.coords`)."""
+    frames = topology(doc["kind"]).hardpoint_keys()
     names: list[str] = []
     for c in linkage_coordinates(doc):
         head = c.name.rsplit(".", 1)[0]
-        if head not in names and head in HANDLE_FRAMES:
+        if head not in names and head in frames:
             names.append(head)
     return names
 
