@@ -25,6 +25,7 @@ __all__ = [
     "chain_axes",
     "default_com",
     "direction",
+    "skew",
     "unit",
     "vec3",
     "wheel_points",
@@ -38,6 +39,11 @@ def vec3(v) -> Vec3:
     """A 3-vector as a tuple of Python floats."""
     a = np.asarray(v, dtype=float).reshape(3)
     return (float(a[0]), float(a[1]), float(a[2]))
+
+
+def skew(v) -> np.ndarray:
+    """The cross-product matrix [v]: ``skew(v) @ w == np.cross(v, w)``."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def unit(v) -> np.ndarray:

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pinsusp.corner.assembly import wheel_spin_axis
+from pinsusp.corner.assembly import skew, wheel_spin_axis
 from pinsusp.corner.topologies import Topology, topology
 from pinsusp.errors import InputError, ModelFileError
 
@@ -57,16 +57,12 @@ _Z = np.array([0.0, 0.0, 1.0])
 _WHEEL_KEYS = ("wheel.centre", "wheel.contact_point")
 
 
-def _skew(v) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
 def _rotation(w) -> np.ndarray:
     """exp([w]) by Rodrigues' formula (exactly the identity for w = 0)."""
     th = float(np.linalg.norm(w))
     if th == 0.0:
         return np.eye(3)
-    k = _skew(np.asarray(w) / th)
+    k = skew(np.asarray(w) / th)
     return np.eye(3) + math.sin(th) * k + (1.0 - math.cos(th)) * (k @ k)
 
 
@@ -290,7 +286,7 @@ class _Rows:
             return
         pose, pb = self.pose, self.pose.pb
         i = pb.index[part]
-        a = -_skew(x - pose.t[part])
+        a = -skew(x - pose.t[part])
         b = _EYE if left is None else left
         if left is not None:
             a = left @ a
@@ -304,7 +300,7 @@ class _Rows:
         """Add d(left @ v)/d(pose) of ``part``'s direction v = R d, times ``sign``."""
         if part == "chassis" or self.jac is None:
             return
-        m = -_skew(v)
+        m = -skew(v)
         if left is not None:
             m = left @ m
         i = self.pose.pb.index[part]
@@ -336,7 +332,7 @@ def _same_rotation(rows: _Rows, a: str, b: str) -> None:
     for part, r, sign in ((a, ra, 1.0), (b, rb, -1.0)):
         if part != "chassis":
             i = rows.pose.pb.index[part]
-            m = np.vstack([-_skew(r[:, 0]), -_skew(r[:, 1]), -_skew(r[:, 2])])
+            m = np.vstack([-skew(r[:, 0]), -skew(r[:, 1]), -skew(r[:, 2])])
             rows.jac[r0 : r0 + 9, i : i + 3] += sign * m
 
 
@@ -364,11 +360,11 @@ def _prismatic(rows: _Rows, joint, c: dict) -> None:
     u = pose.rt(b)[0] @ c["d"]
     xa, xb = pose.point(a, joint.point), pose.point(b, joint.point)
     dl = xa - xb
-    r0 = rows.take(_skew(dl) @ u)
-    su = -_skew(u)
+    r0 = rows.take(skew(dl) @ u)
+    su = -skew(u)
     rows.point(r0, a, xa, joint.point, 1.0, su)
     rows.point(r0, b, xb, joint.point, -1.0, su)
-    rows.direction(r0, b, u, left=_skew(dl))
+    rows.direction(r0, b, u, left=skew(dl))
 
 
 def _joint_rows(rows: _Rows, joint) -> None:

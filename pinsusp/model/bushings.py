@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pinsusp.corner.assembly import skew
 from pinsusp.model.urdf import BUSHING_JOINTS
 
 __all__ = ["BushingForces", "MountElement", "bushing_forces", "ideal_joint"]
@@ -43,10 +44,6 @@ _IDEAL = {
 def ideal_joint(mount: str) -> str:
     """The joint whose coordinate is the mount's torsional (last) rotation."""
     return _IDEAL[mount][-1]
-
-
-def _skew(r: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
 class _Table:
@@ -251,7 +248,7 @@ def bushing_forces(susp) -> BushingForces | None:
             for b in bushes:
                 r = axes @ (np.array(b.point) - origin)
                 t = np.eye(6)
-                t[:3, 3:] = -_skew(r)
+                t[:3, 3:] = -skew(r)
                 k, c = np.array(b.stiffness), np.array(b.damping)
                 tab = _Table(b.radial_table) if b.radial_table else None
                 lin_k = k.copy()

@@ -47,6 +47,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgetrf, dgetrs
 
+from pinsusp.corner.assembly import skew
 from pinsusp.errors import InputError, UnreachableError
 from pinsusp.model import closure
 from pinsusp.model.bushings import bushing_forces
@@ -75,13 +76,9 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _EZ = np.array([0.0, 0.0, 1.0])
 
 
-def _skew(r) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-
-
 def _hessian_raw(j6: np.ndarray, f: np.ndarray) -> np.ndarray:
     """m[i, j] = omega_i . (Jv_j x f); its upper triangle is the contracted point Hessian."""
-    return j6[3:].T @ (_skew(f) @ j6[:3]) * -1.0
+    return j6[3:].T @ (skew(f) @ j6[:3]) * -1.0
 
 
 def _symmetric_upper(m: np.ndarray) -> np.ndarray:
@@ -246,7 +243,7 @@ class StaticProblem:
         m = self.pd.oMi[joint]
         p = m.rotation @ local + m.translation
         j = pin.getJointJacobian(self.model, self.pd, joint, _LWA)
-        j[:3] -= _skew(p - m.translation) @ j[3:]  # v_p = v_o + omega x (p - o)
+        j[:3] -= skew(p - m.translation) @ j[3:]  # v_p = v_o + omega x (p - o)
         return p, j
 
     def evaluate(self, q: np.ndarray, mu: np.ndarray, factor: float = 0.0, *, hessian=True):
