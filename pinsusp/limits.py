@@ -17,6 +17,7 @@ __all__ = [
     "MAX_EVERY",
     "MAX_PLAUSIBLE_TYRE_DAMPING",
     "MAX_STEPS",
+    "MAX_STUDY_RUNS",
     "MAX_TYRE_DAMPING",
     "MIN_DT_FRACTION",
     "RIDE_DEFAULT_TYRE",
@@ -97,3 +98,11 @@ KC_MAX_POINTS = 10_000
 KC_TRAVEL_DEFAULT = (-0.08, 0.08)
 #: The default rack-travel range of a K&C sweep (m, absolute s).
 KC_RACK_DEFAULT = (-0.05, 0.05)
+
+
+# --- design studies (pinsusp.study.design) ----------------------------------------------
+
+#: The most runs a design study may have (samples, or Sobol' N (2 D + 2), Morris N (D + 1)):
+#: its design matrix and table are held in memory, and at a few ms a run 1e7 runs are
+#: already days on a workstation's cores.
+MAX_STUDY_RUNS = 10**7

@@ -242,6 +242,11 @@ def test_failed_samples_are_recorded_and_indices_refused(tmp_path, capsys):
         (["--tolerance", "all=±0.5mm", "--seed", "-1"], "--seed must be an integer from 0"),
         (["--tolerance", "all=±0.5mm", "--seed", str(2**32)], "got 4294967296"),
         (["--tolerance", "all=±0.5mm", "--out", ""], "argument --out: empty path"),
+        (["--tolerance", "all=±0.5mm", "--samples", "99999999999999999"], "limit of 1e+07"),
+        (
+            ["--tolerance", "all=±0.5mm", "--design", "sobol", "--samples", "1000000"],
+            "2.6e+07 runs of the sobol design",
+        ),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args, needle, tmp_path, capsys):

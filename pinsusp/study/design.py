@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from pinsusp.errors import InputError
+from pinsusp.limits import MAX_STUDY_RUNS
 
 __all__ = ["DESIGNS", "DISTRIBUTIONS", "MAX_SEED", "Design", "problem", "run_count", "sample"]
 
@@ -77,8 +78,9 @@ def sample(
     """The design matrix (runs x D offsets, m or SI).
 
     Raises:
-        InputError: an unknown design or distribution, N < 1, no inputs or a seed
-            outside 0 .. :data:`MAX_SEED`.
+        InputError: an unknown design or distribution, N < 1, more than
+            :data:`pinsusp.limits.MAX_STUDY_RUNS` runs, no inputs or a seed outside
+            0 .. :data:`MAX_SEED`.
     """
     Design(design, distribution)
     if (
@@ -93,6 +95,12 @@ def sample(
         raise InputError("a study needs at least one varied coordinate (--tolerance)")
     if n < 1:
         raise InputError(f"--samples must be at least 1, got {n}")
+    runs = run_count(design, n, d)
+    if runs > MAX_STUDY_RUNS:
+        raise InputError(
+            f"--samples {n} makes {runs:.3g} runs of the {design} design, more than the limit "
+            f"of {MAX_STUDY_RUNS:.0e}"
+        )
     if design == "montecarlo":
         out = np.empty((n, d))
         for i in range(n):
