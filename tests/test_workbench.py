@@ -433,6 +433,7 @@ def test_open_loads_another_hardpoint_file(bench, second_tab, capsys):
     [
         (["nosuch"], "unknown model 'nosuch'"),
         (["macpherson", "--save-dir", "/nonexistent-dir"], "--save-dir '/nonexistent-dir'"),
+        (["macpherson", "--save-dir", ""], "argument --save-dir: empty path ''"),
         (["macpherson", "--port", "0"], "--port"),
     ],
 )

@@ -7,6 +7,7 @@ import sys
 import time
 
 from pinsusp.cli.common import add_model_arguments, emit, port
+from pinsusp.cli.paths import output_path
 from pinsusp.errors import InputError
 
 __all__ = ["DEFAULT_PORT", "register"]
@@ -90,6 +91,9 @@ def register(sub) -> None:
     )
     sp.add_argument("--no-browser", action="store_true", help="do not open a browser")
     sp.add_argument(
-        "--save-dir", metavar="DIR", help="Save also writes MODEL-workbench.toml into DIR"
+        "--save-dir",
+        metavar="DIR",
+        type=output_path,
+        help="Save also writes MODEL-workbench.toml into DIR",
     )
     sp.set_defaults(func=_cmd_workbench)
