@@ -54,7 +54,13 @@ from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError
 from pinsusp.model.elements import FrameSpringDamper
 from pinsusp.model.forces import force_model
-from pinsusp.model.statics import StaticProblem, StaticState, point_hessian_dot
+from pinsusp.model.statics import (
+    StaticProblem,
+    StaticState,
+    constraint_cuts,
+    contracted_hessian,
+    point_hessian_dot,
+)
 
 __all__ = [
     "AxleState",
@@ -209,9 +215,7 @@ class AxleStatics(StaticProblem):
             raise InputError(f"{axle.name} has no steering (no rack): s must be 0, got {rack!r}")
         self.axle = axle
         model = axle.model
-        self.model = model
-        self.pd = model.createData()
-        self.pg = model.createData()
+        self.set_model(model)
         self.nq = model.nv
         self.heave = total_force is not None
         self.total_force = 0.0 if total_force is None else float(total_force)
@@ -226,12 +230,7 @@ class AxleStatics(StaticProblem):
         self.tyres = _tyres(axle)
         self.loads = tuple(loads)
         self.extra = ()
-        self.cuts = [
-            (cm.joint1_id, np.array(cm.joint1_placement.translation),
-             cm.joint2_id, np.array(cm.joint2_placement.translation))
-            for cm in axle.constraint_list
-        ]  # fmt: skip
-        self.nc = 3 * len(self.cuts)
+        self.set_points(constraint_cuts(axle.constraint_list))
         self.m = self.nc + (1 if self.rack_row else 0) + sum(self.hold)
         self.load_gradient = np.zeros(self.nv)
         self.jacobian = np.zeros((self.m, self.nv))
@@ -259,14 +258,10 @@ class AxleStatics(StaticProblem):
                 hess[:nq, :nq] += he
         a = np.zeros((m, nv))
         g = np.zeros(m)
-        for k, (ja, la, jb, lb) in enumerate(self.cuts):
-            pa, jpa = self.point(ja, la)
-            pb, jpb = self.point(jb, lb)
-            a[3 * k : 3 * k + 3, :nq] = jpa[:3] - jpb[:3]
-            g[3 * k : 3 * k + 3] = pa - pb
-            if hessian:
-                mk = mu[3 * k : 3 * k + 3]
-                hess[:nq, :nq] += point_hessian_dot(jpa, mk) - point_hessian_dot(jpb, mk)
+        pts, j6 = self.points()
+        fk = self.closure_rows(pts, j6, mu, a[:, :nq], g)
+        if hessian:
+            hess[:nq, :nq] += contracted_hessian(j6, fk)
         row = self.nc
         if self.rack_row:
             a[row, self.rack_index] = 1.0
@@ -305,15 +300,7 @@ class AxleStatics(StaticProblem):
             grad[:nq] -= factor * gl
             if hessian:
                 hess[:nq, :nq] -= point_hessian_dot(jp, factor * np.asarray(ld.force, dtype=float))
-        r = np.concatenate([grad + a.T @ mu, g])
-        self.jacobian = a  # A = dg/dx at x (the last evaluation's)
-        if not hessian:
-            return r, None
-        kkt = np.zeros((nv + m, nv + m))
-        kkt[:nv, :nv] = hess
-        kkt[:nv, nv:] = a.T
-        kkt[nv:, :nv] = a
-        return r, kkt
+        return self.system(grad, hess, a, g, mu, hessian)
 
     def potential(self, x: np.ndarray, factor: float = 0.0) -> float:
         """V(x) (J), for finite-difference checks."""

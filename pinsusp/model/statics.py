@@ -62,6 +62,9 @@ __all__ = [
     "FoldError",
     "StaticProblem",
     "StaticState",
+    "constraint_cuts",
+    "contracted_hessian",
+    "kkt_matrix",
     "point_hessian_dot",
 ]
 
@@ -97,6 +100,40 @@ def point_hessian_dot(j6: np.ndarray, f: np.ndarray) -> np.ndarray:
     Valid for trees of 1-DOF joints (revolute, prismatic) numbered parents first.
     """
     return _symmetric_upper(_hessian_raw(j6, f))
+
+
+def contracted_hessian(j6: np.ndarray, fk: np.ndarray) -> np.ndarray:
+    """sum_k f_k . d2 p_k / dq dq of K points at once (:func:`point_hessian_dot` summed).
+
+    Args:
+        j6: the points' LWA Jacobians, K x 6 x nv (world axes).
+        fk: the vector each point's Hessian is contracted with, K x 3.
+    """
+    # m[i, j] = sum_k omega_ki . (Jv_kj x f_k), i <= j
+    jv = j6[:, :3]
+    cr = np.empty_like(jv)  # Jv x f per column
+    cr[:, 0] = jv[:, 1] * fk[:, 2, None] - jv[:, 2] * fk[:, 1, None]
+    cr[:, 1] = jv[:, 2] * fk[:, 0, None] - jv[:, 0] * fk[:, 2, None]
+    cr[:, 2] = jv[:, 0] * fk[:, 1, None] - jv[:, 1] * fk[:, 0, None]
+    return _symmetric_upper(np.einsum("kai,kaj->ij", j6[:, 3:], cr))
+
+
+def kkt_matrix(hess: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """The KKT matrix [[H, A^T], [A, 0]] of a Hessian H (n x n) and a Jacobian A (m x n)."""
+    nv, m = hess.shape[0], a.shape[0]
+    kkt = np.zeros((nv + m, nv + m))
+    kkt[:nv, :nv] = hess
+    kkt[:nv, nv:] = a.T
+    kkt[nv:, :nv] = a
+    return kkt
+
+
+def constraint_cuts(constraint_list) -> list[tuple]:
+    """Each loop closure as (joint a, SE3 a, joint b, SE3 b) (:meth:`StaticProblem.set_points`)."""
+    return [
+        (cm.joint1_id, cm.joint1_placement, cm.joint2_id, cm.joint2_placement)
+        for cm in constraint_list
+    ]
 
 
 @dataclass(frozen=True)
@@ -149,6 +186,14 @@ class StaticState:
 class StaticProblem:
     """Potential, constraints and their derivatives for the static analyses.
 
+    The one assembly of the KKT system: the axle's and the four-post rig's statics
+    (:class:`pinsusp.axle.statics.AxleStatics`, :class:`pinsusp.vehicle.rig_statics.VehicleStatics`)
+    subclass it with their own :meth:`evaluate` (their potential's terms and held rows) and share
+    the model's data (:meth:`set_model`), the batched cut points (:meth:`set_points`,
+    :meth:`points`), the closure rows (:meth:`closure_rows`), the contracted point Hessians
+    (:func:`contracted_hessian`), the residual and KKT matrix (:meth:`system`) and Newton
+    (:meth:`solve`).
+
     Args:
         susp: the suspension (ideal or bushed).
         tyre: ``"spring"`` (the model's tyre spring) or ``"pad"`` (tyre removed,
@@ -180,9 +225,7 @@ class StaticProblem:
             raise InputError(f"tyre must be 'spring' or 'pad', got {tyre!r}")
         self.susp = susp
         model = susp.model
-        self.model = model
-        self.pd = model.createData()
-        self.pg = model.createData()
+        self.set_model(model)
         self.nv = model.nv
         self.fm = force_model(susp)
         self.bush = bushing_forces(susp)
@@ -196,37 +239,49 @@ class StaticProblem:
         self.y_target = 0.0
         self.loads = tuple(loads)
         self.extra = tuple(extra)
-        self.cuts = [
-            (cm.joint1_id, np.array(cm.joint1_placement.translation),
-             cm.joint2_id, np.array(cm.joint2_placement.translation))
-            for cm in susp.constraint_list
-        ]  # fmt: skip
         p8 = model.frames[susp.frames["p8"]]
         self.p8 = (p8.parentJoint, np.array(p8.placement.translation))
+        loads = [(ld.joint, np.asarray(ld.point, float)) for ld in self.loads + self.extra]
+        self.set_points(constraint_cuts(susp.constraint_list), [self.p8, *loads])
         self.rack_index = susp.rack_index  # None: no rack (no steering), no rack row
-        self.nc = 3 * len(self.cuts)
         self.m = self.nc + (1 if self.rack_row else 0) + (1 if self.hold_y else 0)
         self.z_ref = float(susp.chart.p8_reference[1])
         self.spring = self.fm.spring
         self.tyre_element = self.fm.tyre()
         #: springs on their own lines (a damper alone exerts no static force: left out)
         self.lines = tuple(ln for ln in self.fm.lines if ln.rate != 0.0 or ln.preload != 0.0)
-        self._setup_points()
+        self._p8_row = 2 * len(self.cuts)
+        self._nload = len(self.loads)
 
     # ------------------------------------------------------------ kinematics
-    def _setup_points(self) -> None:
-        """The problem's points (cut sides, p8, loads) as arrays for batched Jacobians."""
+    def set_model(self, model: pin.Model) -> None:
+        """The Pinocchio model and its two data (kinematics ``pd``, gravity ``pg``)."""
+        self.model = model
+        self.pd = model.createData()
+        self.pg = model.createData()
+
+    def set_points(self, cuts, points=()) -> None:
+        """The loop cuts and the problem's other points, as arrays for batched Jacobians.
+
+        Sets ``cuts`` (joint a, point a, joint b, point b, in the joints' frames) and their
+        ``nc`` rows; :meth:`points` then returns both sides of every cut (a, b, a, b, ...),
+        then ``points`` in their order.
+
+        Args:
+            cuts: each loop cut as (joint a, SE3 a, joint b, SE3 b) (:func:`constraint_cuts`).
+            points: further (joint, point in its frame) pairs.
+        """
+        self.cuts = [(ja, np.array(ma.translation), jb, np.array(mb.translation))
+                     for ja, ma, jb, mb in cuts]  # fmt: skip
+        self.nc = 3 * len(self.cuts)
         pts = []
         for ja, la, jb, lb in self.cuts:
             pts += [(ja, la), (jb, lb)]
-        pts.append(self.p8)
-        pts += [(ld.joint, np.asarray(ld.point, float)) for ld in self.loads + self.extra]
+        pts += list(points)
         self._joints = sorted({j for j, _ in pts})
         pos = {j: k for k, j in enumerate(self._joints)}
         self._pidx = np.array([pos[j] for j, _ in pts])
         self._plocal = np.array([lp for _, lp in pts])
-        self._p8_row = 2 * len(self.cuts)
-        self._nload = len(self.loads)
 
     def points(self) -> tuple[np.ndarray, np.ndarray]:
         """(P, J) of every problem point after the joint Jacobians: K x 3 and K x 6 x nv."""
@@ -243,6 +298,43 @@ class StaticProblem:
         j6[:, 1] += w[:, 2] * r[:, 0, None] - w[:, 0] * r[:, 2, None]
         j6[:, 2] += w[:, 0] * r[:, 1, None] - w[:, 1] * r[:, 0, None]
         return r + tr, j6
+
+    def closure_rows(self, pts: np.ndarray, j6: np.ndarray, mu: np.ndarray, a, g) -> np.ndarray:
+        """The loop closures' rows p_a - p_b = 0: A's first ``nc`` rows in ``a``, g's in ``g``.
+
+        Args:
+            pts: the points of :meth:`points` (both sides of every cut first), K x 3.
+            j6: their Jacobians, K x 6 x nv (the model's nv).
+            mu: the multipliers (the closures' first).
+            a: A (rows x the model's nv), its closure rows written in place.
+            g: the constraint values, written in place likewise.
+
+        Returns:
+            The vector each cut point's Hessian is contracted with (2 per cut x 3: mu on
+            side a, -mu on side b; :func:`contracted_hessian`).
+        """
+        nc = self.nc
+        ncut = nc // 3
+        ja, jb = j6[0 : 2 * ncut : 2, :3], j6[1 : 2 * ncut : 2, :3]
+        a[:nc] = (ja - jb).reshape(nc, a.shape[1])
+        g[:nc] = (pts[0 : 2 * ncut : 2] - pts[1 : 2 * ncut : 2]).reshape(nc)
+        mk = mu[:nc].reshape(ncut, 3)
+        fk = np.empty((2 * ncut, 3))
+        fk[0::2] = mk
+        fk[1::2] = -mk
+        return fk
+
+    def system(self, grad, hess, a: np.ndarray, g: np.ndarray, mu: np.ndarray, hessian=True):
+        """The residual [grad V + A^T mu; g] and the KKT matrix of :meth:`evaluate`.
+
+        Keeps A as ``jacobian`` (the last evaluation's dg/dx).
+
+        Returns:
+            (r, K): K = [[hess, A^T], [A, 0]] (None without ``hessian``).
+        """
+        self.jacobian = a
+        r = np.concatenate([grad + a.T @ mu, g])
+        return r, (kkt_matrix(hess, a) if hessian else None)
 
     def point(self, joint: int, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(p, J6) of one body point after the joint Jacobians (world axes)."""
@@ -302,19 +394,11 @@ class StaticProblem:
             if hessian:
                 hess += hl
         pts, j6 = self.points()
-        npts = len(pts)
-        fk = np.zeros((npts, 3))  # per point: the vector its Hessian is contracted with
+        fk = np.zeros((len(pts), 3))  # per point: the vector its Hessian is contracted with
         a = np.zeros((m, nv))
         g = np.zeros(m)
-        nc = self.nc
-        ncut = nc // 3
-        ja, jb = j6[0 : 2 * ncut : 2, :3], j6[1 : 2 * ncut : 2, :3]
-        a[:nc] = (ja - jb).reshape(nc, nv)
-        g[:nc] = (pts[0 : 2 * ncut : 2] - pts[1 : 2 * ncut : 2]).reshape(nc)
-        mk = mu[:nc].reshape(ncut, 3)
-        fk[0 : 2 * ncut : 2] = mk
-        fk[1 : 2 * ncut : 2] = -mk
-        row = nc
+        row = self.nc
+        fk[: 2 * len(self.cuts)] = self.closure_rows(pts, j6, mu, a, g)
         if self.rack_row:
             a[row, self.rack_index] = 1.0
             g[row] = q[self.rack_index] - self.rack
@@ -343,22 +427,9 @@ class StaticProblem:
         if len(scaled):
             grad -= np.einsum("kai,ka->i", j6[lo:, :3], scaled)
             fk[lo:] = -scaled
-        r = np.concatenate([grad + a.T @ mu, g])
-        if not hessian:
-            return r, None
-        # contracted point Hessians: m[i, j] = sum_k omega_ki . (Jv_kj x f_k), i <= j
-        jv = j6[:, :3]
-        cr = np.empty_like(jv)  # Jv x f per column
-        cr[:, 0] = jv[:, 1] * fk[:, 2, None] - jv[:, 2] * fk[:, 1, None]
-        cr[:, 1] = jv[:, 2] * fk[:, 0, None] - jv[:, 0] * fk[:, 2, None]
-        cr[:, 2] = jv[:, 0] * fk[:, 1, None] - jv[:, 1] * fk[:, 0, None]
-        raw = np.einsum("kai,kaj->ij", j6[:, 3:], cr)
-        hess += _symmetric_upper(raw)
-        kkt = np.zeros((nv + m, nv + m))
-        kkt[:nv, :nv] = hess
-        kkt[:nv, nv:] = a.T
-        kkt[nv:, :nv] = a
-        return r, kkt
+        if hessian:
+            hess += contracted_hessian(j6, fk)
+        return self.system(grad, hess, a, g, mu, hessian)
 
     def potential(self, q: np.ndarray, factor: float = 0.0) -> float:
         """The total potential V(q) (J) of this problem (for finite-difference checks)."""

@@ -19,7 +19,12 @@ import pinocchio as pin
 
 from pinsusp.axle.statics import Gravity
 from pinsusp.errors import InputError
-from pinsusp.model.statics import StaticProblem, StaticState, point_hessian_dot
+from pinsusp.model.statics import (
+    StaticProblem,
+    StaticState,
+    contracted_hessian,
+    point_hessian_dot,
+)
 from pinsusp.vehicle.multibody import VehicleModel
 
 __all__ = ["VehicleStatics", "rig_equilibrium"]
@@ -41,9 +46,7 @@ class VehicleStatics(StaticProblem):
         if r.shape != (4,) or not np.all(np.isfinite(r)):
             raise InputError(f"post heights are four finite metres, got {posts!r}")
         self.vm = vm
-        self.model = vm.model
-        self.pd = vm.model.createData()
-        self.pg = vm.model.createData()
+        self.set_model(vm.model)
         self.nv = self.nq = vm.model.nv
         self.bush = None
         self.posts = r
@@ -52,9 +55,8 @@ class VehicleStatics(StaticProblem):
             (s, [e for e in s.elements if getattr(e, "group", "") not in drop_groups])
             for s in vm.slots
         ]
-        self.cuts = [(ja, np.array(pa.translation), jb, np.array(pb.translation))
-                     for ja, pa, jb, pb in vm.cuts]  # fmt: skip
-        self.nc = self.m = 3 * len(vm.cuts)
+        self.set_points(vm.cuts)
+        self.m = self.nc
         self.load_gradient = np.zeros(self.nv)
         self.jacobian = np.zeros((self.m, self.nv))
 
@@ -78,29 +80,17 @@ class VehicleStatics(StaticProblem):
         self._internal(q, grad, hess)
         a = np.zeros((m, nv))
         g = np.zeros(m)
-        for k, (ja, la, jb, lb) in enumerate(self.cuts):
-            pa, jpa = self.point(ja, la)
-            pb, jpb = self.point(jb, lb)
-            a[3 * k : 3 * k + 3] = jpa[:3] - jpb[:3]
-            g[3 * k : 3 * k + 3] = pa - pb
-            if hessian:
-                mk = mu[3 * k : 3 * k + 3]
-                hess += point_hessian_dot(jpa, mk) - point_hessian_dot(jpb, mk)
+        pts, j6 = self.points()
+        fk = self.closure_rows(pts, j6, mu, a, g)
+        if hessian:
+            hess += contracted_hessian(j6, fk)
         for t, r in zip(self.vm.tyres, self.posts, strict=True):
             p, jp = self.point(t.joint, t.point)
             f = t.rate * (float(p[2]) - t.free_height - r)  # dV/dz = -F
             grad += f * jp[2]
             if hessian:
                 hess += t.rate * np.outer(jp[2], jp[2]) + point_hessian_dot(jp, f * _EZ)
-        self.jacobian = a
-        res = np.concatenate([grad + a.T @ mu, g])
-        if not hessian:
-            return res, None
-        kkt = np.zeros((nv + m, nv + m))
-        kkt[:nv, :nv] = hess
-        kkt[:nv, nv:] = a.T
-        kkt[nv:, :nv] = a
-        return res, kkt
+        return self.system(grad, hess, a, g, mu, hessian)
 
     def potential(self, q: np.ndarray, factor: float = 0.0) -> float:
         """V(q) (J), for finite-difference checks."""
