@@ -34,6 +34,7 @@ __all__ = [
     "MAX_INPUT_BYTES",
     "atomic_write",
     "check_writable",
+    "input_file_problem",
     "json_value",
     "read_input",
     "save_figure",
@@ -125,6 +126,27 @@ def read_input(path: str | os.PathLike, *, max_bytes: int = MAX_INPUT_BYTES) -> 
     if len(data) > max_bytes:
         raise OSError(errno.EFBIG, f"larger than {max_bytes} bytes")
     return data
+
+
+def input_file_problem(path: str | os.PathLike, kind: str) -> str | None:
+    """Why ``path`` cannot be read as a ``kind`` file, as one line naming it (``None``: it can).
+
+    The one wording of every reader and command for a folder, a device and a missing file:
+    ``"models: is a folder, not a vehicle file"``.
+
+    Args:
+        path: the input path.
+        kind: what it should be (``"vehicle file"``, ``"file"``).
+    """
+    p = Path(path)
+    if p.is_file():
+        return None
+    article = "an" if kind[:1].lower() in "aeiou" else "a"
+    if p.is_dir():
+        return f"{p}: is a folder, not {article} {kind}"
+    if p.exists():
+        return f"{p}: is not a regular file (device, FIFO or socket), not {article} {kind}"
+    return f"{p}: {kind} not found"
 
 
 def _probe_folder(folder: Path, shown: str) -> None:

@@ -15,6 +15,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from pinsusp.cli.paths import check_input_file
 from pinsusp.errors import InputError
 from pinsusp.limits import KC_MAX_POINTS, KC_RACK_DEFAULT, KC_TRAVEL_DEFAULT, MAX_EVERY
 
@@ -66,10 +67,16 @@ class Parser(argparse.ArgumentParser):
         raise InputError(f"{command}: {message}" if command else message)
 
     def parse_known_args(self, args: Sequence[str] | None = None, namespace=None):
-        """Parse as argparse does, after splitting ``--opt=V1`` of multi-value options."""
+        """Parse as argparse does, after splitting ``--opt=V1`` of multi-value options.
+
+        The file a command reads (its positional ``model``) may not be a folder
+        (:func:`~pinsusp.cli.paths.check_input_file`).
+        """
         if args is None:
             args = sys.argv[1:]
-        return super().parse_known_args(self._split_multi_value(list(args)), namespace)
+        ns, rest = super().parse_known_args(self._split_multi_value(list(args)), namespace)
+        check_input_file(getattr(ns, "model", None))
+        return ns, rest
 
     def _split_multi_value(self, args: list[str]) -> list[str]:
         out: list[str] = []

@@ -1,8 +1,27 @@
-"""Output paths shared by the commands: two options may not name one path."""
+"""Paths shared by the commands: the input file is no folder, two outputs not one path."""
 
 from __future__ import annotations
 
-__all__ = ["check_distinct", "output_path"]
+__all__ = ["check_distinct", "check_input_file", "output_path"]
+
+
+def check_input_file(path: str | None) -> None:
+    """Refuse a folder given as the file a command reads (every command's MODEL or FILE).
+
+    Called once for every command as its arguments are parsed
+    (:class:`pinsusp.cli.common.Parser`); a missing path or a built-in model's name is left
+    to the command's reader (it says "not found", or lists the names).
+
+    Raises:
+        InputError: ``path`` is a folder (one line naming it).
+    """
+    from pathlib import Path
+
+    from pinsusp.errors import InputError
+    from pinsusp.io import input_file_problem
+
+    if path and Path(path).is_dir():
+        raise InputError(input_file_problem(path, "file"))
 
 
 def output_path(text: str) -> str:

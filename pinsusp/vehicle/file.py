@@ -47,6 +47,7 @@ from pathlib import Path
 
 from pinsusp.corner.hardpoint_reader import Reader, parse_document
 from pinsusp.errors import ModelFileError
+from pinsusp.io import input_file_problem
 
 __all__ = [
     "AXLES",
@@ -189,8 +190,9 @@ def read_vehicle_file(path: str | Path) -> VehicleFile:
         ModelFileError: one line naming the file and the key.
     """
     p = Path(path)
-    if not p.is_file():
-        raise ModelFileError(f"{p}: vehicle file not found")
+    problem = input_file_problem(p, "vehicle file")
+    if problem is not None:
+        raise ModelFileError(problem)
     doc = parse_document(p)
     rd = Reader(doc, str(p))
     rd.check_keys("", doc, _KEYS)
