@@ -253,3 +253,30 @@ def test_kernel_is_generic_over_drivers(monkeypatch):
     x0, x1 = base[1].reshape(3, nv, 3), swapped[1].reshape(3, nv, 3)
     np.testing.assert_allclose(x1, x0[:, :, [2, 1, 0]], rtol=0, atol=1e-9)
     np.testing.assert_allclose(swapped[3][:, 16:], base[3][:, :16], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("test", ["opposite", "single"])
+def test_bar_mount_chains_agree(monkeypatch, tmp_path, test):
+    """With the bar's compliant mounts the kernel holds their chains as the Python loop does.
+
+    The chains' coordinates are held rows (target 0) of the kernel's closure system
+    (``(0, q index)`` drivers, :func:`pinsusp.axle.native_sweep.drivers`), so the square
+    system and the outputs are those of the Python loop: the module's tolerances.
+    """
+    with open(os.path.join(MODELS, "macpherson_axle.toml")) as fh:
+        text = fh.read()
+    text = text.replace(
+        'corner = "macpherson.toml"',
+        f'corner = "{os.path.abspath(os.path.join(MODELS, "macpherson.toml"))}"',
+    )
+    text += "mount_radial_n_per_m = 2.0e6\nmount_axial_n_per_m = 5.0e5\n"
+    path = tmp_path / "bushed.toml"
+    path.write_text(text)
+    axle = load_axle(path)
+    assert len(axle.held) == 6 and native_sweep.drivers(axle)[-1] == (0, axle.held[-1])
+    a, b = _both(monkeypatch, lambda: rig.run_test(axle, test, steps=7))
+    _same_poses(axle, a.poses, b.poses)
+    ca, cb = rig.columns(a), rig.columns(b)
+    assert list(ca) == list(cb)
+    for key in cb:
+        _close(ca[key], cb[key], key, FORCE_SCALE if key.endswith(("_N", "_nm")) else 0.0)

@@ -11,6 +11,7 @@ relative on the MPS's spring stiffness, 6e-8 on its series check); the solves' r
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from pinsusp.axle import load_axle
 from pinsusp.axle.roll import rigid_tyre_roll_stiffness, run_roll
 from pinsusp.axle.statics import AxleStatics
 
+ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("macpherson", "double_wishbone")
 
 
@@ -210,3 +212,34 @@ def test_force_roll_centre_migration_in_wheel_travel(axle, test):
             assert abs(c["force_roll_centre_height_m"][k] - c["roll_centre_height_m"][k]) < 1e-9
     if test == "opposite":
         assert abs(c["net_jacking_force_N"][0]) > 1.0
+
+
+def test_roll_text_table_shows_the_bar(axle, cli, cli_json):
+    """The roll test's text table has the bar's torque, motion ratio, roll stiffness and share.
+
+    Read back from the printed rows, they are the JSON's to the printed precision
+    (0.005 N m, 5e-5 rad/m, 0.05 N m/deg, 0.005 %), and the share is 100 K_bar /
+    K_suspension; a bar-free axle's table has no such columns.
+    """
+    path = ROOT / "models" / "macpherson_axle.toml"
+    argv = ("axle", str(path), "--test", "roll", "--roll", "-2", "2", "--steps", "3")
+    text = cli(*argv).stdout.splitlines()
+    cols = cli_json(*argv)["columns"]
+    head = text[1].split()
+    assert "T_bar" in head and "K_bar" in head and "%" in head
+    rows = [[float(x) for x in ln.split()] for ln in text[2:5]]
+    for i, row in enumerate(rows):
+        t, mr, kb, share = row[-4:]
+        assert abs(t - cols["bar_torque_nm"][i]) <= 0.005 + 1e-9
+        assert abs(mr - cols["bar_motion_ratio_rad_per_m"][i]) <= 5e-5 + 1e-12
+        assert abs(kb - cols["roll_stiffness_bar_Nm_per_deg"][i]) <= 0.05 + 1e-9
+        pct = (
+            100
+            * cols["roll_stiffness_bar_Nm_per_deg"][i]
+            / cols["roll_stiffness_suspension_Nm_per_deg"][i]
+        )
+        assert abs(share - pct) <= 0.005 + 1e-9
+        assert abs(cols["bar_roll_stiffness_share_percent"][i] - pct) < 1e-9
+    assert abs(rows[0][-4]) > 100.0  # the bar carries torque at 2 deg
+    bare = cli("axle", str(axle.file.path), "--test", "roll", "--steps", "3").stdout
+    assert "T_bar" not in bare and "K_bar" not in bare

@@ -73,6 +73,8 @@ class AntiRollBar:
         link_end: the (left, right) drop-link-end frame ids (on the drop links).
         cut: the (left, right) indices of the drop links' cuts in the constraint list.
         axis: the bar's unit axis u in the world (from the right mount to the left).
+        mounts: the mount bushings' chains (:class:`pinsusp.axle.bar_mounts.MountBushings`),
+            or ``None``: rigid mounts.
     """
 
     rate: float
@@ -84,6 +86,7 @@ class AntiRollBar:
     link_end: tuple[int, int]
     cut: tuple[int, int]
     axis: np.ndarray
+    mounts: object = None
 
 
 def locate(model: pin.Model, cmodels, constraint_names, spec, axis_world, path: str):

@@ -400,29 +400,52 @@ def _bar_side(side: str, attach: str, centre_point: str) -> tuple[list, list, li
 
 
 def _bar_points(bar, origin_iso, centre: float, path: str) -> dict[str, np.ndarray]:
-    """The bar's points in the left {0} (m), both sides; refuses mounts on the centreline."""
+    """The bar's points in the left {0} (m), both sides; refuses mounts on the centreline.
+
+    The right side's are the mirror images of its file points (``right_<point>``, else the
+    left's: :meth:`~pinsusp.axle.file.AntiRollBarFile.side_point`).
+    """
     from pinsusp.corner.hardpoint_reader import COINCIDENT, to0
 
-    left = {
-        k: to0(np.array(getattr(bar, k)) - origin_iso) for k in ("mount", "arm_end", "link_end")
-    }
-    gap = float(left["mount"][0] - centre)
-    if not gap * 2.0 >= COINCIDENT:
-        what = (
-            "lies on the centreline: the bar's two mounts coincide"
-            if abs(2 * gap) < COINCIDENT
-            else "lies right of the centreline (the left mount must be on the left)"
-        )
-        raise _bar_fail(path, "mount", f"{what} (y = {gap:+.6g} m from the centreline)")
     out = {}
     for side in SIDES:
         n = bar_names(side)
-        for k, p in left.items():
-            q = p.copy()
+        for k in ("mount", "arm_end", "link_end"):
+            q = to0(np.array(bar.side_point(side, k)) - origin_iso)
             if side == "right":
                 q[0] = 2.0 * centre - q[0]
             out[n[k]] = q
+    for side, key in (("left", "mount"), ("right", "right_mount" if bar.right else "mount")):
+        gap = float(out[bar_names(side)["mount"]][0] - centre)
+        if side == "right":
+            gap = -gap
+        if not gap * 2.0 >= COINCIDENT:
+            what = (
+                "lies on the centreline: the bar's two mounts coincide"
+                if abs(2 * gap) < COINCIDENT
+                else "lies right of the centreline (the left mount must be on the left)"
+                if side == "left"
+                else "lies right of the centreline (right_mount is written as its mirror "
+                "image: on the left)"
+            )
+            raise _bar_fail(path, key, f"{what} (y = {gap:+.6g} m from the centreline)")
+    _check_arms(out, path, bool(bar.right))
     return out
+
+
+def _check_arms(pts: dict[str, np.ndarray], path: str, asymmetric: bool) -> None:
+    """Each arm's end must lie off the bar's axis (the line through the two mounts)."""
+    from pinsusp.corner.hardpoint_reader import COINCIDENT
+
+    a, b = (pts[bar_names(s)["mount"]] for s in SIDES)
+    u = (a - b) / np.linalg.norm(a - b)
+    for side in SIDES:
+        arm = pts[bar_names(side)["arm_end"]] - a
+        radius = float(np.linalg.norm(arm - (arm @ u) * u))
+        if not radius >= COINCIDENT:
+            key = "right_arm_end" if side == "right" and asymmetric else "arm_end"
+            raise _bar_fail(path, key, f"lies on the bar's axis (the line through the two "
+                                       f"mounts; arm radius {radius:.3g} m)")  # fmt: skip
 
 
 def _drop_link_body(mass: float, a: np.ndarray, b: np.ndarray) -> Body:

@@ -23,9 +23,15 @@ corner in the same ISO frame as ``corner``, and mirrored in the same plane)::
     attach = "knuckle"                # ... on this part of the corner's description
     rate_nm_per_deg = 20.0            # torsional rate of the bar, arm to arm
     drop_link_mass = 0.3              # kg, optional (default 0: massless, armature)
+    mount_radial_n_per_m = 2.0e6      # optional: each mount bushing's radial rate (default rigid)
+    mount_axial_n_per_m = 5.0e5       # optional: its axial rate, along the bar (default rigid)
+    # right_mount, right_arm_end, right_link_end: optional, the right side's points written
+    # as their mirror image (left-hand points, as a `right` corner file); default the left's
 
-The right side of the bar is the left mirrored in the centreline plane; its
-axis is the line through the two mounts (lateral).
+The right side of the bar is the left mirrored in the centreline plane, or, point by
+point, the mirror of ``right_mount`` / ``right_arm_end`` / ``right_link_end`` (a bar that
+differs left and right); its axis is the line through the two mounts (lateral when the
+mounts are mirror images).
 
 Every problem is a one-line :class:`~pinsusp.errors.ModelFileError` (exit 2)
 naming the file and the key.
@@ -34,7 +40,7 @@ naming the file and the key.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +48,7 @@ import numpy as np
 from pinsusp.corner.hardpoint_reader import COINCIDENT, Reader, parse_document
 from pinsusp.errors import ModelFileError
 
-__all__ = ["BAR_KEYS", "RACK_LINES", "AntiRollBarFile", "AxleFile", "read_axle_file"]
+__all__ = ["BAR_KEYS", "BAR_POINTS", "RACK_LINES", "AntiRollBarFile", "AxleFile", "read_axle_file"]
 
 #: The rack-line choices: the line through the two tie-rod inner points, or the left
 #: corner's rack axis through its tie-rod inner point (docs/axle.md, "The rack").
@@ -54,7 +60,14 @@ _KEYS = (
 )  # fmt: skip
 
 #: The ``[anti_roll_bar]`` keys (docs/axle.md).
-BAR_KEYS = ("mount", "arm_end", "link_end", "attach", "rate_nm_per_deg", "drop_link_mass")
+BAR_KEYS = (
+    "mount", "arm_end", "link_end", "attach", "rate_nm_per_deg", "drop_link_mass",
+    "mount_radial_n_per_m", "mount_axial_n_per_m", "right_mount", "right_arm_end",
+    "right_link_end",
+)  # fmt: skip
+
+#: The bar's points; ``right_<point>`` gives the right side's (as its mirror image).
+BAR_POINTS = ("mount", "arm_end", "link_end")
 
 
 @dataclass(frozen=True)
@@ -68,6 +81,13 @@ class AntiRollBarFile:
         attach: the corner part (a part name of the corner's description) ``link_end`` is on.
         rate: the bar's torsional rate, arm to arm (N m/rad; the file gives N m/deg).
         drop_link_mass: kg (0: massless).
+        mount_radial: each mount bushing's radial rate (N/m, both directions normal to the
+            bar's axis), or ``None``: rigid (no radial freedom at the mount).
+        mount_axial: each mount bushing's axial rate (N/m, along the bar's axis), or
+            ``None``: rigid.
+        right: the right side's points by name (``mount``, ``arm_end``, ``link_end``) as
+            their mirror image (left-hand, the same frame), where the file gives them;
+            the others are the left's.
     """
 
     mount: tuple[float, float, float]
@@ -76,6 +96,18 @@ class AntiRollBarFile:
     attach: str
     rate: float
     drop_link_mass: float
+    mount_radial: float | None = None
+    mount_axial: float | None = None
+    right: dict = field(default_factory=dict)
+
+    def side_point(self, side: str, key: str) -> tuple[float, float, float]:
+        """A side's point (the right's as its mirror image): ``right_<key>`` or the left's."""
+        return self.right.get(key, getattr(self, key)) if side == "right" else getattr(self, key)
+
+    @property
+    def bushed(self) -> bool:
+        """The mounts are compliant in some direction (a rate is given)."""
+        return self.mount_radial is not None or self.mount_axial is not None
 
 
 @dataclass(frozen=True)
@@ -175,14 +207,16 @@ def _bar(rd: Reader) -> AntiRollBarFile | None:
         return None
     table = rd.table("anti_roll_bar")
     rd.check_keys("anti_roll_bar", table, BAR_KEYS)
-    pts = {k: rd.vector(f"anti_roll_bar.{k}") for k in ("mount", "arm_end", "link_end")}
-    length = float(np.linalg.norm(pts["link_end"] - pts["arm_end"]))
-    if not length >= COINCIDENT:
-        raise rd.fail(
-            "anti_roll_bar.link_end",
-            f"coincides with arm_end (a drop link of length {length:.3g} m; at least "
-            f"{COINCIDENT:g} m)",
-        )
+    pts = {k: rd.vector(f"anti_roll_bar.{k}") for k in BAR_POINTS}
+    right = {k: rd.vector(f"anti_roll_bar.right_{k}") for k in BAR_POINTS if f"right_{k}" in table}
+    for prefix, side in (("", pts), ("right_", {**pts, **right})):
+        length = float(np.linalg.norm(side["link_end"] - side["arm_end"]))
+        if not length >= COINCIDENT:
+            raise rd.fail(
+                f"anti_roll_bar.{prefix}link_end",
+                f"coincides with {prefix}arm_end (a drop link of length "
+                f"{length:.3g} m; at least {COINCIDENT:g} m)",
+            )
     arm = pts["arm_end"] - pts["mount"]
     radius = float(np.hypot(arm[0], arm[2]))  # the mirrored bar's axis is ISO y
     if not radius >= COINCIDENT:
@@ -198,4 +232,9 @@ def _bar(rd: Reader) -> AntiRollBarFile | None:
         rate=math.degrees(rd.number("anti_roll_bar.rate_nm_per_deg", positive=True)),
         drop_link_mass=rd.number("anti_roll_bar.drop_link_mass", required=False, default=0.0,
                                  minimum=0.0),
+        mount_radial=rd.number("anti_roll_bar.mount_radial_n_per_m", required=False,
+                               positive=True),
+        mount_axial=rd.number("anti_roll_bar.mount_axial_n_per_m", required=False,
+                              positive=True),
+        right={k: tuple(float(x) for x in v) for k, v in right.items()},
     )  # fmt: skip

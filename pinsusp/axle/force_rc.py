@@ -131,9 +131,11 @@ def force_roll_centre(axle: Axle, data, q: np.ndarray, s: float, pose, loads, *,
     # every coordinate held (s, both contact points): A is square and the pose does not
     # move, so the multipliers' change is linear: A^T d(mu) = load gradient (pads: -mu)
     prob.evaluate(np.array(q, dtype=float), np.zeros(prob.m), 1.0, hessian=False)
-    if prob.m != prob.nv:
+    if prob.m + len(axle.held) != prob.nv:
         raise InputError(f"{axle.name}: the force-based roll centre needs mobility 3 (or 2)")
-    dmu = np.linalg.solve(prob.jacobian.T, prob.load_gradient)
+    # A square, or (compliant bar mounts: free coordinates the load does not reach) full row
+    # rank with A^T dmu = load gradient consistent: least squares is the exact solution
+    dmu = np.linalg.lstsq(prob.jacobian.T, prob.load_gradient, rcond=None)[0]
     rows = prob.nc + (1 if prob.rack_row else 0)
     jack = (-float(dmu[rows]), -float(dmu[rows + 1]))
     yp = axle.centreline_y

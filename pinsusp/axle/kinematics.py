@@ -52,7 +52,10 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 def closure_system(axle: Axle, data, q: np.ndarray, target) -> tuple[np.ndarray, np.ndarray]:
-    """Residual and Jacobian of [eta; s - s*; y_L - y_L*; y_R - y_R*] (A = d r / dv).
+    """Residual and Jacobian of [eta; s - s*; y_L - y_L*; y_R - y_R*; t] (A = d r / dv).
+
+    t: the bar's mount-chain coordinates (:attr:`~pinsusp.axle.model.Axle.held`), held at
+    0 (none with rigid mounts or no bar).
 
     Args:
         axle: the axle.
@@ -76,6 +79,11 @@ def closure_system(axle: Axle, data, q: np.ndarray, target) -> tuple[np.ndarray,
         a[row] = pin.getFrameJacobian(model, pd, side.p8, _LWA)[2]
         pin.updateFramePlacement(model, pd, side.p8)
         r[row] = pd.oMf[side.p8].translation[2] - side.p8_height - y
+        row += 1
+    for i in axle.held:  # the bar's mount chains: rigid in the kinematics (bar_mounts)
+        a[row] = 0.0
+        a[row, i] = 1.0
+        r[row] = q[i]
         row += 1
     return r, a
 
@@ -112,9 +120,10 @@ def _follow(axle, data, targets, q0, tol, max_step, max_iter):
     r, a = closure_system(axle, data, q, (0.0, 0.0, 0.0))
     here = np.zeros(3)
     lo = 3 - axle.driven  # the target entries the system holds
+    driven = slice(nc, nc + axle.driven)
     if q0 is not None:
-        here[lo:] = r[nc:]
-        r[nc:] = 0.0
+        here[lo:] = r[driven]
+        r[driven] = 0.0
     res = solve_at(q, here.copy(), (r, a), 3 * max_iter)
     if res is None:
         raise UnreachableError("the start configuration does not close the loops", s=0.0, y=0.0)
@@ -131,7 +140,7 @@ def _follow(axle, data, targets, q0, tol, max_step, max_iter):
                 break
             h = min(step, dist)
             nxt = t if h == dist else here + gap * (h / dist)
-            rhs[nc:] = (nxt - here)[lo:]
+            rhs[driven] = (nxt - here)[lo:]
             ok = solve_at(pin.integrate(model, q, factors.solve(rhs)), nxt)
             if ok is not None and ok.factors.sign == sign0:
                 q, factors, here = ok.q, ok.factors, nxt
@@ -323,7 +332,7 @@ def pose_at(axle: Axle, data, q: np.ndarray) -> Pose:
     """The :class:`Pose` of a closed configuration at its own targets (an equilibrium's q)."""
     r, a = closure_system(axle, data, q, (0.0, 0.0, 0.0))
     t = np.zeros(3)
-    t[3 - axle.driven :] = r[axle.n_constraints :]
+    t[3 - axle.driven :] = r[axle.n_constraints : axle.n_constraints + axle.driven]
     return pose(axle, data, q, NUMPY_LU.factor(a), (float(t[0]), float(t[1]), float(t[2])))
 
 

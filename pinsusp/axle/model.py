@@ -15,13 +15,14 @@ centreline plane is ISO y = :attr:`Axle.centreline_y`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from pinsusp.axle import bar as arb
+from pinsusp.axle.bar_mounts import add_mount_chains, armature_cuts, locate_mounts
 from pinsusp.axle.compose import (
     SIDES,
     add_anti_roll_bar,
@@ -102,6 +103,11 @@ class Axle(ClosedLoopModel):
     rack_index: int | None
     rack_direction: np.ndarray | None
     bar: arb.AntiRollBar | None = None
+
+    @property
+    def held(self) -> tuple[int, ...]:
+        """Velocity indices the kinematics hold at 0: the bar's mount chains (or none)."""
+        return () if self.bar is None or self.bar.mounts is None else self.bar.mounts.held
 
     @property
     def driven(self) -> int:
@@ -247,6 +253,8 @@ def load_axle(path: str | Path) -> Axle:
             topo, geom, spec.bar, topos, origin_iso=_origin(gl), centre=c, path=spec.path
         )
     tree = urdf_tree(geom, topo)
+    if spec.bar is not None and spec.bar.bushed:  # the mounts' compliant chains (bar_mounts)
+        add_mount_chains(tree, geom, spec.bar)
     carrier_r = f"right_{topos[1].wheel_carrier}"
     _add_right_wheel(tree, geom, gr, carrier_r)
     xml = tree.xml(spec.name, f"pinsusp axle {spec.name}: generated from {spec.path}; do not edit")
@@ -256,7 +264,9 @@ def load_axle(path: str | Path) -> Axle:
     if spec.bar is not None:
         names = fields["constraint_names"]
         bar = arb.locate(model, cms, names, spec.bar, r0 @ geom.axes["anti_roll_bar"], spec.path)
-    massless.regularise(model, cms, geom.bodies)  # armature on inertialess joints, as a corner's
+        bar = replace(bar, mounts=locate_mounts(model, spec.bar))
+    # armature on inertialess joints, as a corner's (the bar's mount chains held for the check)
+    massless.regularise(model, armature_cuts(model, cms, spec.bar), geom.bodies)
     joint_q = fields["joint_q"]
     heights = (gl.p8_reference[1], gr.p8_reference[1] + off[1])
     sides = tuple(

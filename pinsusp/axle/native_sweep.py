@@ -55,7 +55,7 @@ def _entry(axle: Axle):
     entry = _KERNELS.get(axle)
     if entry is None:
         kern = native.chart_kernel(axle)
-        if kern is not None and kern.nv != axle.n_constraints + axle.driven:
+        if kern is not None and kern.nv != axle.n_constraints + axle.driven + len(axle.held):
             kern = None  # not square: the Python loop reports it
         entry = (kern, drivers(axle), frames(axle)) if kern is not None else False
         _KERNELS[axle] = entry
@@ -66,11 +66,13 @@ def drivers(axle: Axle) -> list[tuple]:
     """The kernel's driven rows of :func:`pinsusp.axle.kinematics.closure_system`, in its order.
 
     ``(0, q index)`` of the rack travel s (with a rack), then per side
-    ``(1, p8 frame, travel reference z)``: y = z(p8) - reference.
+    ``(1, p8 frame, travel reference z)``: y = z(p8) - reference, then ``(0, q index)`` of
+    each held coordinate (the bar's mount chains, target 0: :attr:`Axle.held`).
     """
     out = [] if axle.rack_index is None else [(0, int(axle.rack_index))]
     for side in axle.sides:
         out.append((1, frame_spec(axle.model, side.p8), float(side.p8_height)))
+    out += [(0, int(i)) for i in axle.held]
     return out
 
 
@@ -110,11 +112,11 @@ def sweep(axle: Axle, targets, q0, *, tol: float, check) -> list[tuple] | None:
         return None
     kern, rows_driven, recorded = entry
     checked, bad = _checked(axle, targets, check)
-    model, d = axle.model, axle.driven
+    model, d, nh = axle.model, axle.driven, len(axle.held)
     n, nv, nf = len(checked), model.nv, len(recorded)
-    grid = checked[:, 3 - d :]
+    grid = np.hstack([checked[:, 3 - d :], np.zeros((len(checked), nh))])  # held rows at 0
     start = pin.neutral(model) if q0 is None else np.array(q0, dtype=float)
-    rows = (np.empty((n, model.nq)), np.empty((n, nv * d)), np.empty(n),
+    rows = (np.empty((n, model.nq)), np.empty((n, nv * (d + nh))), np.empty(n),
             np.empty((n, 16 * nf)), np.empty((n, 6 * nv * nf)))  # fmt: skip
     status, k, here = native.chart_sweep(
         kern, rows_driven, recorded, grid, start, from_q0=q0 is not None, tol=tol,
@@ -123,7 +125,7 @@ def sweep(axle: Axle, targets, q0, *, tol: float, check) -> list[tuple] | None:
     if status == "start_failed":
         raise UnreachableError("the start configuration does not close the loops", s=0.0, y=0.0)
     if status == "unreachable":
-        t, h = checked[k], np.concatenate([np.zeros(3 - d), here])
+        t, h = checked[k], np.concatenate([np.zeros(3 - d), here[:d]])
         raise UnreachableError(
             f"unreachable (s, y_left, y_right) = ({t[0]:.6g}, {t[1]:.6g}, {t[2]:.6g}) m: "
             f"the linkage folds near ({h[0]:.6g}, {h[1]:.6g}, {h[2]:.6g}) m",
@@ -132,7 +134,7 @@ def sweep(axle: Axle, targets, q0, *, tol: float, check) -> list[tuple] | None:
     if bad is not None:
         raise bad
     q, x, residual, pose, jac = rows
-    x = x.reshape(n, nv, d)
+    x = x.reshape(n, nv, d + nh)[:, :, :d]
     pose, jac = pose.reshape(n, nf, 4, 4), jac.reshape(n, nf, 6, nv)
     twist = jac @ x[:, None]  # each frame's twist per unit driven rate: n x f x 6 x d
     sides = [

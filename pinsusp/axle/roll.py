@@ -130,7 +130,7 @@ def _kinematic_pose(axle: Axle, data, q: np.ndarray, s: float) -> ak.Pose:
     r, a = ak.closure_system(axle, data, q, (0.0, 0.0, 0.0))
     nc = axle.n_constraints
     t = np.zeros(3)
-    t[3 - axle.driven :] = r[nc:]
+    t[3 - axle.driven :] = r[nc : nc + axle.driven]
     return ak.pose(axle, data, q, NUMPY_LU.factor(a), (float(t[0]), float(t[1]), float(t[2])))
 
 
@@ -138,7 +138,8 @@ def _group_moments(prob: AxleStatics, axle, data, q, g1) -> dict:
     """The moments grad V_group . dq/dphi along the kinematic roll path (rigid tyres)."""
     _, a = ak.closure_system(axle, data, q, (0.0, 0.0, 0.0))
     rhs = np.zeros(axle.model.nv)
-    rhs[axle.n_constraints + axle.driven - 2 :] = g1
+    nd = axle.n_constraints + axle.driven
+    rhs[nd - 2 : nd] = g1
     t = np.linalg.solve(a, rhs)
     pin.computeJointJacobians(axle.model, prob.pd, q)
     out: dict = {}
@@ -148,15 +149,45 @@ def _group_moments(prob: AxleStatics, axle, data, q, g1) -> dict:
     return out
 
 
+def _held_moments(axle, pads, q, s, g1, x0, mu0) -> dict:
+    """The group moments along the pads' roll path when the bar's mounts are compliant.
+
+    Both contact points held by pads at ``pads`` (rack at s): the corners' pose is fixed
+    and only the mount chains move, to their equilibrium; the tangent dq/dphi is the KKT
+    system's, d[x; mu]/dg_i = K^-1 e_(pad row i) times g_i'.
+    """
+    prob = AxleStatics(axle, ground=pads, rack=s, hold=(True, True))
+    st = equilibrium(prob, x0, mu0, tol=1e-10, what="roll stiffness (rigid tyres)")
+    _, kkt = prob.evaluate(st.state.q, st.state.mu, hessian=True)
+    rhs = np.zeros(kkt.shape[0])
+    first = prob.nv + prob.nc + (1 if prob.rack_row else 0)
+    rhs[first : first + 2] = g1
+    t = np.linalg.solve(kkt, rhs)[: prob.nv]
+    pin.computeJointJacobians(axle.model, prob.pd, st.q)
+    out: dict = {}
+    for e in prob.elements:
+        grad, _ = e.terms(prob, st.q, False)
+        out[e.group] = out.get(e.group, 0.0) + float(grad @ t)
+    return out
+
+
 def rigid_tyre_roll_stiffness(prob, axle, data, q, s, arms, phi) -> dict:
-    """d2 V_group / dphi2 along the rigid-tyre roll path through q (N m/rad)."""
+    """d2 V_group / dphi2 along the rigid-tyre roll path through q (N m/rad).
+
+    With compliant bar mounts (:mod:`pinsusp.axle.bar_mounts`) the path is solved by the
+    statics with both pads held (the mounts at their equilibrium: the bar in series with
+    its mounts), else by the kinematics.
+    """
     r, _ = ak.closure_system(axle, data, q, (0.0, 0.0, 0.0))
-    y = r[axle.n_constraints + axle.driven - 2 :]
+    y = r[axle.n_constraints + axle.driven - 2 : axle.n_constraints + axle.driven]
     g0 = ground(arms, phi)[0]
     moments = []
     for d in (-DELTA, DELTA):
         g, g1, _ = ground(arms, phi + d)
         yt = y + g - g0
+        if axle.held:
+            moments.append(_held_moments(axle, yt, q, s, g1, q, None))
+            continue
         qd = ak.solve(axle, data, (s, float(yt[0]), float(yt[1])), q0=q, tol=1e-13)
         moments.append(_group_moments(prob, axle, data, qd, g1))
     return {k: (moments[1][k] - moments[0][k]) / (2 * DELTA) for k in moments[0]}

@@ -84,8 +84,17 @@ def columns(run: RollRun) -> dict[str, list[float | None]]:
         for name, k in p.stiffness.items():
             put(f"roll_stiffness_{name}_Nm_per_deg", k * _PER_DEG)
     if run.axle.bar is not None:  # its twist, torque and motion ratios at each solved pose
-        poses = [p.pose for p in run.points]
-        out.update(bar_motion.columns(run.axle, ak.create_data(run.axle), poses))
+        out.update(_bar_columns(run))
+    return out
+
+
+def _bar_columns(run: RollRun) -> dict[str, list[float]]:
+    """The bar's rig columns at each roll angle and its share of the suspension's stiffness."""
+    poses = [p.pose for p in run.points]
+    out = bar_motion.columns(run.axle, ak.create_data(run.axle), poses)
+    out["bar_roll_stiffness_share_percent"] = [
+        100.0 * p.stiffness["bar"] / p.stiffness["suspension"] for p in run.points
+    ]
     return out
 
 
@@ -145,8 +154,11 @@ def summary_text(run: RollRun) -> str:
     ]
     cols = ("phi deg", "Fz_L N", "Fz_R N", "y_L mm", "y_R mm", "camb_L", "camb_R",
             "RCk h mm", "RCf h mm", "jack N", "K_spr", "K_tyre", "K_tot")  # fmt: skip
+    bar = _bar_columns(run) if a.bar is not None else None
+    if bar is not None:
+        cols += ("T_bar N m", "MR rad/m", "K_bar", "bar %")
     lines.append("  ".join(f"{c:>9}" for c in cols))
-    for p in run.points:
+    for i, p in enumerate(run.points):
         k = {n: v * _PER_DEG for n, v in p.stiffness.items()}
         vals = [
             f"{math.degrees(p.phi):9.3f}", f"{p.state.tyre_forces[0]:9.1f}",
@@ -156,6 +168,13 @@ def summary_text(run: RollRun) -> str:
             _mm(p.force_rc.height), f"{p.force_rc.net_jacking:9.2f}",
             f"{k.get('springs', 0.0):9.1f}", f"{k['tyres']:9.1f}", f"{k['total']:9.1f}",
         ]  # fmt: skip
+        if bar is not None:
+            vals += [
+                f"{bar['bar_torque_nm'][i]:9.2f}",
+                f"{bar['bar_motion_ratio_rad_per_m'][i]:9.4f}",
+                f"{k['bar']:9.1f}",
+                f"{bar['bar_roll_stiffness_share_percent'][i]:9.2f}",
+            ]
         lines.append("  ".join(vals))
     p0 = min(run.points, key=lambda p: abs(p.phi))
     k0 = {n: v * _PER_DEG for n, v in p0.stiffness.items()}
@@ -170,5 +189,12 @@ def summary_text(run: RollRun) -> str:
         "the body; RCk/RCf: kinematic / force-based roll centre height above the contact-point "
         "line; jack: net jacking force; K: roll stiffness N m/deg (springs with rigid tyres, "
         "tyres, total with tyres in series)"
+        + (
+            "; T_bar: the bar's torque (on the right half about +u), MR: its motion ratio "
+            "d twist / d (y_L - y_R), K_bar: the bar's roll stiffness (with its mounts), bar %: "
+            "its share of the suspension's"
+            if bar is not None
+            else ""
+        )
     )
     return "\n".join(lines)

@@ -49,6 +49,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.axle.bar import bar_elements
+from pinsusp.axle.bar_mounts import mount_elements
 from pinsusp.axle.model import Axle
 from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError
@@ -157,10 +158,11 @@ def axle_elements(axle: Axle) -> list:
     """The axle's force elements but the tyres, in the order the statics sum them.
 
     The one place they are listed: gravity, the two coil springs (and, appended here, any
-    further element such as the anti-roll bar; see the module docstring).
+    further element such as the anti-roll bar and its mount bushings; see the module
+    docstring).
     """
     base = [Gravity(), *spring_elements(axle)]
-    return [*base, *bar_elements(axle)]
+    return [*base, *bar_elements(axle), *mount_elements(axle)]
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,10 @@ with V the axle's potential (:func:`pinsusp.axle.statics.axle_elements`: gravity
 coil springs, the anti-roll bar), g the constraints of the statics with both pads held
 (cuts, rack row, pads: A square) and x_i = dq/dy_i.  It includes the geometric
 stiffness of the preloaded springs and of gravity, as the corner's; with a bar it is
-the single-wheel rate (the bar twists as y_i moves alone).  Both paths (the C++ sweep
+the single-wheel rate (the bar twists as y_i moves alone); with compliant bar mounts
+(free coordinates, A not square) the mounts are first put at their equilibrium with both
+pads at the pose (one statics solve per pose) and x_i solves the KKT system there (the
+mounts move with y_i: in series).  Both paths (the C++ sweep
 and the Python loop) evaluate it here from the poses' q.
 """
 
@@ -20,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from pinsusp.axle.model import Axle
-from pinsusp.axle.statics import AxleStatics
+from pinsusp.axle.statics import AxleStatics, equilibrium
 
 __all__ = ["wheel_rates"]
 
@@ -33,19 +36,43 @@ def wheel_rates(axle: Axle, poses, s: float) -> tuple[list[float], list[float]]:
         poses: solved :class:`~pinsusp.axle.kinematics.Pose` objects.
         s: the rack travel (m; 0 without a rack).
     """
-    prob = AxleStatics(axle, rack=s, hold=(True, True))
+    base = AxleStatics(axle, rack=s, hold=(True, True))
     out: tuple[list[float], list[float]] = ([], [])
-    rows = prob.nc + (1 if prob.rack_row else 0)
+    rows = base.nc + (1 if base.rack_row else 0)
     for p in poses:
-        q = np.array(p.q, dtype=float)
-        r, _ = prob.evaluate(q, np.zeros(prob.m), hessian=False)
-        a = prob.jacobian
-        mu = np.linalg.solve(a.T, -r[: prob.nv])
+        prob, q, mu = _pads_state(axle, base, p, s)
         _, kkt = prob.evaluate(q, mu, hessian=True)
+        a = prob.jacobian
         hess = kkt[: prob.nv, : prob.nv]
         for i in range(2):
             e = np.zeros(prob.m)
             e[rows + i] = 1.0
-            x = np.linalg.solve(a, e)
+            x = _travel_tangent(a, kkt, e, prob.nv)
             out[i].append(float(x @ hess @ x))
     return out
+
+
+def _pads_state(axle: Axle, base: AxleStatics, pose, s: float):
+    """(problem, q, mu) with both pads at the pose: its multipliers A^-T (-grad V).
+
+    With compliant bar mounts (free coordinates) the mounts are first solved to their
+    equilibrium with the pads at the pose's travels (one statics solve).
+    """
+    q = np.array(pose.q, dtype=float)
+    if axle.held:
+        prob = AxleStatics(axle, ground=pose.target[1:], rack=s, hold=(True, True))
+        st = equilibrium(prob, q, what="wheel rate (bar mounts at equilibrium)").state
+        return prob, st.q, st.mu
+    r, _ = base.evaluate(q, np.zeros(base.m), hessian=False)
+    return base, q, np.linalg.solve(base.jacobian.T, -r[: base.nv])
+
+
+def _travel_tangent(a: np.ndarray, kkt: np.ndarray, e: np.ndarray, nv: int) -> np.ndarray:
+    """dq/dy_i: A^-1 e when A is square; else (the bar's compliant mounts free) the KKT's.
+
+    The KKT solve K [x; l] = [0; e] moves the free coordinates to their equilibrium, so the
+    rate x^T H x is the condensed one (the mounts in series); for a square A it is A^-1 e.
+    """
+    if a.shape[0] == a.shape[1]:
+        return np.linalg.solve(a, e)
+    return np.linalg.solve(kkt, np.concatenate([np.zeros(nv), e]))[:nv]
