@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from four_post_road import front_rear_bump
 
 from pinsusp import native
 from pinsusp.axle.bar import BarElement
@@ -40,6 +41,8 @@ ROOT = Path(__file__).resolve().parents[1]
 VEHICLE = ROOT / "models" / "macpherson_sta_vehicle.toml"
 #: Relative agreement of every recorded column (see the module docstring).
 REL = 1e-9
+#: The bump's (left, right) shares: the right wheels see 0.9 of it (no mirror symmetry).
+SIDES = (1.0, 0.9)
 
 pytestmark = pytest.mark.skipif(not native.enabled(), reason="native loops off")
 
@@ -49,23 +52,6 @@ def car():
     """(four-post model, its linearisation at rest)."""
     vm = build_vehicle_model(load_vehicle(VEHICLE))
     return vm, linearise(vm)
-
-
-def _bump(height: float, length_s: float = 0.1, start: float = 0.02, delay: float = 0.13):
-    """A (1 - cos) bump under both front wheels, the rear ``delay`` s later."""
-
-    def one(t):
-        x = (t - start) / length_s
-        on = (x > 0.0) & (x < 1.0)
-        z = np.where(on, 0.5 * height * (1.0 - np.cos(2 * np.pi * x)), 0.0)
-        zd = np.where(on, np.pi * height / length_s * np.sin(2 * np.pi * x), 0.0)
-        return z, zd
-
-    def road(t):
-        (zf, df), (zr, dr) = one(t), one(t - delay)
-        return np.array([zf, 0.9 * zf, zr, 0.9 * zr]), np.array([df, 0.9 * df, dr, 0.9 * dr])
-
-    return road
 
 
 def _iso(vm, duration: float):
@@ -109,7 +95,7 @@ def test_forces_and_potential_equal_python(car):
     operations, summed in a different order (ulps of forces ~1e4 N).
     """
     vm, lin = car
-    form = FourPostFormulation(vm, _bump(0.03), q0=lin.q, dt=1e-3, duration=0.2)
+    form = FourPostFormulation(vm, front_rear_bump(0.03, SIDES), q0=lin.q, dt=1e-3, duration=0.2)
     assert form._kernel is not None
     rng = np.random.default_rng(3)
     q = lin.q + 1e-3 * rng.standard_normal(vm.nv)
@@ -139,7 +125,7 @@ def test_bar_torsion_equals_bar_element(car):
     the potential BarElement.potential, to 1e-12 relative (one product and one sum).
     """
     vm, lin = car
-    form = FourPostFormulation(vm, _bump(0.0), q0=lin.q, dt=1e-3, duration=0.01)
+    form = FourPostFormulation(vm, front_rear_bump(0.0, SIDES), q0=lin.q, dt=1e-3, duration=0.01)
     slot, elements = form.statics.slots[0]
     bar = next(e for e in elements if isinstance(e, BarElement))
     spec = next(d for d in _axle_elements(vm, form) if d["kind"] == "joint_torsion")
@@ -164,7 +150,7 @@ def test_bar_torsion_equals_bar_element(car):
 def test_bump_run_equals_python(car, monkeypatch):
     """A 60 mm bump throws both front wheels off: every column, event and balance agree."""
     vm, lin = car
-    nat, py = _both(monkeypatch, vm, lin, _bump(0.06), duration=0.2, dt=2e-3)
+    nat, py = _both(monkeypatch, vm, lin, front_rear_bump(0.06, SIDES), duration=0.2, dt=2e-3)
     assert nat.metrics()["wheels"]["front_left"]["airborne_fraction"] > 0.1
     _assert_same(nat, py)
 

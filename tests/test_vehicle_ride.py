@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from four_post_road import front_rear_bump
 
 from pinsusp.cli import main
 from pinsusp.vehicle.model import load_vehicle
@@ -32,25 +33,6 @@ def car():
     """(four-post model, its linearisation at rest)."""
     vm = build_vehicle_model(load_vehicle(VEHICLE))
     return vm, linearise(vm)
-
-
-def _bump(height: float, sides=(1.0, 0.0), length_s: float = 0.1, start: float = 0.02,
-          delay: float = 0.13):  # fmt: skip
-    """A (1 - cos) bump of ``height`` under the front wheels, the rear ``delay`` s later."""
-
-    def one(t):
-        x = (t - start) / length_s
-        on = (x > 0.0) & (x < 1.0)
-        z = np.where(on, 0.5 * height * (1.0 - np.cos(2 * np.pi * x)), 0.0)
-        zd = np.where(on, np.pi * height / length_s * np.sin(2 * np.pi * x), 0.0)
-        return z, zd
-
-    def road(t):
-        (zf, df), (zr, dr) = one(t), one(t - delay)
-        return (np.array([sides[0] * zf, sides[1] * zf, sides[0] * zr, sides[1] * zr]),
-                np.array([sides[0] * df, sides[1] * df, sides[0] * dr, sides[1] * dr]))  # fmt: skip
-
-    return road
 
 
 def test_at_rest_nothing_moves(car):
@@ -83,7 +65,7 @@ def test_energy_balance_converges_at_rk4_order(car):
     below 1e-4 J at 1 ms.
     """
     vm, lin = car
-    road = _bump(0.01)
+    road = front_rear_bump(0.01)
     err = []
     for h in (2e-3, 1e-3):
         res = four_post_ride(vm, lin, road, duration=0.16, dt=h)
@@ -102,8 +84,8 @@ def test_one_side_mirrors_the_other(car):
     mirror-symmetric to rounding, 1e-14 rad of roll at rest).
     """
     vm, lin = car
-    a = four_post_ride(vm, lin, _bump(0.02, (1.0, 0.0)), duration=0.2, dt=2e-3).columns
-    b = four_post_ride(vm, lin, _bump(0.02, (0.0, 1.0)), duration=0.2, dt=2e-3).columns
+    a = four_post_ride(vm, lin, front_rear_bump(0.02, (1.0, 0.0)), duration=0.2, dt=2e-3).columns
+    b = four_post_ride(vm, lin, front_rear_bump(0.02, (0.0, 1.0)), duration=0.2, dt=2e-3).columns
 
     def close(x, y):
         x, y = np.asarray(x), np.asarray(y)
@@ -129,7 +111,7 @@ def test_lift_off_and_landing_keep_rk4_order(car):
     vm, lin = car
     err = []
     for h in (2e-3, 1e-3):
-        res = four_post_ride(vm, lin, _bump(0.06, (1.0, 1.0)), duration=0.2, dt=h)
+        res = four_post_ride(vm, lin, front_rear_bump(0.06, (1.0, 1.0)), duration=0.2, dt=h)
         left = np.asarray(res.columns["front_left_tyre_force_n"])
         right = np.asarray(res.columns["front_right_tyre_force_n"])
         assert left.min() == 0.0 and np.all(left >= 0.0)
