@@ -155,3 +155,37 @@ def test_bad_right_points_are_one_line_exit_2(tmp_path, cli, changes, key):
     r = cli("axle", str(path), "--test", "parallel")
     assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
     assert key in r.stderr and str(path) in r.stderr
+
+
+def test_a_right_corner_file_takes_the_bar_points_given_with_it(tmp_path):
+    """With ``right = FILE`` the bar's right points are the file's data, not the corner's.
+
+    The right corner moved 10 mm forward (every point of models/macpherson.toml) and the
+    bar's right points moved with it (``right_*`` = the left's + 10 mm in x): at the design
+    pose the right drop link sits on the moved knuckle as on the mirrored one, so its
+    drop-link ratio (the link end's velocity along the link per unit travel) equals the
+    mirrored axle's (1e-9 m/m: two solves; measured equal to 16 digits); without ``right_*``
+    the left's points mirrored put the link 10 mm behind on the moved knuckle, and the ratio
+    differs (> 1e-5; measured 0.90650 against 0.90276).
+    """
+    from test_axle_model import _shifted
+
+    (tmp_path / "right.toml").write_text(_shifted(MODELS / "macpherson.toml", 0.01))
+    moved = {
+        "right_mount": "[-0.26, 0.05, 0.02]",
+        "right_arm_end": "[-0.01, 0.20, 0.03]",
+        "right_link_end": "[-0.01, 0.235, 0.29]",
+    }
+    ratios = []
+    for name, changes in (("plain", {}), ("moved", moved), ("blind", {})):
+        text = _text(**changes)
+        if name != "plain":
+            text = text.replace("[steering]", 'right = "right.toml"\n\n[steering]')
+        path = tmp_path / f"{name}.toml"
+        path.write_text(text)
+        axle = load_axle(path)
+        data = ak.create_data(axle)
+        q = ak.sweep(axle, data, [(0.0, 0.0, 0.0)], tol=TOL)[0].q
+        ratios.append(bar_motion.motion_ratio(axle, data, q)["drop_link_ratio"][1])
+    assert abs(ratios[1] - ratios[0]) < 1e-9
+    assert abs(ratios[2] - ratios[0]) > 1e-5
