@@ -112,21 +112,14 @@ AFTER_RUN = "pinsusp: error: interrupted at t = 0.01 s (Ctrl-C); the run had end
 
 
 @pytest.mark.parametrize("where", ["after the run", "before the series"])
-def test_a_ctrl_c_after_a_rides_run_names_its_end(where, monkeypatch, capsys, tmp_path):
+def test_a_ctrl_c_after_a_rides_run_names_its_end(where, request, monkeypatch, capsys, tmp_path):
     """A Ctrl-C once the ride's run has ended: t = the run's end (not 0), nothing written.
 
     Two points: redelivered by the driver as it returns, and at the next call (the ride's
     series).  The --plots folder the command created is removed again.
     """
     if where == "after the run":
-        orig = integrators._Stop.take
-
-        def take(self):
-            n = orig(self)
-            _ctrl_c()
-            return n
-
-        monkeypatch.setattr(integrators._Stop, "take", take)
+        request.getfixturevalue("ctrl_c_after_the_run_took_its_signals")
     else:
 
         def ctrl_c(*args, **kwargs):
