@@ -18,6 +18,8 @@ The kinds today (one per force element of the two corners):
 - :class:`FrameSpringDamper` (``frame_spring_damper``): a spring and damper between two
   points of two bodies, on the line joining them (a damper on its own line: a file's
   ``[damper]``, :mod:`pinsusp.corner.line_elements`).
+- :class:`FrameStop` (``frame_stop``): the travel stops of :class:`JointStop` on the
+  distance between two body points (the stops of a spring on its own line).
 
 An element names its attachment by index (joint coordinate ``index``, Pinocchio frame
 id ``frame``, or a joint and a point in its frame) of the model it was made for, not by a
@@ -33,7 +35,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["FrameSpringDamper", "JointSpringDamper", "JointStop", "VerticalTyre", "frame_spec"]
+__all__ = [
+    "FrameSpringDamper",
+    "FrameStop",
+    "JointSpringDamper",
+    "JointStop",
+    "VerticalTyre",
+    "frame_spec",
+]
 
 
 def frame_spec(model, frame: int) -> tuple[int, np.ndarray, np.ndarray]:
@@ -335,3 +344,82 @@ class FrameSpringDamper:
                 "frame_b": (int(self.joint_b), eye, np.array(self.point_b, dtype=float)),
                 "k": float(self.rate), "c": float(self.damping), "rest": float(self.rest),
                 "preload": float(self.preload)}  # fmt: skip
+
+
+@dataclass(frozen=True, eq=False)
+class FrameStop:
+    """Bump and rebound stops on the distance between two body points (a line's stops).
+
+    With the points p_a, p_b (world), D = |p_b - p_a| and the stop length
+    L = D + length_offset (a spring line's: D - l7, the coil spring's length), the law is
+    :class:`JointStop`'s: f = rate (bump - L)^2 below ``bump``, -rate (L - rebound)^2 above
+    ``rebound``, pushing the points apart (C1 at contact), potential rate d^3 / 3, no
+    dissipation; the generalised force is (dL/dq) f with dL/dq = (J_b - J_a)^T u,
+    u = (p_b - p_a) / D, the operations of the kernel's ``frame_stop`` (``model.cpp``).
+
+    Attributes:
+        joint_a, joint_b: the Pinocchio joints carrying the two points (0: the world).
+        point_a, point_b: the points in their joints' frames (m).
+        rate: k_stop (N/m^2).
+        bump: the length L below which the bump stop acts (m), or None.
+        rebound: the length L above which the rebound stop acts (m), or None.
+        length_offset: L - D (m).
+    """
+
+    joint_a: int
+    point_a: np.ndarray
+    joint_b: int
+    point_b: np.ndarray
+    rate: float
+    bump: float | None = None
+    rebound: float | None = None
+    length_offset: float = 0.0
+
+    kind = "frame_stop"
+
+    @property
+    def _law(self) -> JointStop:
+        return JointStop(0, 0.0, self.rate, self.bump, self.rebound)
+
+    def force_at_length(self, length: float) -> float:
+        """Stop force (N, pushing the points apart) at stop length L (m)."""
+        return self._law.force_at_length(length)
+
+    def potential_at_length(self, length: float) -> float:
+        """Stop potential (J) at stop length L (m)."""
+        return self._law.potential_at_length(length)
+
+    def length_gradient(self, model, data, q: np.ndarray) -> tuple[float, np.ndarray]:
+        """(L, dL/dq) at configuration q (``data``'s joint Jacobians are recomputed)."""
+        pin.computeJointJacobians(model, data, q)
+        pa, ja = FrameSpringDamper._point(model, data, self.joint_a, self.point_a)
+        pb, jb = FrameSpringDamper._point(model, data, self.joint_b, self.point_b)
+        d = pb - pa
+        distance = math.sqrt(float(d @ d))
+        return distance + self.length_offset, (jb - ja).T @ (d / distance)
+
+    def force(self, model, data, q: np.ndarray) -> np.ndarray:
+        """The generalised force (nv) at configuration q."""
+        length, g = self.length_gradient(model, data, q)
+        return g * self.force_at_length(length)
+
+    def length(self, model, data, q: np.ndarray) -> float:
+        """The stop length L (m) at configuration q (``data``'s kinematics are recomputed)."""
+        pin.forwardKinematics(model, data, q)
+        pa = FrameSpringDamper._point(model, data, self.joint_a, self.point_a)[0]
+        pb = FrameSpringDamper._point(model, data, self.joint_b, self.point_b)[0]
+        d = pb - pa
+        return math.sqrt(float(d @ d)) + self.length_offset
+
+    def potential(self, model, data, q: np.ndarray) -> float:
+        """Stop potential (J) at configuration q."""
+        return self.potential_at_length(self.length(model, data, q))
+
+    def native(self) -> dict:
+        """The kernel's description of this element (frames as (joint, R = I, point))."""
+        eye = np.eye(3)
+        return {"kind": self.kind,
+                "frame_a": (int(self.joint_a), eye, np.array(self.point_a, dtype=float)),
+                "frame_b": (int(self.joint_b), eye, np.array(self.point_b, dtype=float)),
+                "k": float(self.rate), "offset": float(self.length_offset),
+                "bump_length": self.bump, "rebound_length": self.rebound}  # fmt: skip

@@ -106,6 +106,11 @@ class ForceModel:
         return self.slide_design - self.l7
 
     @property
+    def spring_line_offset(self) -> float:
+        """L - the line's length (m) for a spring on its own line: -l7 (its stops' offset)."""
+        return -self.l7
+
+    @property
     def spring(self) -> JointSpringDamper:
         """The coil spring and damper on the slide joint (rate and damping 0 with a spring line)."""
         on_slide = self.spring_line is None

@@ -314,9 +314,10 @@ def ride_kernel(
     (:class:`pinsusp.ride.formulation.RideFormulation`). The elements are those of
     :func:`pinsusp.ride.forces.ride_force_function`, with the same arithmetic: the coil
     spring and strut damper on the slide joint, the travel stops on the spring length
-    L = spring_offset + q_slide (both suspensions: the strut's or the leg's slide),
-    and the bilateral or unilateral vertical tyre at p8 against the road r(t) tabulated
-    every ``road_dt`` (h/2 for an RK4 step h, so every stage time is a sample; cubic
+    L = spring_offset + q_slide (the strut's or the leg's slide; a spring on its own
+    line: the line's length less l7, a ``frame_stop``), and the bilateral or
+    unilateral vertical tyre at p8 against the road r(t) tabulated every ``road_dt``
+    (h/2 for an RK4 step h, so every stage time is a sample; cubic
     Hermite between samples), its run splitting a step at the unilateral tyre's landing
     or lift-off as :meth:`~pinsusp.ride.formulation.RideFormulation.road_at` and
     ``_landing_step`` do. None (the
@@ -337,9 +338,10 @@ def ride_kernel(
     if rig.bushed or extra_force_elements(rig.susp):
         return None
     one_sided = tyre == "unilateral" or (stops is not None and stops.active)
-    if one_sided and not {"joint_stop", "unilateral_tyre"} <= set(
-        getattr(_native, "ELEMENT_KINDS", ())
-    ):  # an extension built before these elements would ignore them
+    stop = stops.on(rig.fm) if stops is not None and stops.active else None
+    needed = {"joint_stop", "unilateral_tyre"} | ({stop.kind} if stop is not None else set())
+    if one_sided and not needed <= set(getattr(_native, "ELEMENT_KINDS", ())):
+        # an extension built before these elements would ignore them
         return None
     parts = _linkage(rig.susp)
     if parts is None:
@@ -348,8 +350,8 @@ def ride_kernel(
     model, fm = rig.susp.model, rig.fm
     spring, tyre_el = fm.spring, fm.tyre(unilateral=tyre == "unilateral")
     elements = [spring.native()]
-    if stops is not None and stops.active:  # after the spring: tau[slide] sums as in Python
-        elements.append(stops.element(spring).native())
+    if stop is not None:  # after the spring: tau[slide] (or the line's) sums as in Python
+        elements.append(stop.native())
     elements.append(tyre_el.native(model, road_dt=road_dt, road_z=road_z, road_zdot=road_zdot))
     elements.extend(line.native() for line in fm.lines)  # dampers on their own lines, last
     try:

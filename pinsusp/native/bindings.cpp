@@ -317,7 +317,9 @@ namespace pinsusp_native
       // "road_z", "road_zdot", "unilateral"}, {"kind": "bushing", "frame_a", "frame_b",
       // "stiffness" (6), "damping" (6)}, {"kind": "joint_torsion", "index", "index_b", "k",
       // "c", "rest"}, {"kind": "joint_stop", "index", "offset", "k",
-      // "bump_length", "rebound_length" (None or absent: no such stop)}; frames as
+      // "bump_length", "rebound_length" (None or absent: no such stop)}, {"kind":
+      // "frame_stop", "frame_a", "frame_b", "offset", "k", "bump_length",
+      // "rebound_length"}; frames as
       // (joint, R, p).  Absent numbers are 0.
       static std::vector<ElementSpec> element_specs(const py::list & items)
       {
@@ -363,10 +365,19 @@ namespace pinsusp_native
               e.road_zdot = d["road_zdot"].cast<std::vector<double>>();
             e.unilateral = d.contains("unilateral") && d["unilateral"].cast<bool>();
           }
-          else if (kind == "joint_stop")
+          else if (kind == "joint_stop" || kind == "frame_stop")
           {
-            e.kind = ElementSpec::JOINT_STOP;
-            e.index = d["index"].cast<int>();
+            if (kind == "joint_stop")
+            {
+              e.kind = ElementSpec::JOINT_STOP;
+              e.index = d["index"].cast<int>();
+            }
+            else
+            {
+              e.kind = ElementSpec::FRAME_STOP;
+              e.frame_a = frame_spec(d["frame_a"].cast<py::tuple>());
+              e.frame_b = frame_spec(d["frame_b"].cast<py::tuple>());
+            }
             e.rest = num("offset");
             auto length = [&](const char * key) {
               return d.contains(key) && !d[key].is_none()
@@ -450,7 +461,7 @@ PYBIND11_MODULE(_native, m)
   // tyre's "unilateral" flag), so that Python never hands an older build what it ignores
   m.attr("ELEMENT_KINDS") = py::make_tuple(
     "joint_spring_damper", "frame_spring_damper", "vertical_tyre", "bushing", "joint_stop",
-    "unilateral_tyre", "joint_torsion", "several_unilateral_tyres");
+    "unilateral_tyre", "joint_torsion", "several_unilateral_tyres", "frame_stop");
   // the Pinocchio headers this was compiled against (the library is linked by soname)
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
   py::class_<PyKernel>(m, "Kernel")

@@ -25,7 +25,7 @@
 // The forces are a list of elements described by data
 // (ElementSpec: joint spring-damper, spring-damper between two frames with preload,
 // vertical tyre against a tabulated road r(t), bilateral or unilateral, bushing, travel stops
-// on a joint length); the legacy description (ForceSpec) gives the
+// on a joint length or between two frames); the legacy description (ForceSpec) gives the
 // slide spring-damper and the flat-road tyre (default_elements).
 //
 // Split: Model is immutable once built (shared by every run); Solver owns the mutable
@@ -178,6 +178,10 @@ namespace pinsusp_native
       // f = k (rest - phi) - c phi' on q_i and -f on q_j, potential 1/2 k (phi - rest)^2
       // (vehicle.cpp).
       JOINT_TORSION = 5,
+      // JOINT_STOP's law on the length L = |p_b - p_a| + rest between the origins of frames
+      // a and b (a spring line's stops: rest = -l7, pinsusp.model.elements.FrameStop):
+      // f pushes them apart, tau = (dL/dq) f with dL/dq = (J_b - J_a)^T u; NaN: no stop.
+      FRAME_STOP = 7,
     };
     int kind = JOINT_SPRING_DAMPER;
     int index = 0;
@@ -187,8 +191,8 @@ namespace pinsusp_native
     double road_dt = 0;
     std::vector<double> road_z, road_zdot;
     bool unilateral = false; // VERTICAL_TYRE
-    double bump = std::numeric_limits<double>::quiet_NaN();    // JOINT_STOP (m)
-    double rebound = std::numeric_limits<double>::quiet_NaN(); // JOINT_STOP (m)
+    double bump = std::numeric_limits<double>::quiet_NaN();    // JOINT_STOP, FRAME_STOP (m)
+    double rebound = std::numeric_limits<double>::quiet_NaN(); // JOINT_STOP, FRAME_STOP (m)
     Eigen::Matrix<double, 6, 1> stiffness = Eigen::Matrix<double, 6, 1>::Zero();
     Eigen::Matrix<double, 6, 1> damping = Eigen::Matrix<double, 6, 1>::Zero();
   };

@@ -121,6 +121,7 @@ namespace pinsusp_native
           throw std::invalid_argument("joint torsion on no joint coordinate");
         break;
       case ElementSpec::FRAME_SPRING_DAMPER:
+      case ElementSpec::FRAME_STOP:
       case ElementSpec::BUSHING:
         el.a = add(spec.frame_a, n + "a");
         el.b = add(spec.frame_b, n + "b");
@@ -291,6 +292,26 @@ namespace pinsusp_native
     }
     case ElementSpec::JOINT_TORSION:
       return torsion_force(s, q, v, tau, dampers);
+    case ElementSpec::FRAME_STOP:
+    {
+      jac6_.setZero();
+      jac6b_.setZero();
+      pin::computeFrameJacobian(model_, data_, q, el.a, pin::LOCAL_WORLD_ALIGNED, jac6_);
+      pin::computeFrameJacobian(model_, data_, q, el.b, pin::LOCAL_WORLD_ALIGNED, jac6b_);
+      const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
+      const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
+      const Vector3d d = pb - pa;
+      const double distance = d.norm();
+      const double length = distance + s.rest;
+      double f = 0.0;
+      if (length < s.bump) // false for NaN: no bump stop
+        f += s.k * ((s.bump - length) * (s.bump - length));
+      if (length > s.rebound)
+        f -= s.k * ((length - s.rebound) * (length - s.rebound));
+      if (f != 0.0)
+        tau += (jac6b_.topRows<3>() - jac6_.topRows<3>()).transpose() * (d / distance) * f;
+      return 0.0;
+    }
     case ElementSpec::FRAME_SPRING_DAMPER:
     {
       jac6_.setZero();
@@ -422,6 +443,18 @@ namespace pinsusp_native
       case ElementSpec::JOINT_TORSION:
         energy += torsion_potential(s, q);
         break;
+      case ElementSpec::FRAME_STOP:
+      {
+        pin::forwardKinematics(model_, data_, q);
+        const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
+        const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
+        const double length = (pb - pa).norm() + s.rest;
+        if (length < s.bump)
+          energy += s.k * std::pow(s.bump - length, 3) / 3.0;
+        if (length > s.rebound)
+          energy += s.k * std::pow(length - s.rebound, 3) / 3.0;
+        break;
+      }
       case ElementSpec::FRAME_SPRING_DAMPER:
       {
         pin::forwardKinematics(model_, data_, q);

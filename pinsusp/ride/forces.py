@@ -18,14 +18,18 @@ dissipating cs L'^2, the energy balance is
 Travel stops (optional): progressive springs on the spring length L, a force
 k_stop (L_bump - L)^2 pushing L longer below the bump-stop length and
 k_stop (L - L_rebound)^2 pushing it shorter above the rebound-stop length: C1
-at contact (force and its slope vanish), potential k_stop d^3 / 3.
+at contact (force and its slope vanish), potential k_stop d^3 / 3.  L is the coil
+spring's length wherever the spring is (:meth:`Stops.on`): on the slide, a
+:class:`~pinsusp.model.elements.JointStop` on the slide coordinate; on its own line
+(a file's ``[spring]`` with ``top``/``bottom``), a
+:class:`~pinsusp.model.elements.FrameStop` on that line's length less l7.
 
 A damper on its own line (a file's ``[damper]``) is one of ``rig.fm.lines``
 (:class:`~pinsusp.model.elements.FrameSpringDamper`, on the rig's model): -c L' along
 its line, dissipating c L'^2, summed last.
 
 Each law is its element's (:mod:`pinsusp.model.elements`): the rig's spring and tyre are
-``rig.fm.spring`` and ``rig.fm.tyre(...)``, the stops :meth:`Stops.element`; the C++
+``rig.fm.spring`` and ``rig.fm.tyre(...)``, the stops :meth:`Stops.on`; the C++
 kernel is handed the same elements (:func:`pinsusp.native.ride_kernel`).
 """
 
@@ -39,7 +43,7 @@ import pinocchio as pin
 
 from pinsusp.errors import InputError
 from pinsusp.model.bushings import bushing_forces
-from pinsusp.model.elements import JointSpringDamper, JointStop
+from pinsusp.model.elements import FrameStop, JointSpringDamper, JointStop
 
 __all__ = ["TYRE_MODES", "Stops", "ride_force_function", "ride_potential"]
 
@@ -95,6 +99,27 @@ class Stops:
             rebound=self.rebound_length,
         )
 
+    def on(self, fm) -> JointStop | FrameStop:
+        """The stops on the coil spring's length, wherever the force model ``fm`` puts it.
+
+        The slide (``fm.spring_line`` None): :meth:`element` of ``fm.spring``.  Its own
+        line: a :class:`~pinsusp.model.elements.FrameStop` between the line's two points
+        with L = line length - l7 (``fm.spring_length_gradient``'s length).
+        """
+        line = fm.spring_line
+        if line is None:
+            return self.element(fm.spring)
+        return FrameStop(
+            joint_a=line.joint_a,
+            point_a=line.point_a,
+            joint_b=line.joint_b,
+            point_b=line.point_b,
+            rate=self.rate,
+            bump=self.bump_length,
+            rebound=self.rebound_length,
+            length_offset=fm.spring_line_offset,
+        )
+
     def force(self, length: float) -> float:
         """Stop force along +L (N) at spring length L (m)."""
         return JointStop(0, 0.0, self.rate, self.bump_length, self.rebound_length).force_at_length(
@@ -136,7 +161,9 @@ def ride_force_function(
     spring, tyre_el = rig.fm.spring, rig.fm.tyre(unilateral=tyre == "unilateral")
     i, fid = spring.index, tyre_el.frame
     spring_force, tyre_force = spring.force, tyre_el.force
-    stop = stops.element(spring) if stops is not None and stops.active else None
+    stop = stops.on(rig.fm) if stops is not None and stops.active else None
+    joint_stop = stop if isinstance(stop, JointStop) else None
+    line_stop = stop if isinstance(stop, FrameStop) else None
     bush = bushing_forces(rig.susp)  # None for ideal joints
     lines = rig.fm.lines  # dampers on their own lines (none for today's files)
 
@@ -146,10 +173,12 @@ def ride_force_function(
         f, power = tyre_force(z, tau @ v, zr, zr_dot, damper, contact)
         tau *= f
         f_strut, p_strut = spring_force(q[i], v[i], damper)
-        if stop is not None:
-            f_strut += stop.force(q[i])
+        if joint_stop is not None:
+            f_strut += joint_stop.force(q[i])
         tau[i] += f_strut
         power += p_strut
+        if line_stop is not None:  # the kernel's order: the stop right after the spring
+            tau += line_stop.force(model, pd, q)
         if bush is not None:
             tb, pb = bush(q, v, damper)
             tau += tb
@@ -184,7 +213,12 @@ def ride_potential(
     qi = q[spring.index]
     v = v_grav + spring.potential(qi) + tyre_el.potential(z8, zr)
     if stops is not None and stops.active:
-        v += stops.element(spring).potential(qi)
+        stop = stops.on(rig.fm)
+        v += (
+            stop.potential(qi)
+            if isinstance(stop, JointStop)
+            else stop.potential(model, data.pin, q)
+        )
     bush = bushing_forces(rig.susp)
     if bush is not None:
         v += bush.potential(q)
