@@ -81,6 +81,10 @@ Top level:
   (the rocker's chassis hinge line), ``spring_lower`` (the coil-over's eye on the
   rocker) and ``spring_top`` (on the chassis); ``models/pushrod_rocker.toml``
   (:mod:`pinsusp.corner.topologies.pushrod_rocker`).
+- ``pullrod_rocker`` (the same with the rod on the upper arm): ``pushrod_rocker``'s
+  keys with ``pullrod_outer`` (on the upper arm) and ``pullrod_inner`` (on the
+  rocker) for the rod's, and ``[bodies.pullrod]``; ``models/pullrod_rocker.toml``
+  (:mod:`pinsusp.corner.topologies.pullrod_rocker`).
 
 ``[axes]`` (ISO directions):
 

@@ -18,6 +18,7 @@ from pinsusp.corner.topologies import (
     five_link,
     macpherson,
     multi_link,
+    pullrod_rocker,
     pushrod_rocker,
     semi_trailing_arm,
 )
@@ -53,6 +54,7 @@ TOPOLOGIES: dict[str, Topology] = {
         semi_trailing_arm.TOPOLOGY,
         multi_link.TOPOLOGY,
         pushrod_rocker.TOPOLOGY,
+        pullrod_rocker.TOPOLOGY,
         double_wishbone_pitman.TOPOLOGY,
     )
 }

@@ -5,7 +5,8 @@ tie rod are the double wishbone's, but the spring and damper do not act on an ar
 A **rocker** (bell crank) turns on the chassis about the line through its two
 pivots (``rocker_pivot``, ``rocker_pivot_rear``: a hinge ``Axis(through=...)``);
 the **pushrod**, a two-ball link, joins the wheel-side arm (:data:`ROD_ARM`: the
-lower arm for a pushrod; a pullrod is the same description with the upper arm)
+lower arm for a pushrod; a pullrod is the same description on the upper arm,
+:func:`rocker_topology`, :mod:`~pinsusp.corner.topologies.pullrod_rocker`)
 at ``pushrod_outer`` to the rocker at ``pushrod_inner`` (a universal joint on the
 arm, axes longitudinal then perpendicular to it and the rod, and a ball cut on
 the rocker, as the builder does for tie rods: the rod's spin stays out of the
@@ -24,7 +25,10 @@ mobility 2, the rack travel and the wheel travel.  No report coordinates (the
 report has no rocker).
 
 Internal names: the double wishbone's (``o1`` .. ``p8``) for the points it shares
-with it, the file keys for the others.
+with it, the file keys for the others.  :func:`rocker_topology` makes the description
+from two data: the rod's name (``pushrod``: the part, its ``[bodies]`` key, its
+hardpoints ``<rod>_outer`` / ``<rod>_inner`` and its joint coordinates) and the arm
+carrying its outer end; :data:`TOPOLOGY` is the pushrod's.
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ from __future__ import annotations
 from pinsusp.corner.topologies import blocks
 from pinsusp.corner.topologies.description import Axis, Hardpoint, Joint, Part, Topology, Visual
 
-__all__ = ["ROD_ARM", "TOPOLOGY"]
+__all__ = ["ROD_ARM", "TOPOLOGY", "rocker_topology"]
 
 #: The arm the pushrod's outer end is on (a pullrod: ``upper_arm``).
 ROD_ARM = "lower_arm"
@@ -47,19 +51,29 @@ _ARM_BALLS = {
     "lower_arm": blocks.ball_frame("lower_arm_p1", "p1", 0.02),
     "upper_arm": blocks.ball_frame("upper_arm_p2", "p2", 0.018),
 }
-_ROD_END = blocks.ball_frame("pushrod_outer", "pushrod_outer", 0.012)
+_PIVOTS = {"lower_arm": "o1", "upper_arm": "o2"}
 
 
-def _arm(name: str, tip: str, colour: str, role: str) -> Part:
+def _arm(name: str, tip: str, colour: str, role: str, rod: str, rod_arm: str) -> Part:
     """A wishbone from its pivot to its ball joint; the rod arm also carries the rod's end."""
-    pivot = "o1" if name == "lower_arm" else "o2"
-    frames = (_ARM_BALLS[name], _ROD_END) if name == ROD_ARM else (_ARM_BALLS[name],)
-    return Part(name, (name,), role, frames=frames,
-                visuals=(Visual(name, "segment", (pivot, tip), colour, 0.012),))  # fmt: skip
+    end = blocks.ball_frame(f"{rod}_outer", f"{rod}_outer", 0.012)
+    frames = (_ARM_BALLS[name], end) if name == rod_arm else (_ARM_BALLS[name],)
+    visual = Visual(name, "segment", (_PIVOTS[name], tip), colour, 0.012)
+    return Part(name, (name,), role, frames=frames, visuals=(visual,))
 
 
-TOPOLOGY = Topology(
-    name="pushrod_rocker",
+def rocker_topology(name: str, *, rod: str = "pushrod", rod_arm: str = ROD_ARM) -> Topology:
+    """The double wishbone with a rod from ``rod_arm`` to a rocker and the coil-over on it.
+
+    Args:
+        name: the kind (``pushrod_rocker``, ``pullrod_rocker``).
+        rod: the rod's part name, and the stem of its hardpoints (``<rod>_outer`` on the
+            arm, ``<rod>_inner`` on the rocker) and joint coordinates.
+        rod_arm: the arm carrying the rod's outer end (``lower_arm`` or ``upper_arm``).
+    """
+    outer, inner = f"{rod}_outer", f"{rod}_inner"
+    return Topology(
+    name=name,
     parts=(
         blocks.chassis(
             blocks.hinge_frame("o1", "lower_arm", 0.018, 0.1),
@@ -69,8 +83,8 @@ TOPOLOGY = Topology(
             blocks.mount_frame("spring_top", 0.015),
             role="the car body (the monocoque or frame): every mount, the travel reference",
         ),
-        _arm("lower_arm", "p1", "lower_arm", "the lower wishbone"),
-        _arm("upper_arm", "p2", "upper_arm", "the upper wishbone"),
+        _arm("lower_arm", "p1", "lower_arm", "the lower wishbone", rod, rod_arm),
+        _arm("upper_arm", "p2", "upper_arm", "the upper wishbone", rod, rod_arm),
         Part(
             "knuckle", ("knuckle", "wheel"), "the upright with the wheel",
             frames=blocks.point_frames("p1", "p2", "p3", "p4", "p6", "p8"),
@@ -81,17 +95,15 @@ TOPOLOGY = Topology(
             ),
         ),
         Part(
-            "pushrod", ("pushrod",), f"the pushrod: {ROD_ARM.replace('_', ' ')} to rocker",
-            visuals=(Visual("pushrod", "segment", ("pushrod_outer", "pushrod_inner"), "tie_rod",
-                            0.008),),
+            rod, (rod,), f"the {rod}: {rod_arm.replace('_', ' ')} to rocker",
+            visuals=(Visual(rod, "segment", (outer, inner), "tie_rod", 0.008),),
         ),
         Part(
             "rocker", ("rocker",), "the rocker (bell crank) on its chassis axis",
-            frames=(blocks.ball_frame("pushrod_inner", "pushrod_inner", 0.012),
+            frames=(blocks.ball_frame(inner, inner, 0.012),
                     blocks.ball_frame("spring_lower", "spring_lower", 0.012)),
             visuals=(
-                Visual("rocker_push", "segment", ("rocker_pivot", "pushrod_inner"), "steering_arm",
-                       0.01),
+                Visual("rocker_push", "segment", ("rocker_pivot", inner), "steering_arm", 0.01),
                 Visual("rocker_spring", "segment", ("rocker_pivot", "spring_lower"),
                        "steering_arm", 0.01),
             ),
@@ -104,10 +116,8 @@ TOPOLOGY = Topology(
         Hardpoint("lower_ball_joint", "lower_arm", "the lower ball joint, in the lower arm", "p1"),
         *_UPPER.hardpoints,
         Hardpoint("upper_ball_joint", "upper_arm", "the upper ball joint, in the upper arm", "p2"),
-        Hardpoint("pushrod_outer", ROD_ARM, "the pushrod's ball joint on the wheel-side arm",
-                  "pushrod_outer"),
-        Hardpoint("pushrod_inner", "rocker", "the pushrod's ball joint on the rocker",
-                  "pushrod_inner"),
+        Hardpoint(outer, rod_arm, f"the {rod}'s ball joint on the wheel-side arm", outer),
+        Hardpoint(inner, "rocker", f"the {rod}'s ball joint on the rocker", inner),
         Hardpoint("rocker_pivot", "chassis", "the rocker's pivot on the chassis (its hinge line)",
                   "rocker_pivot"),
         Hardpoint("rocker_pivot_rear", "chassis", "a second point on the rocker's hinge line",
@@ -123,16 +133,15 @@ TOPOLOGY = Topology(
         *blocks.wishbone_knuckle_joints(),
         *_STEER.joints,
         Joint(
-            "pushrod_outer", "universal", (ROD_ARM, "pushrod"), "pushrod_outer", _X,
-            toward="pushrod_inner", coordinates=("pushrod_1", "pushrod_2"),
-            axes=("pushrod_1", "pushrod_2"),
+            outer, "universal", (rod_arm, rod), outer, _X,
+            toward=inner, coordinates=(f"{rod}_1", f"{rod}_2"), axes=(f"{rod}_1", f"{rod}_2"),
         ),
         Joint(
             "rocker_hinge", "hinge", ("chassis", "rocker"), "rocker_pivot",
             Axis(through=("rocker_pivot", "rocker_pivot_rear")),
             coordinates=("rocker_theta",), axes=("rocker",),
         ),
-        Joint("pushrod_inner", "ball", ("pushrod", "rocker"), "pushrod_inner"),
+        Joint(inner, "ball", (rod, "rocker"), inner),
         *_LEG.joints,
     ),
     wheel_carrier="knuckle",
@@ -140,11 +149,11 @@ TOPOLOGY = Topology(
     axis_keys=("lower_arm_hinge", "rack", "upper_arm_hinge", "upper_arm_reference"),
     geometry_points=(
         "o1", "o2", "p1", "p2", "p3", "p4", "p5", "p6", "p8", "wheel_centre",
-        "pushrod_outer", "pushrod_inner", "rocker_pivot", "rocker_pivot_rear",
+        outer, inner, "rocker_pivot", "rocker_pivot_rear",
         "spring_top", "spring_lower",
     ),
     body_names=(
-        "lower_arm", "upper_arm", "knuckle", "wheel", "tie_rod", "pushrod", "rocker",
+        "lower_arm", "upper_arm", "knuckle", "wheel", "tie_rod", rod, "rocker",
         "spring_leg_upper", "spring_leg_lower",
     ),
     kingpin_top="p2",
@@ -152,4 +161,7 @@ TOPOLOGY = Topology(
     damper_parts=("chassis", "rocker"),
     chain_parent="lower_arm",
     coil_radius=0.025,
-)  # fmt: skip
+    )  # fmt: skip
+
+
+TOPOLOGY = rocker_topology("pushrod_rocker")
