@@ -221,3 +221,24 @@ def test_bad_mount_rate_is_one_line_exit_2(tmp_path, cli, key):
     r = cli("axle", str(path), "--test", "roll")
     assert r.returncode == 2 and r.stderr.count("\n") == 1
     assert f"anti_roll_bar.{key}" in r.stderr and str(path) in r.stderr
+
+
+def test_a_vehicle_refuses_bushed_bar_mounts(tmp_path, cli):
+    """A vehicle file whose axle has bar mount bushings: one line naming both files, exit 2.
+
+    (The four-post model reads each axle's coordinates as its kinematics': the chains are
+    not in it yet.)
+    """
+    vehicle = (MODELS / "macpherson_sta_vehicle.toml").read_text()
+    for name in ("semi_trailing_arm_axle.toml", "semi_trailing_arm.toml", "macpherson.toml"):
+        (tmp_path / name).write_text((MODELS / name).read_text())
+    (tmp_path / "macpherson_axle.toml").write_text(
+        _text(mount_radial_n_per_m="2e6").replace(
+            f"{MODELS / 'macpherson.toml'}", "macpherson.toml"
+        )
+    )
+    path = tmp_path / "car.toml"
+    path.write_text(vehicle)
+    r = cli("vehicle", str(path), "--motion", "roll")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "front.axle" in r.stderr and "mount bushings" in r.stderr and str(path) in r.stderr
