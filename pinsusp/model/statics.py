@@ -336,12 +336,16 @@ class StaticProblem:
         r = np.concatenate([grad + a.T @ mu, g])
         return r, (kkt_matrix(hess, a) if hessian else None)
 
+    def world_point(self, joint: int, local: np.ndarray) -> np.ndarray:
+        """A body point (``local`` in ``joint``'s frame) in world axes, after the kinematics."""
+        m = self.pd.oMi[joint]
+        return m.rotation @ local + m.translation
+
     def point(self, joint: int, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(p, J6) of one body point after the joint Jacobians (world axes)."""
-        m = self.pd.oMi[joint]
-        p = m.rotation @ local + m.translation
+        p = self.world_point(joint, local)
         j = pin.getJointJacobian(self.model, self.pd, joint, _LWA)
-        j[:3] -= skew(p - m.translation) @ j[3:]  # v_p = v_o + omega x (p - o)
+        j[:3] -= skew(p - self.pd.oMi[joint].translation) @ j[3:]  # v_p = v_o + omega x (p - o)
         return p, j
 
     def line_terms(self, line, hessian: bool) -> tuple[np.ndarray, np.ndarray | None]:
@@ -441,16 +445,14 @@ class StaticProblem:
             v += self.bush.potential(q, self.rack)
         for line in self.lines:
             v += line.potential(model, self.pd, q)
-        m8 = self.pd.oMi[self.p8[0]]
-        z = (m8.rotation @ self.p8[1] + m8.translation)[2]
+        z = self.world_point(*self.p8)[2]
         if not self.hold_y:
             if self.tyre == "spring":
                 v += self.tyre_element.potential(z)
             else:
                 v -= self.pad_force * z
         for ld, scale in [(ld, factor) for ld in self.loads] + [(ld, 1.0) for ld in self.extra]:
-            mj = self.pd.oMi[ld.joint]
-            v -= float(scale * ld.force @ (mj.rotation @ ld.point + mj.translation))
+            v -= float(scale * ld.force @ self.world_point(ld.joint, ld.point))
         return v
 
     # ---------------------------------------------------------------- solve

@@ -99,22 +99,23 @@ class VehicleStatics(StaticProblem):
             qa = slot.axle_q(q)
             pin.forwardKinematics(slot.context.model, slot.context.pd, qa)
             v += sum(e.potential(slot.context, qa) for e in elements)
-        pin.forwardKinematics(self.model, self.pd, q)
-        for t, r in zip(self.vm.tyres, self.posts, strict=True):
-            mj = self.pd.oMi[t.joint]
-            z = float((mj.rotation @ t.point + mj.translation)[2])
-            v += 0.5 * t.rate * (z - t.free_height - r) ** 2
+        for t, d in zip(self.vm.tyres, self._deflections(q), strict=True):
+            v += 0.5 * t.rate * d**2
         return float(v)
 
     def tyre_forces(self, q: np.ndarray) -> np.ndarray:
         """The four vertical tyre forces, up on the wheels (N; negative: a pull)."""
+        return np.array(
+            [-t.rate * d for t, d in zip(self.vm.tyres, self._deflections(q), strict=True)]
+        )
+
+    def _deflections(self, q: np.ndarray) -> list[float]:
+        """Each tyre's z_p8 - f_w - r_w (m; negative: compressed) at q."""
         pin.forwardKinematics(self.model, self.pd, q)
-        out = []
-        for t, r in zip(self.vm.tyres, self.posts, strict=True):
-            mj = self.pd.oMi[t.joint]
-            z = float((mj.rotation @ t.point + mj.translation)[2])
-            out.append(-t.rate * (z - t.free_height - r))
-        return np.array(out)
+        return [
+            float(self.world_point(t.joint, t.point)[2]) - t.free_height - r
+            for t, r in zip(self.vm.tyres, self.posts, strict=True)
+        ]
 
 
 def rig_equilibrium(
