@@ -239,6 +239,8 @@ def _bushed_equilibrium(susp, data, rack: float) -> Equilibrium:
         k_rack = prob.bush.rack[1]
         f_s = -k_rack * (q[prob.rack_index] - rack)
         extra = 0.0
+    elif not prob.rack_row:  # no steering coordinate (the STA, the multi-link): no holding force
+        f_s = extra = 0.0
     else:
         f_s = -float(mu[nc])
         extra = f_s

@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 
 from pinsusp.dynamics.configuration import PinocchioConfiguration
-from pinsusp.model import coordinates
 from pinsusp.model.held import bushing_coordinates, commanded, held_equilibrium
 
 __all__ = ["BushedConfiguration", "is_bushed"]
@@ -52,6 +51,6 @@ class BushedConfiguration(PinocchioConfiguration):
 
     def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
         """(s, y, report q followed by the bushing coordinates) at state x."""
+        s, y, rq = super().outputs(t, x)  # (s, y) from the rack and p8 without report q
         q, _ = self.split(x)
-        rq = coordinates.report_q(self.susp, self.data, q)
-        return float(rq[5]), float(rq[7]), np.concatenate((rq, q[self._bush_index]))
+        return s, y, np.concatenate((rq, q[self._bush_index]))

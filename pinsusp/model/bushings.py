@@ -5,8 +5,12 @@ chain of three prismatic and three revolute joints (:mod:`pinsusp.model.urdf`):
 q_m = (t1, t2, t3, a, b, g), translations of the chain origin along the
 mount's axes (radial 1, radial 2, axial), then rotations R = R1(a) R2(b) R3(g)
 about the same axes; the last one is the mount's ideal rotation (arm hinge
-angle, strut spin).  A bushing at r (from the chain origin, mount axes) has the
-generalised deflection
+angle, strut spin).  A bushed universal joint (a link's chassis end, the inner
+tie-rod joint) has five, q_m = (t1, t2, t3, a, b) along and about its bushing's
+axes (the universal's two axes and their cross product): the third rotation stays
+locked as the ideal universal locks it (on a two-ball link nearly the link's own
+spin, which moves no mass: a coordinate for it would make M singular).  A
+bushing at r (from the chain origin, mount axes) has the generalised deflection
 
     delta = T q_m,   T = [[I, -[r]x], [0, I]]
 
@@ -76,8 +80,9 @@ class MountElement:
 
     Attributes:
         mount: the description's :attr:`Joint.mount` (``"lower_arm"``, ``"strut_top"``, ...).
-        index: the 6 indices in q and v of (t1, t2, t3, a, b, g).
-        maps: per bushing, T (6 x 6).
+        index: the indices in q and v of (t1, t2, t3, a, b, g): 6, or 5 for a bushed
+            universal joint (its third rotation stays locked: no ``g``).
+        maps: per bushing, T (6 x n, n = len(index)).
         k, c: per bushing, the 6 stiffnesses and dampings.
         tables: per bushing, the radial table or None.
         stiffness: sum T^T diag(k) T (6 x 6; the linear part).
@@ -100,7 +105,8 @@ class MountElement:
 
     def _nonlinear(self, qm: np.ndarray):
         """(V, dV/dq_m, d2V/dq_m2) with the radial tables."""
-        v, g, h = 0.0, np.zeros(6), np.zeros((6, 6))
+        n = len(qm)
+        v, g, h = 0.0, np.zeros(n), np.zeros((n, n))
         for t, k, tab in zip(self.maps, self.k, self.tables, strict=True):
             d = t @ qm
             f = k * d
@@ -260,12 +266,13 @@ def bushing_forces(susp) -> BushingForces | None:
             origin = np.array(g.hardpoints[point])
             axes = np.array(bushes[0].axes)  # rows: radial 1, radial 2, axial ({0})
             maps, ks, cs, tabs = [], [], [], []
-            kk = np.zeros((6, 6))
-            cc = np.zeros((6, 6))
+            n = len(names)  # 6; 5 for a universal joint (rotations about axes rows 0, 1)
+            kk = np.zeros((n, n))
+            cc = np.zeros((n, n))
             for b in bushes:
                 r = axes @ (np.array(b.point) - origin)
-                t = np.eye(6)
-                t[:3, 3:] = -skew(r)
+                t = np.eye(6)[:, :n]
+                t[:3, 3:] = -skew(r)[:, : n - 3]
                 k, c = np.array(b.stiffness), np.array(b.damping)
                 tab = _Table(b.radial_table) if b.radial_table else None
                 lin_k = k.copy()

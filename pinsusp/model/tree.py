@@ -39,7 +39,7 @@ COORDINATE_COUNT = {
 }  # fmt: skip
 
 #: The joint types a bushing mount may free (:attr:`Joint.mount`).
-_BUSHABLE = ("hinge", "ball", "slider")
+_BUSHABLE = ("hinge", "ball", "universal", "slider")
 
 
 @dataclass(frozen=True)

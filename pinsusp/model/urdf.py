@@ -61,9 +61,11 @@ JOINT_NAMES = {kind: spanning_tree(t).coordinates for kind, t in TOPOLOGIES.item
 BUSHING_JOINTS = ("bush_x", "bush_y", "bush_z", "bush_rx", "bush_ry")
 
 #: Joint type -> how many of :data:`BUSHING_JOINTS` a bushed mount of it adds: a hinge
-#: three translations and two rotations before its revolute, a ball three translations
-#: before its chain.  A slider's bushing is a force on its coordinate (no joints).
-BUSHED_CHAIN = {"hinge": 5, "ball": 3}
+#: three translations and two rotations before its revolute, a ball or a universal three
+#: translations before its chain (a universal's third rotation stays locked, as the ideal
+#: joint's: :mod:`pinsusp.model.bushings`).  A slider's bushing is a force on its
+#: coordinate (no joints).
+BUSHED_CHAIN = {"hinge": 5, "ball": 3, "universal": 3}
 
 
 def bushing_joint_names(joint: Joint) -> tuple[str, ...]:
@@ -246,7 +248,8 @@ def _bushed_mount(t: _Tree, g: SuspensionGeometry, parent: str, joint: Joint, or
     Three prismatic joints along the bushing axes (radial 1, radial 2, axial) and,
     for a hinge, two revolutes about the radial axes, at ``origin``: with the
     mount's ideal rotation(s) after them (the hinge; a ball's tilt-tilt-spin
-    chain) the freed body has 6 DOF relative to its parent.  Nothing is added
+    chain) the freed body has 6 DOF relative to its parent (5 after a universal's
+    two revolutes: its third rotation stays locked).  Nothing is added
     when the joint's mount has no bushing, or for a slider, whose bushing is a
     force on its coordinate (``parent`` is returned).
     """

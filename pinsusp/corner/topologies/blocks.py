@@ -245,6 +245,7 @@ def tie_rod(
     ball: float = 0.022,
     inner_role: str = "the inner tie-rod joint at the rack's end",
     outer_role: str = "the tie-rod end's taper in the steering arm",
+    mount: str | None = None,
 ) -> Block:
     """The tie rod: a universal joint on ``parent`` at ``p5``, a ball on ``carrier`` at ``p4``.
 
@@ -255,7 +256,14 @@ def tie_rod(
         ball: the drawn outer ball's radius (m).
         inner_role: the ``tie_rod_inner`` hardpoint's role line.
         outer_role: the ``tie_rod_outer`` hardpoint's role line.
+        mount: the bushing mount of the inner universal joint (a bushing between the
+            tie rod and its parent at ``tie_rod_inner``; ``""``: never bushed); default:
+            ``tie_rod_inner`` on the chassis, never on the rack (the rack has no mass:
+            a bushing between it and the tie rod would leave it a motion without
+            inertia wherever it is not held, as in the bushed dynamics).
     """
+    if mount is None:
+        mount = "tie_rod_inner" if parent == "chassis" else ""
     part = Part(
         "tie_rod", ("tie_rod",), role,
         frames=(ball_frame("tie_rod_p4", "p4", ball),),
@@ -266,6 +274,7 @@ def tie_rod(
             "tie_rod_inner", "universal", (parent, "tie_rod"), "tie_rod_inner", Z,
             toward="tie_rod_outer",
             coordinates=("tie_rod_beta", "tie_rod_gamma"), axes=("tie_rod_1", "tie_rod_2"),
+            mount=mount,
         ),
         Joint("tie_rod_outer", "ball", ("tie_rod", carrier), "tie_rod_outer"),
     )  # fmt: skip

@@ -19,6 +19,11 @@ upright; the tie rod hangs from the rack by a universal joint and is cut at the
 upright; the spring leg's lower ball joint is cut on the spring link.  Mobility
 2: the rack travel and the wheel travel, as the report's corners.
 
+Bushings (a bushed file's ``[bushings.<link>_inner]``): each chassis link's
+universal joint becomes three translations before its two revolutes; a link's spin
+stays locked (a coordinate for it would move no mass), so each bushed end adds 3
+to the mobility.  The tie rod's inner joint is on the massless rack and stays ideal.
+
 On a rear corner the rack stands for the toe link's chassis mount: rack travel
 0 is the car as built, other values a rear-steer (or toe-adjustment) input.
 
@@ -54,7 +59,7 @@ def _link_joints(part: str, inner: str, outer: str, _colour: str) -> tuple[Joint
     """A two-ball link: a universal joint on the chassis, a ball joint on the upright."""
     universal = Joint(
         inner, "universal", ("chassis", part), inner, blocks.Z, toward=outer,
-        coordinates=(f"{part}_1", f"{part}_2"), axes=(f"{part}_1", f"{part}_2"),
+        coordinates=(f"{part}_1", f"{part}_2"), axes=(f"{part}_1", f"{part}_2"), mount=part,
     )  # fmt: skip
     if part != _TREE_LINK:
         return universal, Joint(outer, "ball", (part, "upright"), outer)
@@ -136,6 +141,7 @@ TOPOLOGY = Topology(
         "lower_rear_link", "lower_front_link", "upper_front_link", "upper_rear_link",
         "upright", "wheel", "tie_rod", "spring_leg_upper", "spring_leg_lower",
     ),
+    bushing_mounts=tuple((inner, part) for part, inner, _, _ in LINKS),
     kingpin_top="",
     **blocks.spring_leg_fields("spring_top", "spring_lower"),
     damper_parts=("chassis", "lower_rear_link"),

@@ -29,6 +29,12 @@ rod (universal joints) hang from the chassis and are cut at their ball joints on
 the upright; the spring leg's lower ball joint is cut on the trailing link.
 13 tree coordinates, four ball cuts (12 rows): mobility 1, the wheel travel.
 
+Bushings (a bushed file): the upper arm's hinge as an A-arm's (two bushings on its
+axis, ``upper_arm_front`` / ``upper_arm_rear``), each single link's and the tie
+rod's chassis universal joint (``trailing_inner``, ``lateral_inner``,
+``tie_rod_inner``: three translations before the two revolutes, the third rotation
+locked as the ideal universal's).
+
 Internal names: the file keys themselves, except ``upper_arm_pivot`` (``o1``,
 the model's origin in every topology), the tie rod's ``p5``/``p4`` and the
 wheel's ``p8``/``wheel_centre``.
@@ -54,7 +60,7 @@ def _link_joints(part: str, prefix: str) -> tuple[Joint, Joint]:
     universal = Joint(
         inner, "universal", ("chassis", part), inner, Axis(key=f"{prefix}_axis_chassis"),
         toward=outer, second=Axis(key=f"{prefix}_axis_link"),
-        coordinates=(f"{part}_1", f"{part}_2"), axes=(f"{part}_1", f"{part}_2"),
+        coordinates=(f"{part}_1", f"{part}_2"), axes=(f"{part}_1", f"{part}_2"), mount=part,
     )  # fmt: skip
     if part == LINKS[0][0]:
         ball = Joint(outer, "ball", (part, "upright"), outer, coordinates=_CHAIN, axes=_CHAIN)
@@ -80,7 +86,7 @@ def _link_part(part: str, prefix: str) -> Part:
     )  # fmt: skip
 
 
-_UPPER = blocks.arm_hinge("upper_arm", "o1", "upper_arm_theta")
+_UPPER = blocks.arm_hinge("upper_arm", "o1", "upper_arm_theta", mount="upper_arm")
 _TIE = blocks.tie_rod(
     "upright", parent="chassis", role="the tie rod (toe link)", ball=0.02,
     inner_role="the tie rod's universal joint, chassis",
@@ -135,6 +141,7 @@ TOPOLOGY = Topology(
         *_TIE.hardpoints,
         *_LEG.hardpoints,
         *blocks.wheel_hardpoints("upright"),
+        *blocks.bushing_hardpoints("upper_arm"),
     ),
     joints=(
         *_UPPER.joints,
@@ -156,6 +163,14 @@ TOPOLOGY = Topology(
     body_names=(
         "upper_arm", "trailing_link", "lateral_link", "upright", "wheel", "tie_rod",
         "spring_leg_upper", "spring_leg_lower",
+    ),
+    bushing_points=("upper_arm_front", "upper_arm_rear"),
+    bushing_mounts=(
+        ("upper_arm_front", "upper_arm"),
+        ("upper_arm_rear", "upper_arm"),
+        ("trailing_inner", "trailing_link"),
+        ("lateral_inner", "lateral_link"),
+        ("tie_rod_inner", "tie_rod_inner"),
     ),
     kingpin_top="",
     **blocks.spring_leg_fields("spring_top", "spring_lower"),

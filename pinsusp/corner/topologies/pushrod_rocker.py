@@ -42,7 +42,9 @@ __all__ = ["ROD_ARM", "TOPOLOGY", "rocker_topology"]
 ROD_ARM = "lower_arm"
 
 _X = Axis(vector=(1.0, 0.0, 0.0))
-# No bushable mount: a Formula Student corner's joints are rod ends and spherical bearings.
+# Bushable: the rocker pivot (two bushings on its axis, at its two pivot points); the arms'
+# chassis joints are rod ends and spherical bearings, the inner tie-rod joint on the massless
+# rack (all ideal).
 _LOWER = blocks.arm_hinge("lower_arm", "o1", "lower_arm_theta")
 _UPPER = blocks.arm_hinge("upper_arm", "o2", "upper_arm_psi")
 _STEER = blocks.rack_and_tie_rod("knuckle", mount="")
@@ -139,7 +141,7 @@ def rocker_topology(name: str, *, rod: str = "pushrod", rod_arm: str = ROD_ARM) 
         Joint(
             "rocker_hinge", "hinge", ("chassis", "rocker"), "rocker_pivot",
             Axis(through=("rocker_pivot", "rocker_pivot_rear")),
-            coordinates=("rocker_theta",), axes=("rocker",),
+            coordinates=("rocker_theta",), axes=("rocker",), mount="rocker",
         ),
         Joint(inner, "ball", (rod, "rocker"), inner),
         *_LEG.joints,
@@ -156,6 +158,7 @@ def rocker_topology(name: str, *, rod: str = "pushrod", rod_arm: str = ROD_ARM) 
         "lower_arm", "upper_arm", "knuckle", "wheel", "tie_rod", rod, "rocker",
         "spring_leg_upper", "spring_leg_lower",
     ),
+    bushing_mounts=(("rocker_pivot", "rocker"), ("rocker_pivot_rear", "rocker")),
     kingpin_top="p2",
     **blocks.spring_leg_fields("spring_top", "spring_lower"),
     damper_parts=("chassis", "rocker"),

@@ -7,7 +7,8 @@ no loop and there is no kingpin and no rack: the corner does not steer.  The
 spring leg is the double wishbone's: a universal joint at ``spring_top`` on the
 chassis, a slide, a ball joint at ``spring_lower`` on the arm (the one loop cut);
 it carries the spring and damper and constrains nothing.  Mobility 1: the wheel
-travel.
+travel.  A bushed file frees the hinge with two bushings on its axis, at the two
+pivots (``[bushings.inner_pivot]``, ``[bushings.outer_pivot]``), as an A-arm's.
 
 Internal names: the file keys themselves, except ``inner_pivot`` (``o1``) and the
 wheel's ``p8``/``wheel_centre``.
@@ -56,7 +57,7 @@ TOPOLOGY = Topology(
         Joint(
             "arm_hinge", "hinge", ("chassis", "arm"), "inner_pivot",
             Axis(through=("inner_pivot", "outer_pivot")),
-            coordinates=("arm_theta",), axes=("arm",),
+            coordinates=("arm_theta",), axes=("arm",), mount="arm",
         ),
         *_LEG.joints,
     ),
@@ -65,6 +66,7 @@ TOPOLOGY = Topology(
     axis_keys=(),
     geometry_points=("o1", "outer_pivot", "spring_top", "spring_lower", "p8", "wheel_centre"),
     body_names=("arm", "wheel", "spring_leg_upper", "spring_leg_lower"),
+    bushing_mounts=(("inner_pivot", "arm"), ("outer_pivot", "arm")),
     kingpin_top="",
     **blocks.spring_leg_fields("spring_top", "spring_lower"),
     chain_parent="chassis",
