@@ -242,3 +242,24 @@ def test_a_vehicle_refuses_bushed_bar_mounts(tmp_path, cli):
     r = cli("vehicle", str(path), "--motion", "roll")
     assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
     assert "front.axle" in r.stderr and "mount bushings" in r.stderr and str(path) in r.stderr
+
+
+def test_force_roll_centre_relation_holds_with_bushed_mounts(tmp_path):
+    """In roll, z_f = z_K - (y_K - y_c) J / F with the mounts free (docs/axle.md).
+
+    The pads hold the corners, so the lateral loads reach no mount chain: the multipliers'
+    change solves A^T dmu = load gradient exactly though A is not square (least squares of
+    a consistent system).  At phi = +-2 deg the relation holds to 1e-9 m (as
+    tests/test_axle_roll.py's), the correction being > 1 mm.
+    """
+    from pinsusp.axle.force_rc import force_roll_centre
+
+    axle = _axle(tmp_path, "bushed", mount_radial_n_per_m="3e5", mount_axial_n_per_m="1e5")
+    run = run_roll(axle, (-2.0, 2.0), 3)
+    data = ak.create_data(axle)
+    for p in (run.points[0], run.points[-1]):
+        rc = p.pose.roll_centre
+        f = force_roll_centre(axle, data, p.state.q, 0.0, p.pose, p.state.tyre_forces)
+        correction = rc.lateral * f.net_jacking / sum(f.lateral_forces)
+        assert abs(f.z - (rc.z - correction)) < 1e-9
+        assert abs(correction) > 1e-3
