@@ -10,6 +10,8 @@ imports nothing (no numpy), so that building the parser stays quick.
 from __future__ import annotations
 
 __all__ = [
+    "COMPLIANCE_FRICTION",
+    "COMPLIANCE_TRAIL",
     "CORNER_LOAD_MAX",
     "ENERGY_BALANCE_BOUND_PERCENT",
     "KC_MAX_POINTS",
@@ -31,6 +33,15 @@ __all__ = [
     "STEP_POLE_PRODUCT",
     "UNILATERAL_STEP_POLE_PRODUCT",
 ]
+
+# --- compliance tests (pinsusp.analysis.compliance) --------------------------------------
+
+#: Friction coefficient of the default load ranges (a dry road's): a tyre passes at most
+#: mu F_z at its contact patch, so the forces sweep -mu F_z .. +mu F_z (F_z the static tyre
+#: force held as the pad force).
+COMPLIANCE_FRICTION = 0.8
+#: Pneumatic trail (m) of the default aligning-torque range: -mu F_z t .. +mu F_z t.
+COMPLIANCE_TRAIL = 0.03
 
 # --- massless links (pinsusp.model.massless) --------------------------------------------
 

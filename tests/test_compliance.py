@@ -414,3 +414,21 @@ def test_bushed_static_equilibrium_is_at_rest_and_stiff_limit_is_ideal(kind):
     assert b.tyre_force == pytest.approx(a.tyre_force, abs=1e-3)
     for n, v in a.cut_loads_iso.items():
         np.testing.assert_allclose(b.cut_loads_iso[n], v, rtol=0, atol=1e-3)
+
+
+@pytest.mark.parametrize("model", ["macpherson", "double_wishbone_bushed"])
+def test_default_ranges_are_what_the_static_tyre_force_can_pass(model):
+    """The default load ranges are +-mu F_z (mu 0.8) and mz +-mu F_z x 30 mm, F_z the static tyre force.
+
+    F_z is taken from the free static equilibrium (tyre on the ground, no pad), an
+    independent solve of the compliance rig's held pad force: equal to 1e-6 relative
+    (both Newton solves stop at residuals below 1e-7 N).
+    """
+    path = {"double_wishbone_bushed": str(Path(__file__).parents[1] / "models" / f"{model}.toml")}
+    susp = pinsusp.load(path.get(model, model))
+    fz = static_equilibrium(susp).tyre_force
+    res = co.run_compliance(susp, points=3)
+    for load in ("fy", "fx_brake", "fx_drive"):
+        assert res.sweeps[load].values[-1] == pytest.approx(0.8 * fz, rel=1e-6)
+        assert res.sweeps[load].values[0] == pytest.approx(-0.8 * fz, rel=1e-6)
+    assert res.sweeps["mz"].values[-1] == pytest.approx(0.8 * fz * 0.03, rel=1e-6)

@@ -253,20 +253,18 @@ def test_kc_plots(cli, example, tmp_path):
 
 
 def test_compliance(cli, example):
-    """``compliance`` (3 points per load): all four loads, a symmetric 6 x 6 compliance matrix.
+    """``compliance`` (3 points per load, default ranges): all four loads, a symmetric 6 x 6 matrix.
 
-    Symmetric to 1e-6 of its largest entry (a potential's Hessian inverted; the matrix
-    comes from finite differences of a converged static solve).  The brake force runs
-    separately over +-1000 N: the default +-4000 N folds the semi-trailing arm, whose only
-    resistance to the anti-lift moment with the tyre force held is its spring (a one-line
-    refusal, exit 2).
+    The default ranges are what the tyre passes on a dry road (+-0.8 F_z, F_z the static
+    tyre force): they run on every shipped topology (the former +-4000 N folded the
+    semi-trailing arm at 3600 N of braking and loaded the 635 N Formula Student corner at
+    6 g).  The matrix is symmetric to 1e-6 of its largest entry (a potential's Hessian
+    inverted; it comes from finite differences of a converged static solve).
     """
-    brake = run_json(cli, "compliance", example, "--points", "3", "--load", "fx_brake",
-                     "--range", "-1000", "1000")  # fmt: skip
-    assert set(brake["loads"]) == {"fx_brake"}
-    obj = run_json(cli, "compliance", example, "--points", "3",
-                   *("--load", "fy", "--load", "fx_drive", "--load", "mz"))  # fmt: skip
-    assert set(obj["loads"]) == {"fy", "fx_drive", "mz"}
+    obj = run_json(cli, "compliance", example, "--points", "3")
+    assert set(obj["loads"]) == {"fy", "fx_brake", "fx_drive", "mz"}
+    f = 0.8 * obj["pad_force"]
+    assert obj["loads"]["fx_brake"]["values"] == pytest.approx([-f, 0.0, f], rel=1e-12, abs=1e-9)
     c = np.asarray(obj["compliance_matrix"]["values"], dtype=float)
     assert c.shape == (6, 6) and np.all(np.isfinite(c))
     assert np.max(np.abs(c - c.T)) <= 1e-6 * np.max(np.abs(c))

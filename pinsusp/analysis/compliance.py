@@ -42,14 +42,15 @@ import numpy as np
 
 from pinsusp.analysis.kc_metrics import corner_metrics, kc_constants
 from pinsusp.errors import InputError
+from pinsusp.limits import COMPLIANCE_FRICTION, COMPLIANCE_TRAIL
 
 __all__ = [
-    "DEFAULT_RANGES",
     "LOADS",
     "ComplianceResult",
     "LoadSweep",
     "compliance_matrix",
     "compliance_text",
+    "default_ranges",
     "rig",
     "run_compliance",
 ]
@@ -61,12 +62,6 @@ LOADS = {
     "fx_brake": ("longitudinal force at the contact patch (braking < 0)", "N"),
     "fx_drive": ("longitudinal force at the wheel centre (traction > 0)", "N"),
     "mz": ("aligning torque about z (a couple of dead forces)", "N m"),
-}
-DEFAULT_RANGES = {
-    "fy": (-4000.0, 4000.0),
-    "fx_brake": (-4000.0, 4000.0),
-    "fx_drive": (-4000.0, 4000.0),
-    "mz": (-200.0, 200.0),
 }
 _COUPLE_ARM = 0.1  # m
 
@@ -292,9 +287,23 @@ class ComplianceResult:
             },
             "conventions": "ISO 8855 chassis axes (x forward, y left = outboard, z up); toe + "
             "toe-in, steer = -toe (+ left), camber + top outboard; dead loads at knuckle points; "
-            "tyre removed, its static force held as a dead pad force; rack held",
+            "tyre removed, its static force held as a dead pad force; rack held; default "
+            f"load ranges +-mu F_z (mu = {COMPLIANCE_FRICTION:g}) and mz +-mu F_z "
+            f"{COMPLIANCE_TRAIL * 1e3:g} mm with F_z the pad force",
             "timings": self.timings,
         }
+
+
+def default_ranges(tyre_force: float) -> dict:
+    """The default load ranges: what a tyre under ``tyre_force`` (N) can pass.
+
+    Forces -mu F_z .. mu F_z (:data:`pinsusp.limits.COMPLIANCE_FRICTION`), the
+    aligning torque -mu F_z t .. mu F_z t (:data:`pinsusp.limits.COMPLIANCE_TRAIL`),
+    so that a Formula Student corner is not loaded as a saloon's.
+    """
+    f = COMPLIANCE_FRICTION * abs(float(tyre_force))
+    m = f * COMPLIANCE_TRAIL
+    return {"fy": (-f, f), "fx_brake": (-f, f), "fx_drive": (-f, f), "mz": (-m, m)}
 
 
 def _check_range(load: str, rng) -> tuple[float, float]:
@@ -415,7 +424,8 @@ def run_compliance(
         susp: the suspension (bushed for a non-trivial result; ideal joints give
             compliance from the spring only).
         loads: load names (:data:`LOADS`).
-        ranges: load name -> (min, max) (N or N m); default :data:`DEFAULT_RANGES`.
+        ranges: load name -> (min, max) (N or N m); default :func:`default_ranges` of
+            the corner's static tyre force (what its tyre can pass).
         points: values per sweep (at least 2).
         rack: commanded rack travel s (m).
 
@@ -430,10 +440,10 @@ def run_compliance(
             raise InputError(f"unknown load {ld!r}; valid: {', '.join(LOADS)}")
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
         raise InputError(f"points must be an integer of at least 2, got {points!r}")
-    rngs = dict(DEFAULT_RANGES)
-    rngs.update(ranges or {})
     t0 = time.perf_counter()
     r = rig(susp, rack=rack)
+    rngs = default_ranges(r.pad_force)
+    rngs.update(ranges or {})
     timings = {"rig_s": time.perf_counter() - t0}
     cm = compliance_matrix(r)
     sweeps = {}

@@ -6,6 +6,7 @@ from pinsusp.cli.common import add_model_arguments, emit, finite_float, output_f
 from pinsusp.cli.corner_load import add_corner_load_argument, apply_corner_load, report_convention
 from pinsusp.cli.negative import allow_negative_numbers
 from pinsusp.cli.paths import check_distinct
+from pinsusp.limits import COMPLIANCE_FRICTION, COMPLIANCE_TRAIL
 
 __all__ = ["MAX_POINTS", "register"]
 
@@ -94,7 +95,9 @@ def register(sub) -> None:
         type=finite_float,
         nargs=2,
         metavar=("MIN", "MAX"),
-        help="load range (N, or N m for mz; defaults -4000 4000 N and -200 200 N m)",
+        help="load range (N, or N m for mz; default what the tyre can pass on a dry "
+        f"road: +-mu F_z, F_z the static tyre force, mu = {COMPLIANCE_FRICTION:g}, and mz "
+        f"+-mu F_z x {COMPLIANCE_TRAIL * 1e3:g} mm of pneumatic trail)",
     )
     sp.add_argument(
         "--points",
