@@ -55,8 +55,9 @@ def _cmd_workbench(args) -> int:
             with contextlib.suppress(Exception), stdout_to_stderr():
                 opened = bool(webbrowser.open(bench.url, new=2))
         payload = {
-            "model": bench.state.loaded.get("name", bench.state.stem),
+            "model": bench.name,
             "file": bench.state.path,
+            "axle": bench.axle,
             "url": bench.url,
             "host": "127.0.0.1",
             "port": bench.port,

@@ -25,8 +25,11 @@ import threading
 import warnings
 from pathlib import Path
 
+from pinsusp.axle import load_axle
+from pinsusp.axle.file import read_axle_file
 from pinsusp.errors import InputError
 from pinsusp.viz.server import port_is_free
+from pinsusp.workbench.axle import AxleEngine, is_axle_file
 from pinsusp.workbench.session import Session
 from pinsusp.workbench.state import DesignState
 
@@ -40,7 +43,8 @@ class Workbench:
     """The running workbench (call :meth:`close`, or use it as a context manager).
 
     Args:
-        model: ``macpherson``, ``double_wishbone`` or a hardpoint file.
+        model: ``macpherson``, ``double_wishbone``, a hardpoint file or an axle file
+            (its corner file is the design edited: :mod:`pinsusp.workbench.axle`).
         port: the TCP port on 127.0.0.1 (0: a free one the OS picks; :attr:`port`
             and :attr:`url` name the port bound).
         save_dir: a folder where Save also writes the file (``None``: download only).
@@ -53,7 +57,16 @@ class Workbench:
 
     def __init__(self, model: str, *, port: int, save_dir: str | Path | None = None,
                  next_free: bool = False) -> None:  # fmt: skip
-        self.state = DesignState.open(model)  # a bad model fails before any server starts
+        self.axle: str | None = None  # the axle file, when MODEL is one
+        if is_axle_file(model):
+            self.axle = model
+            spec = read_axle_file(model)  # a bad axle file fails before any server starts
+            load_axle(model)  # an axle that does not build fails here too
+            self.state = DesignState.open(str(spec.corner))
+            self.name = spec.name
+        else:
+            self.state = DesignState.open(model)  # a bad model fails before any server starts
+            self.name = self.state.loaded.get("name", self.state.stem)
         self.save_dir = None if save_dir is None else Path(save_dir)
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
@@ -92,13 +105,17 @@ class Workbench:
     def _connect(self, client) -> None:
         st = self.state
         state = DesignState(path=st.path, text=st.text, loaded=st.loaded, doc=st.loaded)
-        session = Session(client, state, self.save_dir)
+        engine = None
+        if self.axle is not None:
+            engine = AxleEngine(self.axle, st.text, st.loaded)
+        session = Session(client, state, self.save_dir, engine)
         with self._lock:
             self.sessions[client.client_id] = session
         if session.good is None:
             session.worker.idle(30.0)
         if session.good is not None:
-            session.scene.place_camera(client, session.good.susp)
+            en = session.engine
+            session.scene.place_camera(client, *en.camera(en.model(session.good)))
 
     def _disconnect(self, client) -> None:
         with self._lock:

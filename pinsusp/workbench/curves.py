@@ -100,7 +100,7 @@ def _words(exc: Exception) -> str:
     return f"does not assemble ({ranges}): {text}"
 
 
-def evaluate(doc: dict, where: str) -> Evaluation:
+def evaluate(doc: dict, where: str, on_assembled=None) -> Evaluation:
     """Build the document's model and run its sweeps (:data:`SETTINGS`).
 
     Never raises for a design that fails: the :class:`Evaluation` says why.
@@ -108,6 +108,8 @@ def evaluate(doc: dict, where: str) -> Evaluation:
     Args:
         doc: a parsed hardpoint document.
         where: its name in messages.
+        on_assembled: called with the model once it assembles at the design pose, before
+            the sweeps (the 3D view can be sent while they run).
     """
     t0 = time.perf_counter()
     susp = None
@@ -120,6 +122,8 @@ def evaluate(doc: dict, where: str) -> Evaluation:
         else:
             susp = build(geometry, name=info.name, source=where)
             check_assembly(susp, where)
+        if on_assembled is not None:
+            on_assembled(susp)
         s = SETTINGS
         # rack None: kc's default steering range, the description's (SETTINGS.rack for a rack)
         result = run_kc(susp, travel=s.travel, rack=None, steps=s.steps, start=s.start)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pinsusp.workbench.curves import SETTINGS
-from pinsusp.workbench.figures import ROLES, chart_series, chart_title, meta_html
+from pinsusp.workbench.figures import chart_series, chart_title, meta_html
 
 __all__ = ["CHART_HEIGHT", "CURVE_PANEL_WIDTH", "Panel", "build_panel"]
 
@@ -54,7 +54,7 @@ class Panel:
     charts: dict
 
 
-def _charts(gui, plots) -> dict:
+def _charts(gui, plots, series, ranges) -> dict:
     """Two panels docked left, half of the curves each (uPlot charts)."""
     half = (len(plots) + 1) // 2
     charts = {}
@@ -62,10 +62,11 @@ def _charts(gui, plots) -> dict:
         panel = gui.add_panel()  # docked left, the last one added at the edge
         with panel.add_tab(f"Curves {k + 1}/2"):
             for sweep, metric in group:
-                lo, hi = (v * 1e3 for v in getattr(SETTINGS, sweep))
-                empty = (np.array([lo, hi]), *(np.full(2, np.nan) for _ in ROLES))
+                lo, hi = (v * 1e3 for v in ranges[sweep])
+                opts = series(sweep)
+                empty = (np.array([lo, hi]), *(np.full(2, np.nan) for _ in opts[1:]))
                 charts[(sweep, metric)] = gui.add_uplot(
-                    empty, chart_series(sweep), title=chart_title(sweep, metric),
+                    empty, opts, title=chart_title(sweep, metric),
                     height=CHART_HEIGHT, legend={"show": False},
                     cursor={"show": False},
                     scales={"x": {"time": False}, "y": {"auto": True}},
@@ -76,19 +77,24 @@ def _charts(gui, plots) -> dict:
     return charts
 
 
-def build_panel(gui, points: list[str], plots) -> Panel:
+def build_panel(gui, points: list[str], plots, *, series=chart_series, ranges=None,
+                steps: int = SETTINGS.steps) -> Panel:  # fmt: skip
     """Add the workbench's widgets to ``gui`` (a tab's ``client.gui``).
 
     Args:
         gui: the tab's GUI API.
         points: the editable hardpoints (the dropdown's options).
         plots: the curves, (sweep, metric) each, in order.
+        series: sweep -> a chart's series options (the corner's: ``chart_series``).
+        ranges: sweep -> (least, greatest) abscissa (m); default the corner's sweeps'.
+        steps: the points of each sweep.
     """
-    t_lo, t_hi = (v * 1e3 for v in SETTINGS.travel)
-    r_lo, r_hi = (v * 1e3 for v in SETTINGS.rack)
-    t_step = (t_hi - t_lo) / (SETTINGS.steps - 1)  # the sliders move along the sweeps' points
-    r_step = (r_hi - r_lo) / (SETTINGS.steps - 1)
-    charts = _charts(gui, plots)
+    ranges = ranges or {"travel": SETTINGS.travel, "rack": SETTINGS.rack}
+    t_lo, t_hi = (v * 1e3 for v in ranges["travel"])
+    r_lo, r_hi = (v * 1e3 for v in ranges["rack"])
+    t_step = (t_hi - t_lo) / (steps - 1)  # the sliders move along the sweeps' points
+    r_step = (r_hi - r_lo) / (steps - 1)
+    charts = _charts(gui, plots, series, ranges)
     title = gui.add_markdown("**pinsusp workbench**")
     meta = gui.add_html(meta_html(0, "loading", ""))
     status = gui.add_markdown("loading ...")

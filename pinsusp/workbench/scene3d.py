@@ -1,8 +1,9 @@
-"""The corner in the workbench's 3D view: the MeshCat viewer's parts, and the handles.
+"""The corner (or axle) in the workbench's 3D view: the MeshCat viewer's parts, and the handles.
 
 The parts are those of :func:`pinsusp.viz.scene.scene_parts` (the URDF visuals
-in their material colours, the spring helix, the ground) at the poses of
-:func:`pinsusp.viz.scene.part_poses`, drawn with viser primitives into one
+in their material colours, the spring helix, the ground; an axle's:
+:func:`pinsusp.viz.axle_viewer.axle_parts`) at their poses
+(:mod:`pinsusp.workbench.engine`), drawn with viser primitives into one
 tab's ``client.scene``: cylinders (along local z, as in Pinocchio), spheres,
 the helix as a spline through its coil points, the ground as a box.  A design
 change resizes the parts in place (viser's assignable ``radius``/``height``).
@@ -17,8 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-
-from pinsusp.viz.scene import camera_view, part_poses, scene_parts
 
 __all__ = ["GIZMO_SCALE", "HANDLE_COLOUR", "SELECTED_COLOUR", "CornerScene"]
 
@@ -76,19 +75,16 @@ class CornerScene:
         self.selected: str | None = None
         self.dragging = False
 
-    def place_camera(self, client, susp) -> None:
-        """Look at the corner from front-inboard-above, as the MeshCat viewer does."""
-        view = camera_view(susp)
+    def place_camera(self, client, up, position, look_at) -> None:
+        """Put the tab's camera at ``position`` (m), looking at ``look_at``."""
         with client.atomic():
-            client.camera.up_direction = tuple(view["up"])
-            client.camera.position = tuple(view["centre"] + 1.3 * view["position"])
-            client.camera.look_at = tuple(view["centre"])
+            client.camera.up_direction = tuple(float(v) for v in up)
+            client.camera.position = tuple(float(v) for v in position)
+            client.camera.look_at = tuple(float(v) for v in look_at)
 
-    def draw(self, susp, q: np.ndarray) -> None:
-        """Draw (or resize and move) every part of ``susp`` at ``q``."""
-        parts = scene_parts(susp)
-        poses = part_poses(susp, parts, q)[0]
-        for part, m in zip(parts, poses, strict=True):
+    def draw(self, placed) -> None:
+        """Draw (or resize and move) every part of ``placed``: (part, world pose 4x4) pairs."""
+        for part, m in placed:
             self._part(part, m)
 
     def _part(self, part, m: np.ndarray) -> None:

@@ -21,10 +21,12 @@ import traceback
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from pinsusp.errors import InputError, PinsuspError
 from pinsusp.workbench import curves as eng
-from pinsusp.workbench.figures import chart_data, curves_of, meta_html, ride_height_text
+from pinsusp.workbench.engine import CORNER_PLOTS, CornerEngine
+from pinsusp.workbench.figures import meta_html
 from pinsusp.workbench.panel import build_panel
 from pinsusp.workbench.scene3d import CornerScene
 from pinsusp.workbench.state import DesignState
@@ -33,9 +35,7 @@ from pinsusp.workbench.worker import LatestWorker
 __all__ = ["PLOTS", "Session"]
 
 #: The subplots: (sweep, metric).
-PLOTS = tuple(("travel", m) for m in eng.TRAVEL_CURVES) + tuple(
-    ("rack", m) for m in eng.RACK_CURVES
-)
+PLOTS = CORNER_PLOTS
 #: The metrics the sensitivity panel lists (``pinsusp sensitivity`` gives every one).
 _SENSITIVITY_METRICS = (
     "camber", "toe", "caster", "kingpin_inclination", "scrub_radius", "trail", "bump_steer",
@@ -48,6 +48,10 @@ _TYPED_TOL_MM = 0.004
 _MIN_UPDATE_INTERVAL_S = 0.05
 #: The sensitivity panel waits this long after a design for a newer one (s).
 _SENSITIVITY_DELAY_S = 0.25
+
+
+#: What the sensitivity panel, the optimiser and Open say on an axle.
+_NOT_HERE = "not on an axle yet: open its corner file in a workbench of its own"
 
 
 class _CancelledError(Exception):
@@ -76,13 +80,16 @@ class Session:
         client: viser's ``ClientHandle``.
         state: the tab's design (its own copy).
         save_dir: where Save also writes the file (``None``: browser download only).
+        engine: what the design is (:mod:`pinsusp.workbench.engine`; default a corner's).
     """
 
-    def __init__(self, client, state: DesignState, save_dir: Path | None = None) -> None:
+    def __init__(self, client, state: DesignState, save_dir: Path | None = None,
+                 engine=None) -> None:  # fmt: skip
         self.client, self.state, self.save_dir = client, state, save_dir
+        self.engine = CornerEngine() if engine is None else engine
         self.revision = 0
-        self.good: eng.Evaluation | None = None  # the last design that assembled
-        self.last: eng.Evaluation | None = None
+        self.good = None  # the last design that assembled (the engine's evaluation)
+        self.last = None
         self.shown: dict | None = None  # the curves on screen
         self.error: str | None = None
         self.timings: list[float] = []  # request -> sent (s), for the benchmark
@@ -91,9 +98,13 @@ class Session:
         self._optimiser: threading.Thread | None = None
         points = eng.editable_points(state.doc)
         self.scene = CornerScene(client.scene, self.select, self.dragged)
-        self.panel = build_panel(client.gui, points, PLOTS)
+        en = self.engine
+        self.panel = build_panel(client.gui, points, en.plots, series=en.series,
+                                 ranges=en.ranges, steps=en.steps)  # fmt: skip
         self.scene.selected = "tie_rod_inner" if "tie_rod_inner" in points else points[0]
         self.panel.point.value = self.scene.selected
+        if not en.studies:
+            self.panel.sensitivity.content = _NOT_HERE
         self._connect()
         self.worker = LatestWorker(self._update, on_error=self._failed, name="workbench-update",
                                    min_interval=_MIN_UPDATE_INTERVAL_S)  # fmt: skip
@@ -123,6 +134,7 @@ class Session:
         self._cancel.set()
         self.worker.close()
         self.sens_worker.close()
+        self.engine.close()
 
     def _failed(self, exc: BaseException) -> None:
         traceback.print_exception(exc, file=sys.stderr)
@@ -206,7 +218,11 @@ class Session:
 
     # ------------------------------------------------------------ the update
     def _update(self, doc: dict) -> None:
-        ev = eng.evaluate(doc, self.state.path)
+        last = self.last
+        if last is not None and last.doc is doc:
+            ev = last  # a pose, a selection, targets: the design is the one evaluated
+        else:
+            ev = self.engine.evaluate(doc, self.state.path, on_assembled=self._early_scene)
         self.last = ev
         self.error = ev.error
         if ev.ok:
@@ -216,18 +232,15 @@ class Session:
         q, pose_error = None, None
         if shown is not None:
             try:
-                q = eng.pose(shown, p.travel.value * 1e-3, p.rack.value * 1e-3,
+                q = self.engine.pose(shown, p.travel.value * 1e-3, p.rack.value * 1e-3,
                              design=p.design_pose.value)  # fmt: skip
             except InputError as exc:
                 pose_error = f"pose travel {p.travel.value:g} mm, rack {p.rack.value:g} mm: {exc}"
         self.revision += 1
         with self.client.atomic():
-            if shown is not None and q is not None:
-                self.scene.draw(shown.susp, q)
-                names = eng.editable_points(self.state.doc)
-                self.scene.show_handles(eng.frame_points(shown.susp, q, names),
-                                        editable=p.design_pose.value)  # fmt: skip
-            self.shown = None if shown is None else curves_of(shown.result, PLOTS)
+            if shown is not None and q is not None:  # only what moved is sent
+                self._draw_scene(self.engine.model(shown), q, editable=p.design_pose.value)
+            self.shown = None if shown is None else self.engine.curves(shown)
             self._draw_curves()
             p.status.content = self._status(ev, pose_error)
             self._show_numbers()
@@ -236,8 +249,25 @@ class Session:
                                        str(self.client.client_id))  # fmt: skip
         self.client.flush()
         self.timings.append(time.perf_counter() - self._requested_at)
-        if ev.ok:
+        if ev.ok and self.engine.studies:
             self.sens_worker.submit((doc, self.scene.selected))
+
+    def _draw_scene(self, model, q: np.ndarray, *, editable: bool) -> None:
+        self.scene.draw(self.engine.parts(model, q))
+        names = eng.editable_points(self.state.doc)
+        self.scene.show_handles(self.engine.frame_points(model, q, names), editable=editable)
+
+    def _early_scene(self, model) -> None:
+        """The 3D view of a design that assembles, at the design pose, sent before its sweeps.
+
+        The browser draws it while the sweeps run; if they fail, the update that follows
+        puts back the last design that assembles.
+        """
+        if not self.panel.design_pose.value:
+            return
+        with self.client.atomic():
+            self._draw_scene(model, pin.neutral(model.model), editable=True)
+        self.client.flush()
 
     def _draw_curves(self) -> None:
         """Send every chart's data (the design, the ghost, the targets, the cursor)."""
@@ -248,17 +278,19 @@ class Session:
         p = self.panel
         cursor = {"travel": float(p.travel.value), "rack": float(p.rack.value)}
         good = self.good
-        p.ride.content = ride_height_text(PLOTS, None if good is None else good.result.at_start)
+        p.ride.content = self.engine.ride_text(good)
         for key, chart in p.charts.items():
-            data = chart_data(key, self.shown, self.state.previous, targets, cursor[key[0]])
+            data = self.engine.chart_data(
+                key, self.shown, self.state.previous, targets, cursor[key[0]]
+            )
             if data is not None:
                 chart.data = data
 
-    def _status(self, ev: eng.Evaluation, pose_error: str | None) -> str:
+    def _status(self, ev, pose_error: str | None) -> str:
         if ev.ok:
-            text = "the design assembles over both sweeps (51 points each)"
+            text = self.engine.assembles_text
             by_reason: dict[str, list[str]] = {}
-            for name, reason in ev.result.absent.items():
+            for name, reason in self.engine.absent(ev).items():
                 by_reason.setdefault(reason, []).append(name)
             for reason, names in by_reason.items():
                 text += f"  \nabsent: {', '.join(names)} ({reason})"
@@ -319,6 +351,9 @@ class Session:
         if self._optimiser is not None and self._optimiser.is_alive():
             return
         p = self.panel
+        if not self.engine.studies:
+            p.optimiser.content = f"**optimiser**: {_NOT_HERE}"
+            return
         try:
             targets = _targets(p.targets.value)
             varies = _varies(p.vary.value)
@@ -371,6 +406,9 @@ class Session:
     # ------------------------------------------------------------ files
     def open(self, path: str) -> None:
         """Open a hardpoint file on the server (the tab's design starts again from it)."""
+        if not self.engine.studies:
+            self.panel.saved.content = f"**open**: {_NOT_HERE}"
+            return
         try:
             state = DesignState.open(path.strip())
         except PinsuspError as exc:
