@@ -178,8 +178,10 @@ def editable_points(doc: dict) -> list[str]:
     return names
 
 
-def sensitivity(doc: dict, where: str, point: str):
+def sensitivity(doc: dict, where: str, point: str, progress=None):
     """``pinsusp sensitivity``'s numbers for one hardpoint's x, y, z (default step, 51 points).
+
+    ``progress`` is called with (done, total) after each coordinate (it may raise to stop).
 
     Returns:
         The :class:`~pinsusp.study.sensitivity.SensitivityResult`.
@@ -190,4 +192,6 @@ def sensitivity(doc: dict, where: str, point: str):
     from pinsusp.study.sensitivity import local_sensitivity
 
     names = [f"{point}.{a}" for a in "xyz"]
-    return local_sensitivity(doc, where, names, at="equilibrium", settings=SETTINGS)
+    return local_sensitivity(
+        doc, where, names, at="equilibrium", settings=SETTINGS, progress=progress
+    )

@@ -54,6 +54,10 @@ _SENSITIVITY_DELAY_S = 0.25
 _NOT_HERE = "not on an axle yet: open its corner file in a workbench of its own"
 
 
+class _SupersededError(Exception):
+    """A newer edit came while the sensitivity panel was being computed."""
+
+
 class _CancelledError(Exception):
     """The optimiser was cancelled from the page."""
 
@@ -322,13 +326,24 @@ class Session:
         lines += [f"| {n} | {a:.3f} | {b:.3f} | {b - a:+.3f} |" for n, a, b in rows]
         self.panel.changes.content = "\n".join(lines)
 
+    def _superseded(self) -> bool:
+        """Whether an update or a newer sensitivity request waits or runs."""
+        return self.sens_worker.has_pending() or not self.worker.idle(0.0)
+
     def _sensitivity(self, request) -> None:
         doc, point = request
         time.sleep(_SENSITIVITY_DELAY_S)  # while dragging, only the last design's
-        if point is None or self.sens_worker.has_pending():
+        if point is None or self._superseded():
             return
+
+        def progress(_done: int, _total: int) -> None:
+            if self._superseded():  # an edit waits: it gets the CPU, its own panel follows
+                raise _SupersededError
+
         try:
-            res = eng.sensitivity(doc, self.state.path, point)
+            res = eng.sensitivity(doc, self.state.path, point, progress=progress)
+        except _SupersededError:
+            return
         except PinsuspError as exc:
             self.panel.sensitivity.content = f"{point}: {' '.join(str(exc).split())}"
             return
