@@ -8,7 +8,8 @@ page holds (display units; series ``left`` and ``right`` of each chart) against
 ``pinsusp axle FILE --steps 51 --json``'s columns (``left_camber_rad``, ...; SI,
 times the same display scale) for an axle file pointing at the same edited corner
 file.  Both run the same code on the same numbers, so they agree to rounding; the
-bound 1e-9 (display units) is the issue's.
+bound 1e-9 (display units) is the issue's.  The tests' names end in ``in_chromium``: CI's
+Python-loop pass leaves them out, as it does tests/test_workbench.py (.ci/run).
 """
 
 from __future__ import annotations
@@ -119,7 +120,7 @@ def assert_sides_equal(fig: dict, ref: dict) -> None:
             assert err <= TOL, f"{metric} {side}: page and pinsusp axle differ by {err:.3g}"
 
 
-def test_page_loads_with_the_axles_curves(tab, capsys):
+def test_page_loads_with_the_axles_curves_in_chromium(tab, capsys):
     """The first page shows both sides' curves of ``pinsusp axle models/macpherson_axle.toml``."""
     fig = probe.figure(tab)
     assert fig["meta"]["status"] == "ok"
@@ -127,7 +128,7 @@ def test_page_loads_with_the_axles_curves(tab, capsys):
     assert "the axle assembles" in tab.inner_text("body")
 
 
-def test_a_left_edit_changes_both_sides_as_pinsusp_axle_does(bench, tab, capsys, tmp_path):
+def test_a_left_edit_moves_both_sides_as_pinsusp_axle_in_chromium(tab, capsys, tmp_path):
     """tie_rod_inner z = 95 mm on the left corner: both sides' curves are ``pinsusp axle``'s.
 
     The right corner is the left's mirror image, so its bump steer moves with the left's;
@@ -146,7 +147,7 @@ def test_a_left_edit_changes_both_sides_as_pinsusp_axle_does(bench, tab, capsys,
     assert "tie_rod_inner.z" in tab.inner_text("body")  # the changes table
 
 
-def test_save_writes_the_edited_corner_file(tab, save_dir, capsys, tmp_path):
+def test_save_writes_the_edited_corner_file_in_chromium(tab, save_dir, capsys, tmp_path):
     """Save writes the edited corner file; the axle pointing at it gives the page's curves."""
     fig = probe.figure(tab)
     target = save_dir / "macpherson-workbench.toml"

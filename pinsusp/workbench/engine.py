@@ -7,7 +7,7 @@ which curves to draw and how, the 3D parts at a pose and where the handles are.
 The session's edits, undo/redo, workers and files are the same for both.
 
 World coordinates: Pinocchio's world, the ISO 8855 chassis frame with its origin
-at the (left) corner's ``lower_arm_pivot`` (m).
+at the (left) corner's frame 0 (``lower_arm_pivot`` of a MacPherson strut) (m).
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ Hardpoint handles are small spheres at the points' frames; the selected one
 carries a transform gizmo (translation only) while the design pose is shown.
 
 World coordinates: Pinocchio's world, the ISO 8855 chassis frame with its origin
-at ``lower_arm_pivot`` (m).
+at the corner's frame 0 (``lower_arm_pivot`` of a MacPherson strut) (m).
 """
 
 from __future__ import annotations

@@ -98,6 +98,7 @@ class Session:
         self.error: str | None = None
         self.timings: list[float] = []  # request -> sent (s), for the benchmark
         self._requested_at = 0.0
+        self._drag_origin: np.ndarray | None = None  # ISO of the world's origin in a drag
         self._cancel = threading.Event()
         self._optimiser: threading.Thread | None = None
         points = eng.editable_points(state.doc)
@@ -182,19 +183,31 @@ class Session:
         self.edit(self.state.moved(name, xyz))
 
     def dragged(self, name: str, world, phase: str) -> None:
-        """The gizmo moved (world m, origin at ``lower_arm_pivot``): a live edit of ``name``."""
-        if not self.panel.design_pose.value:
+        """The gizmo moved (world m): a live edit of ``name``."""
+        if not self.panel.design_pose.value or self.good is None:
             return
-        iso = np.asarray(world, dtype=float) + self._origin()
+        if phase == "start" or self._drag_origin is None:  # fixed for the drag: the point
+            self._drag_origin = self._origin(name)  # may be the world's origin itself
+        iso = np.asarray(world, dtype=float) + self._drag_origin
         doc = self.state.moved(name, iso)
         if phase == "start":
             self._remember()
         elif phase == "end":
             self.state.commit(doc)
+            self._drag_origin = None
         self.request(doc)
 
-    def _origin(self) -> np.ndarray:
-        return np.asarray(self.state.doc["hardpoints"]["lower_arm_pivot"], dtype=float)
+    def _origin(self, name: str) -> np.ndarray:
+        """Where the world's origin is in the file's ISO frame (m), from the design on screen.
+
+        The world has ISO 8855's axes and its origin at the corner's frame 0 (a point of the
+        topology's: ``lower_arm_pivot`` for a MacPherson strut, not a hardpoint of every
+        topology): the point ``name`` less its place at the design pose.
+        """
+        good = self.good
+        model = self.engine.model(good)
+        place = self.engine.frame_points(model, pin.neutral(model.model), [name])[name]
+        return np.asarray(good.doc["hardpoints"][name], dtype=float) - place
 
     def _undo_redo(self, step) -> None:
         self._remember()
