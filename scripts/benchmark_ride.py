@@ -18,6 +18,18 @@
   record pass's (targets: a 10 s road at most 2x the stepping's time; wall time per
   simulated second the same at every duration, i.e. linear in duration).
 
+- ``--bushed``: the bushed corners' cost per RK4 step per degree of freedom against their
+  ideal twins' (``models/macpherson_bushed.toml`` against ``macpherson``, the DWB and the
+  Pitman-steered DWB likewise), CPU time (``time.perf_counter`` read as
+  ``time.process_time`` in this process, so pinsusp's own stepping timers count CPU
+  seconds): a ``--duration`` (0.5 s) free fall with the dampers and a ``--duration`` ISO 8608
+  class C road at 20 m/s on the quarter-car rig, both at ``--dt`` (2.5e-4 s, below every
+  bushed corner's RK4 limit), least over ``--repeat`` runs; the bushed MPS's free fall also
+  in the Python loop (``PINSUSP_NATIVE=0``) and with DOP853 and Radau (whole integration,
+  once each: the issue's 1.4 s and 10.7 s); and the RK4 step's convergence on the bushed
+  MPS and DWB (damped and spring-only, 4 steps from 5e-4 s halving) against DOP853 at
+  rtol 1e-11.
+
 Prints one JSON object: minimum wall times over ``--repeat`` runs; each ride is run
 ``--repeat`` times and its ``ratio`` is the least wall over (rhs evaluations x the least bare
 call) of the runs, with each run's own ratio and the ranges of the wall and the bare call.
@@ -27,7 +39,7 @@ and the energy balance at ``ride``'s default step (the benchmark's 10 s road and
 50 mm bump over 2 s, both tyre modes).
 
 Usage: PYTHONPATH=. python scripts/benchmark_ride.py [--repeat R] [--duration T] [--checks]
-       [--long [--durations T ...]] [MODEL ...]
+       [--long [--durations T ...]] [--bushed [--dt H]] [MODEL ...]
 """
 
 from __future__ import annotations
@@ -35,6 +47,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import time
 
 import numpy as np
@@ -185,6 +198,101 @@ def long_rides(model: str, durations, repeat: int) -> dict:
     return out
 
 
+#: (ideal corner, its bushed twin) of ``--bushed``.
+BUSHED_PAIRS = (
+    ("macpherson", "models/macpherson_bushed.toml"),
+    ("double_wishbone", "models/double_wishbone_bushed.toml"),
+    ("models/double_wishbone_pitman.toml", "models/double_wishbone_pitman_bushed.toml"),
+)
+
+
+def _step_cost(model: str, *, duration: float, dt: float, repeat: int, python: bool = False,
+               integrator: str = "rk4") -> dict:  # fmt: skip
+    """Stepping time per step (least of ``repeat``) of a free fall with the dampers, and nv."""
+    from pinsusp.dynamics.simulate import simulate
+
+    susp = pinsusp.load(model)
+    saved = os.environ.get("PINSUSP_NATIVE")
+    if python:
+        os.environ["PINSUSP_NATIVE"] = "0"
+    try:
+        trs = [simulate(susp, duration=duration, dt=dt, damper=True, integrator=integrator,
+                        every=max(1, round(duration / dt))).trajectory
+               for _ in range(repeat)]  # fmt: skip
+    finally:
+        if saved is None:
+            os.environ.pop("PINSUSP_NATIVE", None)
+        else:
+            os.environ["PINSUSP_NATIVE"] = saved
+    for tr in trs:
+        if tr.error is not None:
+            raise SystemExit(f"benchmark_ride: {model} free fall failed: {tr.error}")
+    best = min(tr.wall_time_s for tr in trs)
+    per_step = 1e6 * best / round(duration / dt)  # RK4: steps; adaptive: output intervals
+    return {"nv": susp.model.nv, "loop": trs[0].meta["loop"], "run_s": best,
+            "us_per_step": per_step, "us_per_step_per_dof": per_step / susp.model.nv,
+            "rhs_evaluations": trs[0].rhs_evaluations}  # fmt: skip
+
+
+def _ride_cost(model: str, *, duration: float, dt: float, repeat: int) -> dict:
+    """Ride stepping time per step (least of ``repeat``) on an ISO 8608 class C road, and nv."""
+    rig = build_rig(pinsusp.load(model))
+    lin = linearise(rig)
+    road = make_road("iso8608", road_class="C", speed=20.0, duration=duration)
+    runs = [ride(rig, road, duration=duration, dt=dt, lin=lin) for _ in range(repeat)]
+    best = min(r.metrics["speed"]["wall_s"] for r in runs)
+    nv = rig.susp.model.nv
+    steps = round(duration / dt)
+    return {"nv": nv, "loop": runs[0].settings["loop"], "tyre": runs[0].settings["tyre"],
+            "us_per_step": 1e6 * best / steps, "us_per_step_per_dof": 1e6 * best / steps / nv,
+            "energy_balance_relative": runs[0].metrics["energy_balance"]["relative"]}  # fmt: skip
+
+
+def _convergence(model: str, *, duration: float, damper: bool) -> dict:
+    """Largest |q - q_ref| (m, rad) over the 1 ms rows of RK4 runs against DOP853 (C++ loop)."""
+    from pinsusp.dynamics.simulate import simulate
+
+    susp = pinsusp.load(model)
+    nq = susp.model.nq
+    kw = {"duration": duration, "damper": damper}
+    ref = simulate(susp, dt=1e-3, integrator="adaptive", rtol=1e-11, atol=1e-13, **kw)
+    out = {}
+    for h in (5e-4, 2.5e-4, 1.25e-4, 6.25e-5):
+        tr = simulate(susp, dt=h, every=round(1e-3 / h), energy_bound=math.inf, **kw).trajectory
+        err = np.abs(tr.states[:, :nq] - ref.trajectory.states[:, :nq])
+        out[f"{h:g}"] = {"max_q_error": float(err.max()), "loop": tr.meta["loop"]}
+    return out
+
+
+def bushed(*, repeat: int, duration: float, dt: float) -> dict:
+    """The bushed corners' cost per step per DOF against their ideal twins' (CPU time)."""
+    time.perf_counter = time.process_time  # pinsusp's stepping timers read CPU seconds
+    out: dict = {"clock": "cpu", "dt": dt, "duration": duration,
+                 "load_average_start": os.getloadavg()[0]}  # fmt: skip
+    for ideal, bushed_model in BUSHED_PAIRS:
+        row = {}
+        for what, f in (("free_fall", _step_cost), ("ride", _ride_cost)):
+            a = f(ideal, duration=duration, dt=dt, repeat=repeat)
+            b = f(bushed_model, duration=duration, dt=dt, repeat=repeat)
+            row[what] = {"ideal": a, "bushed": b,
+                         "per_dof_bushed_over_ideal": b["us_per_step_per_dof"]
+                         / a["us_per_step_per_dof"]}  # fmt: skip
+        out[bushed_model] = row
+    mps = BUSHED_PAIRS[0][1]
+    out["bushed_mps_free_fall_whole_run"] = {
+        "python_rk4": _step_cost(mps, duration=duration, dt=dt, repeat=1, python=True),
+        "dop853": _step_cost(mps, duration=duration, dt=1e-3, repeat=1, integrator="adaptive"),
+        "radau": _step_cost(mps, duration=duration, dt=1e-3, repeat=1, integrator="radau"),
+    }
+    out["convergence_against_dop853"] = {
+        f"{m} {'damped' if damper else 'spring_only'}": _convergence(m, duration=duration,
+                                                                     damper=damper)
+        for _, m in BUSHED_PAIRS[:2] for damper in (True, False)
+    }  # fmt: skip
+    out["load_average_end"] = os.getloadavg()[0]
+    return out
+
+
 def main() -> None:
     """Run the benchmark and print one JSON object."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -194,7 +302,17 @@ def main() -> None:
     ap.add_argument("--checks", action="store_true", help="print the property checks instead")
     ap.add_argument("--long", action="store_true", help="long rides' cost against their dynamics")
     ap.add_argument("--durations", type=float, nargs="+", default=[10.0, 40.0, 200.0])
+    ap.add_argument(
+        "--bushed",
+        action="store_true",
+        help="bushed corners' cost per step per DOF against the ideal ones'",
+    )
+    ap.add_argument("--dt", type=float, default=2.5e-4, help="--bushed's RK4 step (s)")
     a = ap.parse_args()
+    if a.bushed:
+        duration = 0.5 if a.duration == 10.0 else a.duration  # --bushed's default: 0.5 s
+        print(json.dumps(bushed(repeat=a.repeat, duration=duration, dt=a.dt), indent=1))
+        return
     if a.long:
         print(json.dumps({m: long_rides(m, a.durations, a.repeat) for m in a.models}, indent=1))
         return

@@ -1,8 +1,9 @@
 """Free fall of bushed corners through ``simulate()`` and ``pinsusp simulate``.
 
 The run starts at (s0, y0) with the bushing coordinates at their held static deflection
-(:mod:`pinsusp.model.held`), zero velocity; configuration space, Python loop (the C++
-kernel declines bushed models).  Without ``damper`` the bushings' damping is off too.
+(:mod:`pinsusp.model.held`), zero velocity; configuration space, the C++ RK4 loop (the
+Python one with ``PINSUSP_NATIVE=0``; tests/test_bushed_native.py compares them).  Without
+``damper`` the bushings' damping is off too.
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """Bushed corners in the time domain: energy, convergence order, RK4 stability limit.
 
 Free fall from the design pose (chassis fixed, rack held by its mounting), spring, tyre and
-bushings, dampers off, configuration-space formulation with projection; the C++ kernel
-declines bushed models (their mobility is not 2), so the Python loop runs.
+bushings, dampers off, configuration-space formulation with projection; the C++ RK4 loop
+runs it (the bushings are the kernel's ``joint_mount`` elements; ``PINSUSP_NATIVE=0``: the
+Python loop, tests/test_bushed_native.py compares the two).
 """
 
 from __future__ import annotations
@@ -60,8 +61,14 @@ def test_bushing_forces_are_minus_the_potential_gradient(susp):
     np.testing.assert_allclose(tau, -(fd - grav), rtol=1e-6, atol=1e-6 * np.max(np.abs(tau)))
 
 
-def test_native_kernel_declines_bushed_models(susp):
-    """The C++ kernel rebuilds only 2-DOF linkages: a bushed corner gets None (Python loop)."""
+def test_native_kernel_takes_bushed_models(susp, monkeypatch):
+    """The C++ kernel takes a bushed corner (native loop); PINSUSP_NATIVE=0 keeps Python."""
+    if not native.available():
+        pytest.skip("C++ extension not built")
+    monkeypatch.setenv("PINSUSP_NATIVE", "1")
+    assert native.kernel(susp, damper=False) is not None
+    assert _fall(susp, 1e-4, 0.001).meta["loop"] == "native"
+    monkeypatch.setenv("PINSUSP_NATIVE", "0")
     assert native.kernel(susp, damper=False) is None
     assert _fall(susp, 1e-4, 0.001).meta["loop"] == "python"
 

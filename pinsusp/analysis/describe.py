@@ -81,6 +81,10 @@ def _bushed_info(susp) -> dict:
     from pinsusp.analysis.modes import linear_modes
 
     modes = linear_modes(susp)
+    loops = {}
+    if native.enabled() and native.kernel(susp, damper=False) is None:
+        why = "the loaded C++ extension has no joint_mount element: bushed models run in Python"
+        loops = {"native_loops": False, "native_unavailable_reason": why}
     return {
         "bushings": [
             {
@@ -98,9 +102,7 @@ def _bushed_info(susp) -> dict:
             "h_max_rk4": modes["h_max_rk4"],
             "fastest_mode_joints": modes["fastest_mode"],
         },
-        "native_loops": False,
-        "native_unavailable_reason": "the C++ kernel rebuilds 2-DOF linkages only; bushed "
-        "models run the Python loops",
+        **loops,
     }
 
 

@@ -2,12 +2,19 @@
 
 A bushed corner has more coordinates than (s, y): its bushing chains
 (:func:`pinsusp.model.held.bushing_coordinates`).  :class:`BushedConfiguration`
-is :class:`~pinsusp.dynamics.configuration.PinocchioConfiguration` (Python
-loop: the C++ kernel declines models whose mobility is not 2) started at rest
+is :class:`~pinsusp.dynamics.configuration.PinocchioConfiguration` started at rest
 from the held static equilibrium at (s0, y0) (:func:`pinsusp.model.held.held_equilibrium`):
 s and y as given, every bushing coordinate at its static deflection for that
 pose, the rack mounting commanded to s0.  Its outputs are the report's
 coordinates followed by the bushing coordinates (named by their joints).
+
+Fixed-step RK4 runs go through the C++ loop (:func:`pinsusp.native.kernel`: the
+bushings are the kernel's ``joint_mount`` elements, each described by
+:meth:`pinsusp.model.bushings.MountElement.native`, the rack mounting a spring held at
+s0) unless ``PINSUSP_NATIVE=0``; the Python loop is their tested reference
+(``tests/test_bushed_native.py``).  The stiff bushing modes bound RK4's step:
+below 2 sqrt(2) / omega_max (``pinsusp info``), h = 2.5e-4 s documented as stable
+and converged (docs/performance.md, "Bushed corners in C++").
 """
 
 from __future__ import annotations
@@ -48,6 +55,24 @@ class BushedConfiguration(PinocchioConfiguration):
         names, self._bush_index = bushing_coordinates(cmd)
         self.bushing_names = names
         self.report_names = tuple(cmd.chart.names) + names
+
+    def batch_records(self, states: np.ndarray, times: np.ndarray | None = None):
+        """The kernel's checks and outputs of recorded states, with the bushing coordinates.
+
+        As :meth:`PinocchioConfiguration.batch_records`, each output row followed by the
+        state's bushing coordinates (as :meth:`outputs`); None without a kernel.
+        """
+        out = super().batch_records(states, times)
+        if out is None:
+            return None
+        checks, outputs = out
+        bush = self._bush_index
+
+        def with_bushings(n: int):
+            s, y, rq = outputs(n)
+            return s, y, np.hstack((rq, states[:n, bush]))
+
+        return checks, with_bushings
 
     def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
         """(s, y, report q followed by the bushing coordinates) at state x."""

@@ -34,6 +34,7 @@ import numpy as np
 
 from pinsusp.corner.assembly import skew
 from pinsusp.corner.topologies import topology
+from pinsusp.model.elements import JointSpringDamper
 from pinsusp.model.tree import spanning_tree
 from pinsusp.model.urdf import bushing_joint_names
 
@@ -73,6 +74,17 @@ class _Table:
         e = a - self.dmax
         return self.wmax + self.fmax * e + 0.5 * self.kend * e * e
 
+    def native(self) -> dict:
+        """The kernel's ``RadialTable``: the PCHIP and its antiderivative as scipy's PPoly.
+
+        Breakpoints ``x``, coefficients ``c`` (4 x (n - 1)) of F and ``wc`` (5 x (n - 1)) of
+        its antiderivative W, so that the kernel evaluates the very same polynomials, and the
+        constants of the linear extension beyond the table.
+        """
+        return {"x": np.array(self.f.x, dtype=float), "c": np.array(self.f.c, dtype=float),
+                "wc": np.array(self.w.c, dtype=float), "dmax": self.dmax, "fmax": self.fmax,
+                "kend": self.kend, "w0": float(self.w(0.0)), "wmax": self.wmax}  # fmt: skip
+
 
 @dataclass
 class MountElement:
@@ -102,6 +114,22 @@ class MountElement:
     def linear(self) -> bool:
         """No progressive table: V = 1/2 q_m^T K q_m exactly."""
         return all(t is None for t in self.tables)
+
+    kind = "joint_mount"
+
+    def native(self) -> dict:
+        """The kernel's description of this mount (``joint_mount``, ``MountSpec`` in kernel.hpp).
+
+        The C++ element does this class's arithmetic in its order (``joint_mount.hpp``): the
+        linear mount's ``stiffness`` times q_m, else per bushing T^T F(T q_m) with the radial
+        tables' PCHIP (:meth:`_Table.native`), then ``damping`` times v_m.
+        """
+        bushings = [{"map": np.array(t, dtype=float), "k": np.array(k, dtype=float),
+                     "table": None if tab is None else tab.native()}
+                    for t, k, tab in zip(self.maps, self.k, self.tables, strict=True)]  # fmt: skip
+        return {"kind": self.kind, "index": [int(i) for i in self.index],
+                "stiffness": np.array(self.stiffness, dtype=float),
+                "damping": np.array(self.damping, dtype=float), "bushings": bushings}  # fmt: skip
 
     def _nonlinear(self, qm: np.ndarray):
         """(V, dV/dq_m, d2V/dq_m2) with the radial tables."""
@@ -217,6 +245,31 @@ class BushingForces:
                 power += c * v[i] * v[i]
             tau[i] -= f
         return tau, power
+
+    def rack_element(self) -> JointSpringDamper | None:
+        """The rack mounting as the spring-damper on the rack joint towards ``rack_command``.
+
+        The law of :meth:`__call__`'s rack term: f = k (s - q_i) - c q_i' on q_i,
+        potential 1/2 k (q_i - s)^2.  None without a rack mounting.
+        """
+        if self.rack is None:
+            return None
+        i, k, c = self.rack
+        return JointSpringDamper(index=int(i), rate=float(k), damping=float(c),
+                                 rest=float(self.rack_command), length_offset=0.0)  # fmt: skip
+
+    def native(self) -> list[dict]:
+        """The kernel's descriptions, in this element's summation order.
+
+        One ``joint_mount`` per mount (:meth:`MountElement.native`), then the rack mounting
+        as a ``joint_spring_damper`` at the current ``rack_command`` (:meth:`rack_element`).
+        A kernel built from them holds that command: build it after setting it.
+        """
+        out = [m.native() for m in self.mounts]
+        rack = self.rack_element()
+        if rack is not None:
+            out.append(rack.native())
+        return out
 
 
 def _chains(susp):

@@ -168,8 +168,24 @@ def sweep_kernel(susp):
     return kern if ok else None
 
 
-def _linkage_kernel(susp, *, damper: bool, baumgarte: tuple[float, float]):
-    """The kernel of the linkage with the legacy force description, or None if unsupported."""
+def _extra_elements(susp) -> list[dict] | None:
+    """The kernel's descriptions of the force elements beyond spring, damper and tyre.
+
+    The bushings, each describing itself (:meth:`pinsusp.model.bushings.BushingForces.native`;
+    empty for ideal joints), or None when the loaded extension lacks one of their kinds.
+    """
+    out = [d for element in extra_force_elements(susp) for d in element.native()]
+    if {d["kind"] for d in out} - set(getattr(_native, "ELEMENT_KINDS", ())):
+        return None
+    return out
+
+
+def _linkage_kernel(susp, *, damper: bool, baumgarte: tuple[float, float], extras=()):
+    """The kernel of the linkage with the legacy force description, or None if unsupported.
+
+    ``extras`` (:func:`_extra_elements`) follow the spring and the tyre, before the lines,
+    as in :func:`pinsusp.model.forces.force_function`.
+    """
     parts = _linkage(susp)
     if parts is None:
         return None
@@ -180,8 +196,9 @@ def _linkage_kernel(susp, *, damper: bool, baumgarte: tuple[float, float]):
     spec = _force_spec(spring, tyre, rack_index=rack,
                        p8_reference_z=float(susp.chart.p8_reference[1]))  # fmt: skip
     kw = {}  # no ``elements``: the kernel makes the spring and tyre from the spec
-    if fm.lines:  # a damper on its own line: the same two, then the lines (as in Python)
-        kw["elements"] = [spring.native(), tyre.native(model), *(ln.native() for ln in fm.lines)]
+    if fm.lines or extras:  # the same two, the bushings, then the lines (as in Python)
+        kw["elements"] = [spring.native(), tyre.native(model), *extras,
+                          *(ln.native() for ln in fm.lines)]  # fmt: skip
     try:
         return _native.Kernel(
             joints, cuts, frame_spec(model, fm.p8_frame), np.array(model.gravity.linear),
@@ -294,15 +311,17 @@ def kernel(susp, *, damper: bool, baumgarte: tuple[float, float] = (0.0, 0.0)):
     """The C++ kernel of a suspension, or None if the native loops are off or unsupported.
 
     Args:
-        susp: the suspension (a 2-DOF linkage of 1-DOF joints).
-        damper: include the strut/leg and tyre dampers.
+        susp: the suspension (a linkage of 1-DOF joints; a bushed corner's bushings are
+            ``joint_mount`` elements and its rack mounting a spring at its command).
+        damper: include the strut/leg and tyre dampers (and the bushings' damping).
         baumgarte: (Kp, Kd) Baumgarte gains on every cut (1/s^2, 1/s); (0, 0) for none.
     """
     if not enabled():
         return None
-    if extra_force_elements(susp):  # bushings: not handed to the kernel's elements yet
+    extras = _extra_elements(susp)
+    if extras is None:  # an extension without the bushings' element kind
         return None
-    return _linkage_kernel(susp, damper=damper, baumgarte=baumgarte)
+    return _linkage_kernel(susp, damper=damper, baumgarte=baumgarte, extras=extras)
 
 
 def ride_kernel(
@@ -320,9 +339,10 @@ def ride_kernel(
     (h/2 for an RK4 step h, so every stage time is a sample; cubic
     Hermite between samples), its run splitting a step at the unilateral tyre's landing
     or lift-off as :meth:`~pinsusp.ride.formulation.RideFormulation.road_at` and
-    ``_landing_step`` do. None (the
-    Python loop runs) when the native loops are off, for bushed corners (the rig's
-    bushings are not handed to the kernel), or an unsupported model.
+    ``_landing_step`` do; a bushed corner's bushings follow the tyre (``joint_mount``
+    elements and the rack mounting, :meth:`pinsusp.model.bushings.BushingForces.native`).
+    None (the Python loop runs) when the native loops are off, the extension lacks an
+    element kind, or for an unsupported model.
 
     Args:
         rig: the :class:`~pinsusp.ride.rig.Rig`.
@@ -335,7 +355,8 @@ def ride_kernel(
     """
     if not enabled() or tyre not in ("bilateral", "unilateral"):
         return None
-    if rig.bushed or extra_force_elements(rig.susp):
+    extras = _extra_elements(rig.susp)  # the rig's bushings (at the rig's rack command)
+    if extras is None:
         return None
     one_sided = tyre == "unilateral" or (stops is not None and stops.active)
     stop = stops.on(rig.fm) if stops is not None and stops.active else None
@@ -353,6 +374,7 @@ def ride_kernel(
     if stop is not None:  # after the spring: tau[slide] (or the line's) sums as in Python
         elements.append(stop.native())
     elements.append(tyre_el.native(model, road_dt=road_dt, road_z=road_z, road_zdot=road_zdot))
+    elements.extend(extras)  # bushings after the tyre, as ride_force_function sums them
     elements.extend(line.native() for line in fm.lines)  # dampers on their own lines, last
     try:
         return _native.Kernel(

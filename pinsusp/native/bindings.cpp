@@ -387,6 +387,11 @@ namespace pinsusp_native
             e.bump = length("bump_length");
             e.rebound = length("rebound_length");
           }
+          else if (kind == "joint_mount")
+          {
+            e.kind = ElementSpec::JOINT_MOUNT;
+            e.mount = mount_spec(d);
+          }
           else if (kind == "bushing")
           {
             e.kind = ElementSpec::BUSHING;
@@ -400,6 +405,48 @@ namespace pinsusp_native
           out.push_back(e);
         }
         return out;
+      }
+
+      // {"kind": "joint_mount", "index" (n <= 6 ints), "stiffness", "damping" (n x n),
+      // "bushings": [{"map" (6 x n), "k" (6), "table": None or {"x" (n), "c" (4 x (n - 1)), "wc"
+      // (5 x (n - 1)), "dmax", "fmax", "kend", "w0", "wmax"}}, ...]}
+      // (pinsusp.model.bushings.MountElement.native; kernel.hpp MountSpec, RadialTable).
+      static MountSpec mount_spec(const py::dict & d)
+      {
+        auto flat = [](const py::handle & h) {
+          const RowMatrixXd a = h.cast<RowMatrixXd>();
+          return std::vector<double>(a.data(), a.data() + a.size());
+        };
+        MountSpec m;
+        m.index = d["index"].cast<std::vector<int>>();
+        m.stiffness = d["stiffness"].cast<MatrixXd>();
+        m.damping = d["damping"].cast<MatrixXd>();
+        for (const auto & item : d["bushings"].cast<py::list>())
+        {
+          const auto b = item.cast<py::dict>();
+          MountBushing mb;
+          const MatrixXd map = b["map"].cast<MatrixXd>();
+          if (map.rows() != 6 || map.cols() > 6)
+            throw std::invalid_argument("joint mount: each bushing's map 6 x n");
+          mb.map = map;
+          mb.k = b["k"].cast<Eigen::Matrix<double, 6, 1>>();
+          if (b.contains("table") && !b["table"].is_none())
+          {
+            const auto t = b["table"].cast<py::dict>();
+            RadialTable & tab = mb.table;
+            tab.x = t["x"].cast<std::vector<double>>();
+            tab.c = flat(t["c"]);
+            tab.wc = flat(t["wc"]);
+            tab.dmax = t["dmax"].cast<double>();
+            tab.fmax = t["fmax"].cast<double>();
+            tab.kend = t["kend"].cast<double>();
+            tab.w0 = t["w0"].cast<double>();
+            tab.wmax = t["wmax"].cast<double>();
+            m.linear = false;
+          }
+          m.bushings.push_back(mb);
+        }
+        return m;
       }
 
       static FrameSpec frame_spec(const py::tuple & f)
@@ -461,7 +508,8 @@ PYBIND11_MODULE(_native, m)
   // tyre's "unilateral" flag), so that Python never hands an older build what it ignores
   m.attr("ELEMENT_KINDS") = py::make_tuple(
     "joint_spring_damper", "frame_spring_damper", "vertical_tyre", "bushing", "joint_stop",
-    "unilateral_tyre", "joint_torsion", "several_unilateral_tyres", "frame_stop");
+    "unilateral_tyre", "joint_torsion", "several_unilateral_tyres", "frame_stop",
+    "joint_mount");
   // the Pinocchio headers this was compiled against (the library is linked by soname)
   m.attr("PINOCCHIO_VERSION") = PINOCCHIO_VERSION;
   py::class_<PyKernel>(m, "Kernel")

@@ -139,6 +139,38 @@ namespace pinsusp_native
     double p8_reference_z = 0;
   };
 
+  // A progressive radial rate of a JOINT_MOUNT bushing (pinsusp.model.bushings._Table): the
+  // odd force F(delta) as scipy's PPoly of the PCHIP (breakpoints x ascending, coefficients c:
+  // 4 x (n - 1) row-major, highest power first, in delta - x_i) and its antiderivative W (wc:
+  // 5 x (n - 1)), evaluated as scipy does (interval x_i <= delta < x_{i+1}, ascending powers);
+  // beyond |delta| = dmax linear: F = sign(delta) (fmax + kend e), W - w0 = wmax + fmax e +
+  // kend e^2 / 2 with e = |delta| - dmax (joint_mount.hpp).
+  struct RadialTable
+  {
+    std::vector<double> x, c, wc;
+    double dmax = 0, fmax = 0, kend = 0, w0 = 0, wmax = 0;
+  };
+
+  // One bushing of a JOINT_MOUNT: deflection delta = map q_m (6 x n), rates k (6), a radial
+  // table for delta_0, delta_1 (empty x: the linear rates k_0, k_1).
+  struct MountBushing
+  {
+    Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> map;
+    Eigen::Matrix<double, 6, 1> k = Eigen::Matrix<double, 6, 1>::Zero();
+    RadialTable table;
+  };
+
+  // A bushed mount on n = 6 joint coordinates q_m = q[index] (5: a bushed universal joint,
+  // its third rotation locked; pinsusp.model.bushings.MountElement).
+  struct MountSpec
+  {
+    using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+    std::vector<int> index;
+    Matrix stiffness, damping; // n x n: sum T^T diag(k) T, sum T^T diag(c) T
+    std::vector<MountBushing> bushings;
+    bool linear = true; // no radial table: V = 1/2 q_m^T stiffness q_m exactly
+  };
+
   // A force element described by data.  Forces are generalized forces tau (N or N m per joint
   // coordinate); "dampers" switches every c term off or on together.
   struct ElementSpec
@@ -182,6 +214,13 @@ namespace pinsusp_native
       // a and b (a spring line's stops: rest = -l7, pinsusp.model.elements.FrameStop):
       // f pushes them apart, tau = (dL/dq) f with dL/dq = (J_b - J_a)^T u; NaN: no stop.
       FRAME_STOP = 7,
+      // a bushed mount on the coordinates q_m of its chain (3 prismatic + 3 revolute, or 2
+      // revolute for a universal joint; pinsusp.model.bushings.MountElement):
+      // tau[index] -= dV/dq_m + damping q_m', V = 1/2 q_m^T stiffness q_m when linear, else
+      // the sum over its bushings of sum_j W_j(delta_j), delta = map q_m, W_j = 1/2 k_j
+      // delta_j^2 or the radial table's integral for j = 0, 1; it dissipates
+      // q_m'^T damping q_m' (joint_mount.hpp).
+      JOINT_MOUNT = 8,
     };
     int kind = JOINT_SPRING_DAMPER;
     int index = 0;
@@ -195,6 +234,7 @@ namespace pinsusp_native
     double rebound = std::numeric_limits<double>::quiet_NaN(); // JOINT_STOP, FRAME_STOP (m)
     Eigen::Matrix<double, 6, 1> stiffness = Eigen::Matrix<double, 6, 1>::Zero();
     Eigen::Matrix<double, 6, 1> damping = Eigen::Matrix<double, 6, 1>::Zero();
+    MountSpec mount; // JOINT_MOUNT
   };
 
   // r(t), r'(t) of an element's tabulated road (model.cpp; the vertical tyres' input)

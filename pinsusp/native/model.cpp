@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "joint_mount.hpp"
 #include "kernel.hpp"
 #include "vehicle.hpp"
 
@@ -119,6 +120,9 @@ namespace pinsusp_native
       case ElementSpec::JOINT_TORSION:
         if (spec.index < 0 || spec.index >= nv || spec.index_b < 0 || spec.index_b >= nv)
           throw std::invalid_argument("joint torsion on no joint coordinate");
+        break;
+      case ElementSpec::JOINT_MOUNT:
+        joint_mount::validate(spec.mount, nv);
         break;
       case ElementSpec::FRAME_SPRING_DAMPER:
       case ElementSpec::FRAME_STOP:
@@ -292,6 +296,8 @@ namespace pinsusp_native
     }
     case ElementSpec::JOINT_TORSION:
       return torsion_force(s, q, v, tau, dampers);
+    case ElementSpec::JOINT_MOUNT:
+      return joint_mount::force(s.mount, q, v, tau, dampers);
     case ElementSpec::FRAME_STOP:
     {
       jac6_.setZero();
@@ -442,6 +448,9 @@ namespace pinsusp_native
       }
       case ElementSpec::JOINT_TORSION:
         energy += torsion_potential(s, q);
+        break;
+      case ElementSpec::JOINT_MOUNT:
+        energy += joint_mount::potential(s.mount, q);
         break;
       case ElementSpec::FRAME_STOP:
       {

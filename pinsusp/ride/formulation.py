@@ -13,11 +13,11 @@ is a sample; between samples it is the cubic Hermite interpolant of the (z_r, z_
 samples (:meth:`RideFormulation.road_at`).  With the unilateral tyre a step across
 which the tyre deflection changes sign (a landing, where the force jumps, or a
 lift-off) is split at the sign change (:meth:`RideFormulation._landing_step`), so
-that RK4 keeps its order; every other step is the plain RK4 step.  With ideal joints the RK4 loop
+that RK4 keeps its order; every other step is the plain RK4 step.  The RK4 loop
 runs in C++ (``native_rk4``, :func:`pinsusp.native.ride_kernel`: the same state,
 forces, road table and projection) for the bilateral and the unilateral tyre, with
-or without travel stops; bushed corners run in the Python loop (the rig's bushings
-are not handed to the kernel).  The run's ``loop`` says which.
+or without travel stops, ideal or bushed (the rig's bushings as the kernel's
+``joint_mount`` elements).  The run's ``loop`` says which.
 """
 
 from __future__ import annotations
@@ -67,10 +67,9 @@ LANDING_MAX_ITER = events.MAX_ITER
 class RideFormulation(native.NativeLoop, FormulationBase):
     """The rig over a road, configuration space (``pin.constraintDynamics``).
 
-    ``native_rk4`` is the C++ loop (:func:`pinsusp.native.ride_kernel`) for ideal joints
-    with either tyre, with or without stops, when the road is tabulated (dt and duration
-    given, at most :data:`NATIVE_ROAD_SAMPLES` samples); bushed corners stay on the Python
-    loop.
+    ``native_rk4`` is the C++ loop (:func:`pinsusp.native.ride_kernel`) for either tyre,
+    with or without stops, ideal or bushed, when the road is tabulated (dt and duration
+    given, at most :data:`NATIVE_ROAD_SAMPLES` samples).
 
     Args:
         rig: the rig.
@@ -136,7 +135,7 @@ class RideFormulation(native.NativeLoop, FormulationBase):
             # (samples per second, samples in the run, block start, z block, z' block)
             n = round(2 * duration / dt) + 1
             self._table = [2.0 / dt, n, -1, None, None]
-            if n <= NATIVE_ROAD_SAMPLES and native.enabled() and not rig.bushed:
+            if n <= NATIVE_ROAD_SAMPLES and native.enabled():
                 # the C++ loop takes the whole road table; the record pass reads it too
                 t0 = time.perf_counter()
                 z, zd = road(np.arange(n) * (0.5 * dt))

@@ -6,12 +6,12 @@ work.  Per recorded state it gives the driver's checks
 and the ride's histories: road height and rate, body acceleration, independent
 coordinates u, tyre force, energy.
 
-Where the formulation has a C++ kernel (ideal joints), the pass is array-wise: the
+Where the formulation has a C++ kernel (ideal or bushed), the pass is array-wise: the
 road comes from the run's road table by index, |eta|, |J v|, H and T and the contact
 point's height from one ``Kernel.records`` call for the whole block, and per state only
 the kernel's state rate (the body acceleration) and the contact point's vertical
 velocity (for the tyre force, :meth:`pinsusp.model.elements.VerticalTyre.force`) are
-evaluated.  Bushed corners (no kernel) take the Python pass: the rig's forces,
+evaluated.  Without a kernel (``PINSUSP_NATIVE=0``) the Python pass: the rig's forces,
 ``pin.constraintDynamics`` and the potential of every state.
 """
 
