@@ -3,8 +3,12 @@
 ``pinsusp workbench MODEL`` (:mod:`pinsusp.cli.workbench`) serves it with viser
 on 127.0.0.1.  The modules:
 
-- :mod:`pinsusp.workbench.curves`: the engine (the library as it is: a document's
-  model, its K&C sweeps, poses, the sensitivity of one hardpoint);
+- :mod:`pinsusp.workbench.engine`: what a session asks of the design (the corner's
+  engine, on :mod:`~pinsusp.workbench.curves` and :mod:`~pinsusp.workbench.figures`);
+- :mod:`pinsusp.workbench.axle`: an axle file's engine (both corners, edits of the
+  left corner file; ``pinsusp axle``'s sweep) and its charts;
+- :mod:`pinsusp.workbench.curves`: the corner's computations (the library as it is: a
+  document's model, its K&C sweeps, poses, the sensitivity of one hardpoint);
 - :mod:`pinsusp.workbench.figures`: the curves as uPlot charts (viser's
   ``add_uplot``; the data built here, drawn by the uPlot in viser's client);
 - :mod:`pinsusp.workbench.state`: one browser tab's design (the document as
