@@ -4,10 +4,12 @@ Each is defined here once: the library's checks
 (:func:`pinsusp.dynamics.integrators.validate_times`,
 :func:`pinsusp.ride.simulate.check_ride_times`, :func:`pinsusp.analysis.kc.run_kc`)
 and the command line's parser and ``--help`` read them from this module, which
-imports nothing (no numpy), so that building the parser stays quick.
+imports only :mod:`math` (no numpy), so that building the parser stays quick.
 """
 
 from __future__ import annotations
+
+import math
 
 __all__ = [
     "COMPLIANCE_FRICTION",
@@ -32,6 +34,7 @@ __all__ = [
     "SIMULATE_KEEP_ROWS",
     "STEP_POLE_PRODUCT",
     "UNILATERAL_STEP_POLE_PRODUCT",
+    "step_for_pole",
 ]
 
 # --- compliance tests (pinsusp.analysis.compliance) --------------------------------------
@@ -138,3 +141,15 @@ CORNER_LOAD_MAX = 1e5
 #: its design matrix and table are held in memory, and at a few ms a run 1e7 runs are
 #: already days on a workstation's cores.
 MAX_STUDY_RUNS = 10**7
+
+
+def step_for_pole(fastest: float, product: float, longest: float = RIDE_MAX_DEFAULT_DT) -> float:
+    """The longest step ``longest / n`` (n = 1, 2, ...) with ``|lambda| h <= product``.
+
+    Args:
+        fastest: |lambda| of the fastest pole (1/s).
+        product: the largest |lambda| h allowed (:data:`STEP_POLE_PRODUCT`, ...).
+        longest: the step when the pole allows it (s); a divisor of it keeps the time grid
+            on its multiples.
+    """
+    return longest / max(1, math.ceil(longest * fastest / product - 1e-9))

@@ -197,11 +197,11 @@ def test_cli_simulate_bushed_json_and_csv(tmp_path, capsys):
 def test_cli_refuses_an_rk4_step_above_the_stable_limit(capsys):
     """An RK4 dt above 2 sqrt(2)/omega_max on a bushed model: exit 2, one line naming dt.
 
-    The DWB bushed limit is 0.98 ms, so the default dt = 1e-3 s is refused; the same dt
-    with the adaptive integrator is accepted (exit 0).
+    The DWB bushed limit is 0.98 ms, so an explicit dt = 1e-3 s (the default of the
+    ideal corners) is refused; the same dt with the adaptive integrator is accepted (exit 0).
     """
     model = str(ROOT / "models" / "double_wishbone_bushed.toml")
-    assert main(["simulate", model, "--duration", "0.002"]) == 2
+    assert main(["simulate", model, "--duration", "0.002", "--dt", "1e-3"]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "dt=0.001" in err and "largest stable RK4 step" in err
     assert main(["simulate", model, "--duration", "0.002", "--integrator", "adaptive",

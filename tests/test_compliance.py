@@ -418,7 +418,7 @@ def test_bushed_static_equilibrium_is_at_rest_and_stiff_limit_is_ideal(kind):
 
 @pytest.mark.parametrize("model", ["macpherson", "double_wishbone_bushed"])
 def test_default_ranges_are_what_the_static_tyre_force_can_pass(model):
-    """The default load ranges are +-mu F_z (mu 0.8) and mz +-mu F_z x 30 mm, F_z the static tyre force.
+    """Default ranges: +-mu F_z (mu 0.8) and mz +-mu F_z x 30 mm, F_z the static tyre force.
 
     F_z is taken from the free static equilibrium (tyre on the ground, no pad), an
     independent solve of the compliance rig's held pad force: equal to 1e-6 relative

@@ -40,25 +40,36 @@ def _percent(text: str) -> float:
     return val
 
 
+#: The report's RK4 step (s), the default of every model without bushings.
+_REPORT_DT = 1e-3
+
+
 def _check_rk4_step(args):
-    """The model to simulate; a bushed one with an RK4 step above its stable limit is refused.
+    """The model to simulate, its step set; a bushed model's RK4 step above its limit is refused.
 
     Explicit RK4 is stable only for dt <= 2 sqrt(2) / omega_max (the fastest linearised
     mode about the ride height, ``pinsusp info``); beyond it a bushing mode blows up.
+    Without ``--dt`` the step is the report's 1e-3 s, or on a bushed model the longest
+    1e-3 / n s with omega_max dt <= 0.5 (the ride's rule, :func:`pinsusp.limits.step_for_pole`).
     """
     from pinsusp.dynamics.integrators import validate_times
     from pinsusp.errors import InputError
+    from pinsusp.limits import STEP_POLE_PRODUCT, step_for_pole
     from pinsusp.model.suspension import load
 
-    validate_times(args.duration, args.dt)  # the limits before any work (loading the model)
+    validate_times(args.duration, _REPORT_DT if args.dt is None else args.dt)  # before any work
     susp = load(args.model)
-    if args.integrator != "rk4" or not susp.geometry.bushings:
+    if (args.integrator, args.space, args.formulation) != ("rk4", "configuration", "pinocchio") or (
+        not susp.geometry.bushings
+    ):  # other integrators, spaces and formulations: simulate() refuses bushings itself
+        args.dt = _REPORT_DT if args.dt is None else args.dt
         return susp
-    if (args.space, args.formulation) != ("configuration", "pinocchio"):
-        return susp  # simulate() refuses the combination with its own message
     from pinsusp.analysis.modes import linear_modes
 
     lm = linear_modes(susp)
+    if args.dt is None:
+        args.dt = step_for_pole(lm["omega_max"], STEP_POLE_PRODUCT, _REPORT_DT)
+        validate_times(args.duration, args.dt)
     if args.dt > lm["h_max_rk4"]:
         raise InputError(
             f"dt={args.dt:g} s is above the largest stable RK4 step {lm['h_max_rk4']:.3g} s of "
@@ -170,8 +181,10 @@ def register(sub) -> None:
         "--duration", type=finite_float, default=2.0,
         help=f"simulated time (s, default 2; at most {MAX_STEPS:.0e} steps of dt)",
     )  # fmt: skip
-    sp.add_argument("--dt", type=finite_float, default=1e-3,
-                    help="RK4 step, or adaptive/radau output interval (s, default 1e-3; at least "
+    sp.add_argument("--dt", type=finite_float, default=None,
+                    help="RK4 step, or adaptive/radau output interval (s, default 1e-3, the "
+                         "report's; on a bushed model with RK4 the longest 1e-3 / n with "
+                         "omega_max dt <= 0.5; at least "
                          f"duration x {MIN_DT_FRACTION:g})")  # fmt: skip
     sp.add_argument("--s0", type=finite_float, default=None,
                     help="initial rack travel (m; default 0.05, 0 without a rack)")  # fmt: skip

@@ -24,7 +24,7 @@ from pinsusp.limits import RIDE_DEFAULT_TYRE as DEFAULT_TYRE
 from pinsusp.limits import RIDE_KEEP_ROWS as KEEP_ROWS
 from pinsusp.limits import RIDE_MAX_DEFAULT_DT as MAX_DEFAULT_DT
 from pinsusp.limits import RIDE_MAX_ROWS as MAX_ROWS
-from pinsusp.limits import STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT
+from pinsusp.limits import STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.model.held import commanded, held_equilibrium
 from pinsusp.ride.comfort import weighted_rms
 from pinsusp.ride.formulation import NATIVE_ROAD_SAMPLES, ROAD_BLOCK, RideFormulation
@@ -152,7 +152,7 @@ def default_step(lin: LinearModel, tyre: str = "bilateral") -> float:
     smaller product.  A divisor of 1e-3 s keeps the time grid on whole milliseconds.
     """
     product = UNILATERAL_STEP_POLE_PRODUCT if tyre == "unilateral" else STEP_POLE_PRODUCT
-    return MAX_DEFAULT_DT / max(1, math.ceil(MAX_DEFAULT_DT * fastest_pole(lin) / product - 1e-9))
+    return step_for_pole(fastest_pole(lin), product, MAX_DEFAULT_DT)
 
 
 def initial_state(rig: Rig, lin: LinearModel, road: Road, *, initial: str = "equilibrium"):

@@ -37,7 +37,7 @@ from pinsusp.dynamics.configuration import project
 from pinsusp.dynamics.integrators import run
 from pinsusp.errors import DivergenceError, InputError, InterruptedRunError
 from pinsusp.formulation import FormulationBase
-from pinsusp.limits import RIDE_MAX_DEFAULT_DT, UNILATERAL_STEP_POLE_PRODUCT
+from pinsusp.limits import RIDE_MAX_DEFAULT_DT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.model.elements import VerticalTyre
 from pinsusp.model.kinematics import closure_error
 from pinsusp.native import NativeLoop
@@ -371,8 +371,7 @@ def default_step(lin: LinearVehicle) -> float:
     the corner ride's rule (:func:`pinsusp.ride.simulate.default_step`).
     """
     fastest = float(np.max(np.abs(rig_modes(lin).poles)))
-    n = max(1, math.ceil(RIDE_MAX_DEFAULT_DT * fastest / UNILATERAL_STEP_POLE_PRODUCT))
-    return RIDE_MAX_DEFAULT_DT / n
+    return step_for_pole(fastest, UNILATERAL_STEP_POLE_PRODUCT, RIDE_MAX_DEFAULT_DT)
 
 
 @dataclass(frozen=True)
