@@ -250,7 +250,7 @@ class Session:
         if shown is not None:
             try:
                 q = self.engine.pose(shown, p.travel.value * 1e-3, p.rack.value * 1e-3,
-                             design=p.design_pose.value)  # fmt: skip
+                                     design=p.design_pose.value)  # fmt: skip
             except InputError as exc:
                 pose_error = f"pose travel {p.travel.value:g} mm, rack {p.rack.value:g} mm: {exc}"
         self.revision += 1
