@@ -130,19 +130,29 @@ def solve_mass(m_theta: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 class _Reduction:
-    """Bound constants for the reduction of one suspension (a workspace)."""
+    """Bound constants for the reduction of one suspension (a workspace).
 
-    def __init__(self, susp: Suspension, data, *, damper: bool) -> None:
+    ``forces``: (q, v, damper) -> (tau, P) of every force but gravity, for a closed-loop
+    model that is not a corner (:class:`pinsusp.dynamics.partition.PartitionedSystem`);
+    None: the corner's (:func:`pinsusp.model.forces.force_function`).  Such a model has
+    no p8 (the partitioned space needs none).
+    """
+
+    def __init__(self, susp: Suspension, data, *, damper: bool, forces=None) -> None:
         self.susp, self.data = susp, data
         model = susp.model
         self.model, self.pd = model, data.pin
         self.nv = model.nv
         self.nc = susp.n_constraints
         self.cut_frames = susp.cut_frames
-        self.p8 = susp.frames["p8"]
+        self.p8 = susp.frames.get("p8")
         self.m = self.nv - self.nc  # the driven coordinates (the mobility)
-        self.spring_tyre = force_function(susp, data, damper=False)
-        self.full_forces = force_function(susp, data, damper=True) if damper else None
+        if forces is None:
+            self.spring_tyre = force_function(susp, data, damper=False)
+            self.full_forces = force_function(susp, data, damper=True) if damper else None
+        else:
+            self.spring_tyre = lambda q, v: forces(q, v, False)
+            self.full_forces = (lambda q, v: forces(q, v, True)) if damper else None
         self.zero = np.zeros(self.nv)
 
     def drift(self, q: np.ndarray, v: np.ndarray, *, p8_row: bool = True) -> np.ndarray:
@@ -314,6 +324,9 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         min_singular_value: stop (SingularityError) when the smallest singular
             value of A falls below this.
         tol: kinematics residual tolerance (m).
+        q0: the start's configuration (on the manifold) instead of the one solved at
+            (s0, y0): a model whose (s, y) do not fix it (a bushed corner, mobility > 2:
+            its held static start, :func:`pinsusp.model.held.held_equilibrium`).
     """
 
     space = "actuator"
@@ -330,6 +343,7 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         y0: float = 0.05,
         min_singular_value: float = DEFAULT_MIN_SINGULAR_VALUE,
         tol: float = 1e-12,
+        q0: np.ndarray | None = None,
     ) -> None:
         if not (math.isfinite(min_singular_value) and min_singular_value >= 0):
             raise InputError(f"min_singular_value must be >= 0, got {min_singular_value!r}")
@@ -344,11 +358,23 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         self.red = _Reduction(susp, self.data, damper=self.damper)
         self.fm = force_model(susp)
         nq, nv = susp.model.nq, susp.model.nv
-        self.nq, self.nv = nq, nv
-        self.m = m = susp.mobility
-        self.mass_matrix_dim = m
+        self._layout(nq, nv, susp.mobility)
         #: the driven coordinates' names: ("s", "y") with a rack, ("y",) without
         self.driven_names = ("s", "y") if susp.rack_index is not None else ("y",)
+        if q0 is None:
+            self.q0 = solve_kinematics(susp, self.data, s0, y0)
+        else:
+            self.q0 = np.array(q0, dtype=float)
+            if self.q0.shape != (nq,):
+                raise InputError(f"q0 has shape {self.q0.shape}, the model has nq = {nq}")
+        self.theta0 = coords.theta0(self, s0, y0)
+        self._kernel = native.kernel(susp, damper=self.damper)
+
+    def _layout(self, nq: int, nv: int, m: int) -> None:
+        """The sizes and the state's slices (the class docstring's layout; m the mobility)."""
+        self.nq, self.nv = nq, nv
+        self.m = m
+        self.mass_matrix_dim = m
         i = 2 * m + 1
         self._iq = slice(i, i + nq)
         self._ith = slice(i + nq, i + nq + m)
@@ -356,9 +382,6 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         self._ij = slice(i + nq + 2 * m, i + nq + 2 * m + m * nv)
         self._ijd = slice(i + nq + 2 * m + m * nv, i + nq + 2 * m + (m + 1) * nv)
         self._ider = slice(i + nq + 2 * m + (m + 1) * nv, i + nq + 3 * m + 1 + (m + 1) * nv)
-        self.q0 = solve_kinematics(susp, self.data, s0, y0)
-        self.theta0 = coords.theta0(self, s0, y0)
-        self._kernel = native.kernel(susp, damper=self.damper)
 
     def sy_of(self, theta):
         """(s, y) (m) of the driven coordinates theta (rows: m of them; s = 0 without a rack)."""
@@ -501,6 +524,7 @@ class PinocchioActuator(ActuatorSpace):
         min_singular_value: stop (SingularityError) when the smallest singular
             value of A = [J_eta; ds/dq; dy/dq] (no ds/dq row without a rack) falls below this.
         tol: kinematics residual tolerance (m).
+        q0: the start instead of the one solved at (s0, y0) (:class:`ActuatorSpace`).
     """
 
     def __init__(
@@ -512,6 +536,7 @@ class PinocchioActuator(ActuatorSpace):
         y0: float = 0.05,
         min_singular_value: float = DEFAULT_MIN_SINGULAR_VALUE,
         tol: float = 1e-12,
+        q0: np.ndarray | None = None,
     ) -> None:
         super().__init__(susp, ActuatorCoordinates(), damper=damper, s0=s0, y0=y0,
-                         min_singular_value=min_singular_value, tol=tol)  # fmt: skip
+                         min_singular_value=min_singular_value, tol=tol, q0=q0)  # fmt: skip

@@ -27,21 +27,37 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
+import pinocchio as pin
 
 from pinsusp import native
-from pinsusp.dynamics.actuator import LAPACK_LU, ActuatorSpace, driven_columns
+from pinsusp.dynamics.actuator import LAPACK_LU, ActuatorSpace, _Reduction, driven_columns
 from pinsusp.errors import InputError, SingularityError
 from pinsusp.model.kinematics import closure_error
 from pinsusp.model.suspension import Suspension
 
 __all__ = [
+    "EXHAUSTIVE_LIMIT",
+    "TIE",
+    "ClosedLoopSystem",
     "JointPairCoordinates",
+    "PartitionedSystem",
     "PinocchioPartitioned",
     "best_partition",
+    "closed_loop_system",
+    "greedy_partition",
     "partition_system",
 ]
+
+#: Most m-subsets of the joints :func:`best_partition` tries one by one (C(16, 10) = 8008:
+#: the bushed MacPherson corner); above it the choice is greedy.
+EXHAUSTIVE_LIMIT = 20_000
+#: Relative band of a tie between two pivots of :func:`greedy_partition`.
+TIE = 1e-9
 
 
 def partition_system(
@@ -74,10 +90,46 @@ def partition_system(
     return r, a
 
 
+def greedy_partition(jac: np.ndarray, m: int) -> tuple[int, ...]:
+    """The m joints chosen greedily: pivoted Cholesky of the null-space projector of J_eta.
+
+    P = I - J^T (J J^T)^-1 J is the row Gram matrix N N^T of any orthonormal basis N of
+    the null space (the joint velocities the closures allow), so each pivot adds the
+    joint whose row of N has the largest part outside the rows already chosen: a greedy
+    maximum of |det N[(i, j, ...)]|, on which ||J_q_theta|| = 1 / sigma_min(N[(i, j, ...)])
+    depends.  O(nv^2 m) instead of C(nv, m) subsets.  A pivot within a relative
+    :data:`TIE` of the largest goes to the lowest index (a symmetric car's left and right
+    joints tie to rounding; the C++ loop decides ties alike).
+
+    Returns:
+        The m indices, increasing.
+    """
+    nv = jac.shape[1]
+    p = np.eye(nv) - jac.T @ np.linalg.solve(jac @ jac.T, jac)
+    d = np.diag(p).copy()
+    low = np.zeros((nv, m))
+    free = np.ones(nv, dtype=bool)
+    for k in range(m):
+        top = np.max(d[free])
+        if not top > 0.0:  # the closures lost rank: any joint left (sigma_min(A) will tell)
+            free[np.flatnonzero(free)[0]] = False
+            continue
+        i = int(np.flatnonzero(free & (d >= (1.0 - TIE) * top))[0])
+        low[:, k] = (p[:, i] - low[:, :k] @ low[i, :k]) / math.sqrt(d[i])
+        d -= low[:, k] ** 2
+        free[i] = False
+    return tuple(int(i) for i in np.flatnonzero(~free))
+
+
 def best_partition(
     susp: Suspension, data, q: np.ndarray
 ) -> tuple[tuple[int, ...], float, np.ndarray]:
-    """The m joint coordinates (m the mobility) that make A best conditioned at q.
+    """The m joint coordinates (m the mobility) that make A well conditioned at q.
+
+    Every m-subset of the nv joints is tried (the largest sigma_min(A)) when there are
+    at most :data:`EXHAUSTIVE_LIMIT` of them (every corner, the bushed ones too); else
+    the choice is :func:`greedy_partition`'s (the four-post rig: C(31, 7) = 2.6 million
+    subsets).
 
     Returns:
         ((i, j, ...), sigma_min of A, A).
@@ -85,6 +137,11 @@ def best_partition(
     m = susp.mobility
     _, a = partition_system(susp, data, q, tuple(range(m)), np.zeros(m))
     nc = susp.n_constraints
+    if math.comb(susp.model.nv, m) > EXHAUSTIVE_LIMIT:
+        pair = greedy_partition(a[:nc], m)
+        a[nc:] = 0.0
+        a[np.arange(nc, nc + m), list(pair)] = 1.0
+        return pair, native.smallest_singular_value(a), a
     best = (tuple(range(m)), -1.0, a)
     for pair in itertools.combinations(range(susp.model.nv), m):
         cand = a.copy()
@@ -204,6 +261,8 @@ class PinocchioPartitioned(ActuatorSpace):
         min_singular_value: stop (SingularityError) if even the best pair gives
             sigma_min below this (the loop-closure Jacobian itself losing rank).
         tol: kinematics residual tolerance (m).
+        q0: the start's configuration instead of the one solved at (s0, y0)
+            (:class:`~pinsusp.dynamics.actuator.ActuatorSpace`; a bushed corner's held start).
     """
 
     space = "partitioned"
@@ -218,10 +277,11 @@ class PinocchioPartitioned(ActuatorSpace):
         switch_ratio: float = 0.5,
         min_singular_value: float = 1e-6,
         tol: float = 1e-12,
+        q0: np.ndarray | None = None,
     ) -> None:
         coords = JointPairCoordinates(susp.model.names[1:], switch_ratio, susp.mobility)
         super().__init__(susp, coords, damper=damper, s0=s0, y0=y0,
-                         min_singular_value=min_singular_value, tol=tol)  # fmt: skip
+                         min_singular_value=min_singular_value, tol=tol, q0=q0)  # fmt: skip
         self.switch_ratio = coords.switch_ratio
         self.joint_names = coords.joint_names
 
@@ -232,3 +292,127 @@ class PinocchioPartitioned(ActuatorSpace):
     def coordinate_history(self, times: np.ndarray, states: np.ndarray) -> list[dict]:
         """The independent coordinates in use (:meth:`JointPairCoordinates.history`)."""
         return self.coords.history(times, states)
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopSystem:
+    """A closed-loop model that is not a corner, for :class:`PartitionedSystem` (the rig).
+
+    Made by :func:`closed_loop_system`; it has what :mod:`pinsusp.model.kinematics`'s
+    closure functions read of a suspension, and the forces and potential of its elements.
+
+    Attributes:
+        name: for messages.
+        model: the open tree (1-DOF joints) with a frame pair per loop cut.
+        constraint_models: its loop cuts (``CONTACT_3D``, LOCAL).
+        constraint_list: the same in a list.
+        cut_frames: per cut, the frames (side 1, side 2) at the cut's two placements.
+        forces: (q, v, damper) -> (tau, P): every generalised force but gravity (N, N m)
+            and the power the dampers dissipate (W).
+        potential: q -> V (J), gravity's and every conservative force's.
+        kernel: the C++ kernel of the same model and forces, or None (the Python loop).
+    """
+
+    name: str
+    model: pin.Model
+    constraint_models: pin.StdVec_RigidConstraintModel
+    constraint_list: list
+    cut_frames: tuple[tuple[int, int], ...]
+    forces: Callable
+    potential: Callable
+    kernel: object = None
+    frames: dict = field(default_factory=dict)
+
+    @property
+    def n_constraints(self) -> int:
+        """Loop-closure rows (3 per cut)."""
+        return 3 * len(self.cut_frames)
+
+    @property
+    def mobility(self) -> int:
+        """The velocity dimension less the loop-closure rows."""
+        return self.model.nv - self.n_constraints
+
+
+def closed_loop_system(model: pin.Model, cuts, forces: Callable, potential: Callable, *,
+                       name: str = "model", kernel=None) -> ClosedLoopSystem:  # fmt: skip
+    """A :class:`ClosedLoopSystem` from a model and its cuts (the model is copied, not changed).
+
+    Args:
+        model: the open tree.
+        cuts: per cut (joint a, SE3 a, joint b, SE3 b), as
+            :attr:`pinsusp.vehicle.multibody.VehicleModel.cuts`.
+        forces: (q, v, damper) -> (tau, P), gravity excluded.
+        potential: q -> V (J), gravity included.
+        name: for messages.
+        kernel: the C++ kernel of the same model and forces, or None.
+    """
+    model = pin.Model(model)
+    cms, frames = pin.StdVec_RigidConstraintModel(), []
+    for k, (ja, pa, jb, pb) in enumerate(cuts):
+        pair = tuple(model.addFrame(pin.Frame(f"cut{k}_{side}", int(j), 0, place,
+                                              pin.FrameType.OP_FRAME), False)
+                     for side, j, place in (("a", ja, pa), ("b", jb, pb)))  # fmt: skip
+        frames.append(pair)
+        cms.append(pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, int(ja), pa,
+                                            int(jb), pb, pin.ReferenceFrame.LOCAL))  # fmt: skip
+    return ClosedLoopSystem(name, model, cms, list(cms), tuple(frames), forces, potential, kernel)
+
+
+class PartitionedSystem(PinocchioPartitioned):
+    """The partitioned space of a :class:`ClosedLoopSystem` (any mobility), from a given q0.
+
+    :class:`PinocchioPartitioned` with the system's forces and potential instead of a
+    corner's; outputs (0, 0, q) (no (s, y): the four-post rig's as
+    :class:`pinsusp.vehicle.ride.FourPostFormulation`'s).  Forces must not depend on time
+    (the rig on level posts).
+
+    Args:
+        system: the model.
+        q0: the start (on the loop closures), zero velocity.
+        damper: include the dampers.
+        switch_ratio, min_singular_value, tol: as :class:`PinocchioPartitioned`.
+    """
+
+    kind = "closed_loop"
+
+    def __init__(self, system: ClosedLoopSystem, q0: np.ndarray, *, damper: bool = False,
+                 switch_ratio: float = 0.5, min_singular_value: float = 1e-6,
+                 tol: float = 1e-12) -> None:  # fmt: skip
+        if not (math.isfinite(min_singular_value) and min_singular_value >= 0):
+            raise InputError(f"min_singular_value must be >= 0, got {min_singular_value!r}")
+        model = system.model
+        self.coords = JointPairCoordinates(model.names[1:], switch_ratio, system.mobility)
+        self.switch_ratio, self.joint_names = self.coords.switch_ratio, self.coords.joint_names
+        self.susp, self.damper = system, bool(damper)
+        self.report_names = tuple(model.names[1:])
+        self.min_singular_value, self.tol = min_singular_value, tol
+        cds = pin.StdVec_RigidConstraintData()
+        for cm in system.constraint_models:
+            cds.append(cm.createData())
+        self.data = SimpleNamespace(pin=model.createData(), constraint_datas=cds,
+                                    constraint_data_list=list(cds))  # fmt: skip
+        self.red = _Reduction(system, self.data, damper=self.damper, forces=system.forces)
+        self._layout(model.nq, model.nv, system.mobility)
+        self.q0 = np.array(q0, dtype=float)
+        if self.q0.shape != (model.nq,):
+            raise InputError(f"q0 has shape {self.q0.shape}, the model has nq = {model.nq}")
+        self.theta0 = np.zeros(self.m)
+        self._kernel = system.kernel
+
+    def batch_records(self, states: np.ndarray, times: np.ndarray | None = None):
+        """None: the checks and outputs per state (:meth:`checks`, :meth:`outputs`)."""
+        return None
+
+    def checks(self, t: float, x: np.ndarray) -> np.ndarray:
+        """[|eta| (m), |J v| (m/s), H = T + V (J), W (J), T (J)] at the state."""
+        q, v = self._configuration_velocity(t, x)
+        e, jac = closure_error(self.susp, self.data, q)
+        kin = float(pin.computeKineticEnergy(self.susp.model, self.data.pin, q, v))
+        h = kin + float(self.susp.potential(q))
+        return np.array([math.sqrt(e @ e), float(np.linalg.norm(jac @ v)), h, x[2 * self.m], kin])
+
+    def outputs(self, t: float, x: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """(0, 0, q): no (s, y) on such a model."""
+        q, _ = self.configuration(t, x)
+        return 0.0, 0.0, q

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "kernel.hpp"
 #include "rk4.hpp"
@@ -163,8 +165,72 @@ namespace pinsusp_native
     }
   }
 
+  namespace
+  {
+    // pinsusp.dynamics.partition.EXHAUSTIVE_LIMIT and TIE
+    constexpr long long exhaustive_limit = 20000;
+    constexpr double tie = 1e-9;
+
+    // C(n, m) > limit (exact: C(n, k) grows for k up to min(m, n - m))
+    bool more_subsets_than(int n, int m, long long limit)
+    {
+      long long b = 1;
+      for (int k = 0; k < std::min(m, n - m); ++k)
+      {
+        b = b * (n - k) / (k + 1);
+        if (b > limit)
+          return true;
+      }
+      return false;
+    }
+
+    // pinsusp.dynamics.partition.greedy_partition: pivoted Cholesky of the projector onto
+    // the null space of J_eta, a pivot within the tie band of the largest to the lowest index.
+    std::vector<int> greedy_partition(const MatrixXd & jac, int m)
+    {
+      const Eigen::Index nv = jac.cols();
+      const MatrixXd p = MatrixXd::Identity(nv, nv)
+                         - jac.transpose() * (jac * jac.transpose()).partialPivLu().solve(jac);
+      VectorXd d = p.diagonal();
+      MatrixXd low = MatrixXd::Zero(nv, m);
+      std::vector<bool> free(static_cast<size_t>(nv), true);
+      for (int k = 0; k < m; ++k)
+      {
+        double top = -std::numeric_limits<double>::infinity();
+        for (Eigen::Index i = 0; i < nv; ++i)
+          if (free[i])
+            top = std::max(top, d[i]);
+        Eigen::Index pick = -1;
+        if (!(top > 0.0)) // the closures lost rank: any joint left (sigma_min(A) will tell)
+        {
+          for (Eigen::Index i = 0; i < nv && pick < 0; ++i)
+            if (free[i])
+              pick = i;
+          free[pick] = false;
+          continue;
+        }
+        for (Eigen::Index i = 0; i < nv && pick < 0; ++i)
+          if (free[i] && d[i] >= (1.0 - tie) * top)
+            pick = i;
+        VectorXd col = p.col(pick);
+        if (k > 0)
+          col -= low.leftCols(k) * low.row(pick).head(k).transpose();
+        col /= std::sqrt(d[pick]);
+        low.col(k) = col;
+        d -= col.cwiseAbs2();
+        free[pick] = false;
+      }
+      std::vector<int> out;
+      for (Eigen::Index i = 0; i < nv; ++i)
+        if (!free[i])
+          out.push_back(static_cast<int>(i));
+      return out;
+    }
+  } // namespace
+
   // The m joints with the largest sigma_min(A) at q, over every m-subset in lexicographic
-  // order (itertools.combinations; pinsusp.dynamics.partition.best_partition).
+  // order (itertools.combinations; pinsusp.dynamics.partition.best_partition), or the greedy
+  // choice when there are more than exhaustive_limit subsets.
   double Solver::best_partition(const VectorXd & q, std::vector<int> & best_pair, MatrixXd & best_a)
   {
     const int m = nv_ - nc_;
@@ -174,6 +240,15 @@ namespace pinsusp_native
     VectorXd r;
     MatrixXd a;
     partition_system(q, pair, VectorXd::Zero(m), r, a);
+    if (more_subsets_than(static_cast<int>(nv_), m, exhaustive_limit))
+    {
+      best_pair = greedy_partition(a.topRows(nc_), m);
+      a.bottomRows(m).setZero();
+      for (int k = 0; k < m; ++k)
+        a(nc_ + k, best_pair[k]) = 1.0;
+      best_a = a;
+      return smallest_singular_value(a);
+    }
     double best = -1.0;
     while (true)
     {
@@ -314,11 +389,15 @@ namespace pinsusp_native
     const VectorXd & x0, int n_steps, double dt, int every, double tol,
     double min_singular_value, double switch_ratio, long first_step)
   {
-    if (!m_.square())
+    const bool partitioned = switch_ratio > 0.0;
+    // the driven coordinates must fix the linkage; m joint coordinates do for any mobility
+    // (a bushed corner's: pinsusp.dynamics.partition)
+    if (!partitioned && !m_.square())
       throw std::invalid_argument(
         "the actuator space needs nv = nc + its driven coordinates (a 2-DOF linkage with a "
         "rack, 1-DOF without)");
-    const bool partitioned = switch_ratio > 0.0;
+    if (m_.mobility() < 1)
+      throw std::invalid_argument("the actuator spaces need a mobility of at least 1");
     if (x0.size() != m_.state_size(partitioned))
       throw std::invalid_argument("state has the wrong size");
     const Eigen::Index m = nv_ - nc_;
