@@ -250,8 +250,8 @@ def test_native_equals_python(name):
     h = RUNS[name][1][1]
     n = 50 if name == "bushed" else 100
     ratio = 0.5 if name == "bushed" else 1 - 1e-6
-    trs = [run(mdl.part(h, python=p, switch_ratio=ratio), duration=n * h, dt=h, every=10)
-           for p in (False, True)]  # fmt: skip
+    forms = [mdl.part(h, python=p, switch_ratio=ratio) for p in (False, True)]
+    trs = [run(form, duration=n * h, dt=h, every=10) for form in forms]
     nat, py = trs
     assert nat.meta["loop"] == "native" and py.meta["loop"] == "python"
     assert nat.error is None and py.error is None
@@ -259,7 +259,7 @@ def test_native_equals_python(name):
     np.testing.assert_allclose(nat.states, py.states, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(nat.report_q, py.report_q, rtol=1e-9, atol=1e-10)
     np.testing.assert_allclose(nat.checks, py.checks, rtol=1e-9, atol=1e-9)
-    m = mdl.part(h).m
+    m = forms[0].m
     np.testing.assert_array_equal(nat.states[:, -m - 1 : -1], py.states[:, -m - 1 : -1])
     if name == "rig":  # the re-choice happened: sigma at the choice moved
         assert np.ptp(py.states[:, -1]) > 0.0
