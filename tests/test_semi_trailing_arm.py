@@ -165,18 +165,17 @@ def test_kc_runs_end_to_end(cli_json, tmp_path):
 def test_kc_plots_run_end_to_end(capsys, tmp_path):
     """``pinsusp kc models/semi_trailing_arm.toml --plots DIR --json`` writes plots and sheet.
 
-    No ``_kc_rack_`` plot (no rack sweep), no plot of an absent metric.  The sheet's
-    compliance row (Fy, Fx at the contact patch, Mz; +-3.6 kN by default) is empty with one
-    warning line naming the load: with the tyre removed and the vertical load dead, a
-    trailing arm's 0.28 m pivot height turns Fx into wheel travel (about 14 mm per 500 N
-    here) and the +3.6 kN point folds the spring leg.
+    No ``_kc_rack_`` plot (no rack sweep), no plot of an absent metric, no warning: the
+    sheet's compliance row (Fy, Fx at the contact patch, Mz) runs over the default ranges,
+    what the tyre passes (+-0.8 F_z = +-2.67 kN here).  The former +-4 kN folded the spring
+    leg at +3.6 kN (with the tyre removed and the vertical load dead, the arm's 0.28 m pivot
+    height turns Fx into wheel travel, about 14 mm per 500 N) and left the row empty.
     """
     code = main(["kc", str(FILE), "--plots", str(tmp_path), "--json"])
     cap = capsys.readouterr()
     assert code == 0 and cap.out.count("\n") == 1 and "NaN" not in cap.out
     out = json.loads(cap.out)
-    assert cap.err.count("\n") == 1 and "compliance row is empty" in cap.err, cap.err
-    assert "fx_brake" in out["warnings"][-1]
+    assert cap.err == "" and out["warnings"] == [], cap.err
     assert out["plots"] and len(out["sheet"]) == 2
     assert all(Path(p).is_file() for p in out["plots"] + out["sheet"])
     assert not any("_kc_rack_" in p for p in out["plots"])

@@ -56,7 +56,7 @@ def _cmd_kc(args) -> int:
 
         try:
             comp = run_compliance(susp, loads=("fy", "fx_brake", "mz"), points=21)
-        except UnreachableError as exc:  # e.g. a trailing arm's travel under 3.6 kN of Fx
+        except UnreachableError as exc:  # a load in the default range folds the linkage
             comp = None
             sheet_warnings.append(
                 f"the K&C sheet's compliance row is empty: {exc}; pinsusp compliance "
