@@ -11,15 +11,213 @@
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/energy.hpp>
 #include <pinocchio/algorithm/constrained-dynamics.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
 
 namespace pinsusp_native
 {
 
+  // The tree KKT solve of acceleration() needs every cut a CONTACT_3D in LOCAL with no
+  // Baumgarte terms and no desired acceleration (what pin::constraintDynamics then solves
+  // is exactly M a = tau - b + J^T lambda, J a = -gamma); per cut the columns of J it fills.
+  // It serves the four-post ride (several unilateral tyres, vehicle.cpp): the other
+  // formulations keep pin::constraintDynamics, whose rounding their Python twins share (an
+  // adaptive run of a corner amplifies a last-bit difference past its tests' 1e-11 m).
+  void Solver::init_kkt()
+  {
+    kkt_ = nc_ > 0 && unilateral_tyres().size() > 1;
+    for (const auto & cm : m_.cuts)
+      kkt_ = kkt_ && cm.type == pin::CONTACT_3D && cm.reference_frame == pin::LOCAL
+             && cm.m_baumgarte_parameters.Kp == 0.0 && cm.m_baumgarte_parameters.Kd == 0.0
+             && cm.desired_contact_acceleration.toVector().isZero(0.0);
+    auto support = [&](pin::JointIndex j) {
+      std::vector<bool> in(static_cast<size_t>(nv_), false);
+      for (; j > 0; j = model_.parents[j])
+        for (int c = 0; c < model_.joints[j].nv(); ++c)
+          in[static_cast<size_t>(model_.joints[j].idx_v() + c)] = true;
+      return in;
+    };
+    cut_cols_.clear();
+    for (const auto & cm : m_.cuts)
+    {
+      const auto s1 = support(cm.joint1_id), s2 = support(cm.joint2_id);
+      std::vector<CutColumn> cols;
+      for (Eigen::Index c = 0; c < nv_; ++c)
+      {
+        const bool a = s1[static_cast<size_t>(c)], b = s2[static_cast<size_t>(c)];
+        if (a || b)
+          cols.push_back({c, a && b ? 0 : (a ? 1 : -1)});
+      }
+      cut_cols_.push_back(cols);
+    }
+    kkt_par_.assign(static_cast<size_t>(nv_), -1);
+    for (pin::JointIndex j = 1; j < static_cast<pin::JointIndex>(model_.njoints); ++j)
+    {
+      const int first = model_.joints[j].idx_v(), n = model_.joints[j].nv();
+      const pin::JointIndex parent = model_.parents[j];
+      kkt_par_[static_cast<size_t>(first)] =
+        parent > 0 ? model_.joints[parent].idx_v() + model_.joints[parent].nv() - 1 : -1;
+      for (int r = 1; r < n; ++r)
+        kkt_par_[static_cast<size_t>(first + r)] = first + r - 1;
+    }
+    kkt_l_ = MatrixXd::Zero(nv_, nv_);
+    kkt_jt_ = MatrixXd::Zero(nv_, nc_);
+    kkt_d_ = MatrixXd::Zero(nc_, nc_);
+    kkt_f_ = VectorXd::Zero(nv_);
+    kkt_rhs_ = VectorXd::Zero(nc_);
+    lambda_ = VectorXd::Zero(nc_);
+  }
+
+  namespace
+  {
+    // The classical acceleration (world axes) at a = 0 of the point at `local` on joint j,
+    // from RNEA's a_gf (the bias acceleration less gravity: the gravity term, the same for
+    // every point, cancels in the cut's difference) and v in the joint's frame.
+    Vector3d bias_point_acceleration(
+      const pin::Data & d, pin::JointIndex j, const Vector3d & local)
+    {
+      if (j == 0)
+        return Vector3d::Zero();
+      const pin::Motion & vj = d.v[j];
+      const pin::Motion & aj = d.a_gf[j];
+      const Vector3d w = vj.angular();
+      const Vector3d acc =
+        aj.linear() + aj.angular().cross(local) + w.cross(vj.linear() + w.cross(local));
+      return d.oMi[j].rotation() * acc;
+    }
+  } // namespace
+
+  void Solver::frame_jacobian(const VectorXd & q, pin::FrameIndex f, pin::Data::Matrix6x & jac)
+  {
+    if (jacobians_at_q_)
+      pin::getFrameJacobian(model_, data_, f, pin::LOCAL_WORLD_ALIGNED, jac);
+    else
+      pin::computeFrameJacobian(model_, data_, q, f, pin::LOCAL_WORLD_ALIGNED, jac);
+  }
+
   double Solver::acceleration(const VectorXd & q, const VectorXd & v, VectorXd & a, double t)
   {
+    if (!kkt_)
+    {
+      const double power = forces(q, v, tau_, m_.damper, t);
+      a = pin::constraintDynamics(model_, data_, q, v, tau_, m_.cuts, cdatas_);
+      lambda_ = data_.lambda_c;
+      return power;
+    }
+    // M (upper triangle), the world joint Jacobians and placements (the force elements'
+    // frame Jacobians read from them); then b = C(q, v) v + g
+    pin::crba(model_, data_, q, pin::Convention::WORLD);
+    jacobians_at_q_ = true;
     const double power = forces(q, v, tau_, m_.damper, t);
-    a = pin::constraintDynamics(model_, data_, q, v, tau_, m_.cuts, cdatas_);
+    jacobians_at_q_ = false;
+    pin::nonLinearEffects(model_, data_, q, v);
+    // per cut k: J_k = R1^T (J_p1 - J_p2) and J_k a = R1^T (a_p2 - a_p1) at a = 0
+    for (size_t k = 0; k < m_.cuts.size(); ++k)
+    {
+      const auto & cm = m_.cuts[k];
+      const Eigen::Index row = 3 * static_cast<Eigen::Index>(k);
+      const pin::SE3 o1 = cm.joint1_id > 0 ? data_.oMi[cm.joint1_id] * cm.joint1_placement
+                                           : cm.joint1_placement;
+      const pin::SE3 o2 = cm.joint2_id > 0 ? data_.oMi[cm.joint2_id] * cm.joint2_placement
+                                           : cm.joint2_placement;
+      const Matrix3d r1t = o1.rotation().transpose();
+      const Vector3d p1 = o1.translation(), p2 = o2.translation();
+      kkt_jt_.middleCols<3>(row).setZero();
+      for (const auto & cc : cut_cols_[k])
+      {
+        const auto col = data_.J.col(cc.col);
+        const Vector3d lin = col.head<3>(), ang = col.tail<3>();
+        Vector3d u;
+        if (cc.sign == 0)
+          u = ang.cross(p1 - p2);
+        else if (cc.sign > 0)
+          u = lin + ang.cross(p1);
+        else
+          u = -(lin + ang.cross(p2));
+        kkt_jt_.block<1, 3>(cc.col, row) = (r1t * u).transpose();
+      }
+      kkt_rhs_.segment<3>(row) =
+        r1t
+        * (bias_point_acceleration(data_, cm.joint2_id, cm.joint2_placement.translation())
+           - bias_point_acceleration(data_, cm.joint1_id, cm.joint1_placement.translation()));
+    }
+    // M = L^T L (Featherstone's LTL, no fill-in on the tree); Y = L^-T J^T, z = L^-T f;
+    // (Y^T Y) lambda = rhs - Y^T z; a = L^-1 (z + Y lambda)
+    if (!tree_factor())
+    {
+      a = pin::constraintDynamics(model_, data_, q, v, tau_, m_.cuts, cdatas_);
+      lambda_ = data_.lambda_c;
+      return power;
+    }
+    kkt_f_ = tau_ - data_.nle;
+    tree_solve_lt(kkt_f_.data());
+    for (Eigen::Index c = 0; c < nc_; ++c)
+      tree_solve_lt(kkt_jt_.col(c).data());
+    kkt_d_.setZero();
+    kkt_d_.selfadjointView<Eigen::Lower>().rankUpdate(kkt_jt_.transpose());
+    kkt_dl_.compute(kkt_d_);
+    kkt_rhs_.noalias() -= kkt_jt_.transpose() * kkt_f_;
+    lambda_ = kkt_dl_.solve(kkt_rhs_);
+    kkt_f_.noalias() += kkt_jt_ * lambda_;
+    tree_solve_l(kkt_f_.data());
+    a = kkt_f_;
     return power;
+  }
+
+  // M = L^T L in place on a copy of crba's upper triangle (RBDA 6.5): L_kk in (k, k), L_ki
+  // (i an ancestor row of k) in (i, k); false if M is not positive definite.
+  bool Solver::tree_factor()
+  {
+    kkt_l_.triangularView<Eigen::Upper>() = data_.M.triangularView<Eigen::Upper>();
+    double * h = kkt_l_.data();
+    const Eigen::Index n = nv_;
+    auto at = [&](int i, int k) -> double & { return h[i + k * n]; };
+    for (int k = nv_ - 1; k >= 0; --k)
+    {
+      if (!(at(k, k) > 0.0))
+        return false;
+      const double d = std::sqrt(at(k, k));
+      at(k, k) = d;
+      for (int i = kkt_par_[static_cast<size_t>(k)]; i >= 0; i = kkt_par_[static_cast<size_t>(i)])
+        at(i, k) /= d;
+      for (int i = kkt_par_[static_cast<size_t>(k)]; i >= 0; i = kkt_par_[static_cast<size_t>(i)])
+      {
+        const double lki = at(i, k);
+        for (int j = i; j >= 0; j = kkt_par_[static_cast<size_t>(j)])
+          at(j, i) -= lki * at(j, k);
+      }
+    }
+    return true;
+  }
+
+  // b <- L^-T b (leaves first, each row's part passed to its ancestors).
+  void Solver::tree_solve_lt(double * b) const
+  {
+    const double * h = kkt_l_.data();
+    const Eigen::Index n = nv_;
+    for (int i = nv_ - 1; i >= 0; --i)
+    {
+      if (b[i] == 0.0)
+        continue;
+      b[i] /= h[i + i * n];
+      const double bi = b[i];
+      for (int j = kkt_par_[static_cast<size_t>(i)]; j >= 0; j = kkt_par_[static_cast<size_t>(j)])
+        b[j] -= h[j + i * n] * bi;
+    }
+  }
+
+  // x <- L^-1 x (the root first).
+  void Solver::tree_solve_l(double * x) const
+  {
+    const double * h = kkt_l_.data();
+    const Eigen::Index n = nv_;
+    for (int i = 0; i < nv_; ++i)
+    {
+      double xi = x[i];
+      for (int j = kkt_par_[static_cast<size_t>(i)]; j >= 0; j = kkt_par_[static_cast<size_t>(j)])
+        xi -= h[j + i * n] * x[j];
+      x[i] = xi / h[i + i * n];
+    }
   }
 
   void Solver::state_rate(const VectorXd & x, double t, VectorXd & a, VectorXd & out)

@@ -414,7 +414,7 @@ namespace pinsusp_native
 
     // ---- configuration space (configuration.cpp) ---------------------------------------
     double acceleration(const VectorXd & q, const VectorXd & v, VectorXd & a, double t = 0.0);
-    const VectorXd & lambda() const { return data_.lambda_c; }
+    const VectorXd & lambda() const { return lambda_; }
     // sum over the tyres of F r'(t) (W) at the last forces() call: the road's power.
     double road_power() const { return road_power_; }
     // dx/dt of x = [q, v, W] (ride: [q, v, W, W_road, t]) at time t into out (sized), with
@@ -530,6 +530,27 @@ namespace pinsusp_native
     double road_power_ = 0.0;
     double tyre_force_ = 0.0; // sum of the VERTICAL_TYRE forces at the last forces() call
     std::vector<double> tyre_forces_; // per element: its VERTICAL_TYRE force at that call
+    // configuration.cpp: the closed-loop acceleration as a dense KKT solve (every cut a
+    // CONTACT_3D in LOCAL without Baumgarte terms; else pin::constraintDynamics)
+    void init_kkt();
+    // The LOCAL_WORLD_ALIGNED Jacobian of frame f at q for the force elements: from data_.J
+    // when jacobians_at_q_ (acceleration() after crba), else computed.
+    void frame_jacobian(const VectorXd & q, pin::FrameIndex f, pin::Data::Matrix6x & jac);
+    bool jacobians_at_q_ = false;
+    bool tree_factor();
+    void tree_solve_lt(double * b) const;
+    void tree_solve_l(double * x) const;
+    bool kkt_ = false;
+    struct CutColumn
+    {
+      Eigen::Index col;
+      int sign; // +1: on joint1's support only, -1: joint2's only, 0: both
+    };
+    std::vector<std::vector<CutColumn>> cut_cols_;
+    std::vector<int> kkt_par_; // per row of v: its parent row in the tree (-1: none)
+    MatrixXd kkt_l_, kkt_jt_, kkt_d_; // M = L^T L with L's tree sparsity, L_ki in (i, k)
+    VectorXd kkt_f_, kkt_rhs_, lambda_;
+    Eigen::LLT<MatrixXd> kkt_dl_;
   };
 
   RowMatrixXd stack_rows(const std::vector<VectorXd> & rows, Eigen::Index cols);

@@ -175,6 +175,7 @@ namespace pinsusp_native
     jc_ = MatrixXd::Zero(nc_, nv_);
     zero_ = VectorXd::Zero(nv_);
     tyre_forces_.assign(m_.elements.size(), 0.0);
+    init_kkt();
   }
 
   // ---- force elements (pinsusp.model.forces) ----------------------------------------------
@@ -245,7 +246,7 @@ namespace pinsusp_native
     case ElementSpec::VERTICAL_TYRE:
     {
       jac6_.setZero();
-      pin::computeFrameJacobian(model_, data_, q, el.a, pin::LOCAL_WORLD_ALIGNED, jac6_);
+      frame_jacobian(q, el.a, jac6_);
       const double z = pin::updateFramePlacement(model_, data_, el.a).translation()[2];
       double r, rdot;
       road(s, t, r, rdot);
@@ -302,8 +303,8 @@ namespace pinsusp_native
     {
       jac6_.setZero();
       jac6b_.setZero();
-      pin::computeFrameJacobian(model_, data_, q, el.a, pin::LOCAL_WORLD_ALIGNED, jac6_);
-      pin::computeFrameJacobian(model_, data_, q, el.b, pin::LOCAL_WORLD_ALIGNED, jac6b_);
+      frame_jacobian(q, el.a, jac6_);
+      frame_jacobian(q, el.b, jac6b_);
       const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
       const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
       const Vector3d d = pb - pa;
@@ -322,8 +323,8 @@ namespace pinsusp_native
     {
       jac6_.setZero();
       jac6b_.setZero();
-      pin::computeFrameJacobian(model_, data_, q, el.a, pin::LOCAL_WORLD_ALIGNED, jac6_);
-      pin::computeFrameJacobian(model_, data_, q, el.b, pin::LOCAL_WORLD_ALIGNED, jac6b_);
+      frame_jacobian(q, el.a, jac6_);
+      frame_jacobian(q, el.b, jac6b_);
       const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
       const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
       const Vector3d d = pb - pa;
@@ -345,8 +346,8 @@ namespace pinsusp_native
     {
       jac6_.setZero();
       jac6b_.setZero();
-      pin::computeFrameJacobian(model_, data_, q, el.a, pin::LOCAL_WORLD_ALIGNED, jac6_);
-      pin::computeFrameJacobian(model_, data_, q, el.b, pin::LOCAL_WORLD_ALIGNED, jac6b_);
+      frame_jacobian(q, el.a, jac6_);
+      frame_jacobian(q, el.b, jac6b_);
       const pin::SE3 oma = pin::updateFramePlacement(model_, data_, el.a);
       const pin::SE3 omb = pin::updateFramePlacement(model_, data_, el.b);
       const Matrix3d ra = oma.rotation();
@@ -412,6 +413,12 @@ namespace pinsusp_native
 
   double Solver::potential(const VectorXd & q, double t, double energy)
   {
+    bool at_q = false; // one forward kinematics at q for every element that needs it
+    auto kinematics = [&]() {
+      if (!at_q)
+        pin::forwardKinematics(model_, data_, q);
+      at_q = true;
+    };
     for (const auto & el : m_.elements)
     {
       const ElementSpec & s = el.spec;
@@ -427,7 +434,7 @@ namespace pinsusp_native
       }
       case ElementSpec::VERTICAL_TYRE:
       {
-        pin::forwardKinematics(model_, data_, q);
+        kinematics();
         const double z = pin::updateFramePlacement(model_, data_, el.a).translation()[2];
         double r, rdot;
         road(s, t, r, rdot);
@@ -454,7 +461,7 @@ namespace pinsusp_native
         break;
       case ElementSpec::FRAME_STOP:
       {
-        pin::forwardKinematics(model_, data_, q);
+        kinematics();
         const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
         const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
         const double length = (pb - pa).norm() + s.rest;
@@ -466,7 +473,9 @@ namespace pinsusp_native
       }
       case ElementSpec::FRAME_SPRING_DAMPER:
       {
-        pin::forwardKinematics(model_, data_, q);
+        if (s.k == 0.0 && s.preload == 0.0)
+          break; // a damper alone: no potential
+        kinematics();
         const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
         const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
         const double stretch = (pb - pa).norm() - s.rest;
@@ -475,7 +484,7 @@ namespace pinsusp_native
       }
       case ElementSpec::BUSHING:
       {
-        pin::forwardKinematics(model_, data_, q);
+        kinematics();
         const pin::SE3 oma = pin::updateFramePlacement(model_, data_, el.a);
         const pin::SE3 omb = pin::updateFramePlacement(model_, data_, el.b);
         Eigen::Matrix<double, 6, 1> disp;

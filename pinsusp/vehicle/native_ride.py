@@ -9,8 +9,9 @@ into the vehicle model's joints:
   ``frame_spring_damper`` between the same two points, now on the vehicle's joints;
 - the anti-roll bar (:class:`~pinsusp.axle.bar.BarElement`) as a ``joint_torsion`` on the
   difference of its halves' coordinates (its C++ twin, tested equal on force and energy);
-- each corner's damper as a ``frame_spring_damper`` of rate 0 on the spring's line, or a
-  ``joint_spring_damper`` of rate 0 on its slide;
+- each corner's damper on the spring's line as that spring element's c (one element, one
+  pair of frame Jacobians per right-hand side), on another line as a ``frame_spring_damper``
+  of rate 0, or on its slide as a ``joint_spring_damper`` of rate 0;
 - the four one-sided tyres as ``vertical_tyre`` elements, each with its own road table
   (:class:`~pinsusp.vehicle.ride.RoadTable`'s samples, h/2 apart).
 
@@ -70,8 +71,10 @@ def _axle_elements(vm, form) -> list | None:
         def index(iq: int, slot=slot, kept=kept) -> int:
             return slot.start + kept.index(int(iq))
 
+        on_line = {}  # id of a spring's line -> its element in out
         for e in elements:
             if isinstance(e, LineSpring):
+                on_line[id(e.line)] = len(out)
                 out.append(_line(vm, slot, offset, e.line, e.line.rate, 0.0))
             elif isinstance(e, BarElement):
                 b = e.axle.bar
@@ -84,6 +87,8 @@ def _axle_elements(vm, form) -> list | None:
                 if int(iq) not in kept:
                     return None
                 out.append({"kind": "joint_spring_damper", "index": index(iq), "c": float(cs)})
+            elif id(line) in on_line:  # the spring's own line: one element, k and c
+                out[on_line[id(line)]]["c"] = float(cs)
             else:
                 out.append(_line(vm, slot, offset, line, 0.0, cs))
     return out
