@@ -117,6 +117,35 @@ def test_forces_and_potential_equal_python(car):
     assert abs(h_c - h_py) <= 1e-9 * abs(h_py)
 
 
+def test_tree_kkt_acceleration_equals_constraint_dynamics(car):
+    """The kernel's closed-loop acceleration and cut forces equal ``pin.constraintDynamics``.
+
+    Property: the four-post kernel's own solve (CRBA, the cuts' Jacobian and drift, the
+    tree L^T L of M, the Cholesky of J M^-1 J^T) gives Pinocchio's a and lambda for the
+    kernel's tau at states off the loops and the equilibrium (1e-3 per coordinate, speeds
+    0.1 and 1).  Bound 1e-9 of max |a| and of max |lambda|: the same linear system solved by
+    two factorisations, measured 3e-15 (2-core AMD EPYC); leaving the velocity terms out
+    moves a by 1e-4 (speed 0.1) and 4e-2 (speed 1) of its scale.
+    """
+    import pinocchio as pin
+
+    vm, lin = car
+    form = FourPostFormulation(vm, front_rear_bump(0.03, SIDES), q0=lin.q, dt=1e-3, duration=0.2)
+    assert form._kernel is not None
+    cms, cds = form.susp.constraint_models, form.data.constraint_datas
+    rng = np.random.default_rng(5)
+    for speed in (0.1, 1.0):
+        q = lin.q + 1e-3 * rng.standard_normal(vm.nv)
+        v = speed * rng.standard_normal(vm.nv)
+        t = 0.07
+        a_c, _, lam_c = form._kernel.acceleration(q, v, t)
+        tau, _ = form._kernel.forces(q, v, t, True)
+        a_py = pin.constraintDynamics(form.model, form.data.pin, q, v, tau, cms, cds)
+        lam_py = form.data.pin.lambda_c
+        assert np.max(np.abs(a_c - a_py)) <= 1e-9 * np.max(np.abs(a_py)), speed
+        assert np.max(np.abs(lam_c - lam_py)) <= 1e-9 * np.max(np.abs(lam_py)), speed
+
+
 def test_bar_torsion_equals_bar_element(car):
     """The C++ ``joint_torsion`` is BarElement: force -dV/dq and V = k phi^2 / 2.
 
