@@ -232,3 +232,30 @@ def test_the_files_rig_stops_act_on_the_spring_line(line_file, cli_json, tmp_pat
     assert stopped["settings"]["stops"]["bump_length"] == 0.0798
     travel = [o["metrics"]["suspension_travel_peak_to_peak"] for o in (free, stopped)]
     assert travel[1] < travel[0] - 5e-3, travel
+
+
+def test_the_stop_force_column_is_the_law_on_the_recorded_spring_length(rides):
+    """``stop_force`` = k (L_bump - L)^2 at every recorded row, L the coil spring's on its line.
+
+    Both loops; L = |p_b - p_a| - l7 from each recorded state (FrameStop.length), the law
+    written out here.  Same state on both sides: the rounding of L (~1e-16 m) times the
+    slope 2 k d (<= 2e6 N/m): ~1e-9 N, asserted 1e-9 of the peak (measured 4.77 kN).
+    Without stops the column is all zeros and the summary's peaks are 0.
+    """
+    rig, stops, out = rides
+    stop = stops.on(rig.fm)
+    model, data = rig.susp.model, rig.susp.model.createData()
+    nq = model.nq
+    for key in ("native", "python"):
+        res = out[key]
+        lengths = [stop.length(model, data, x[:nq]) for x in res.trajectory.states]
+        # the rebound stop, 30 mm up, is not reached (asserted below)
+        want = [1e8 * (stops.bump_length - x) ** 2 if x < stops.bump_length else 0.0
+                for x in lengths]  # fmt: skip
+        col = res.series["stop_force"]
+        peak = float(np.max(col))
+        assert peak > 1e3 and max(lengths) < stops.rebound_length, key
+        np.testing.assert_allclose(col, want, rtol=0, atol=1e-9 * peak, err_msg=key)
+        assert res.metrics["peak_stop_force"]["bump"] == peak, key
+    assert not np.any(out["free"].series["stop_force"])
+    assert out["free"].metrics["peak_stop_force"] == {"bump": 0.0, "rebound": 0.0}

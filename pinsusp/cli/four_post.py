@@ -22,6 +22,7 @@ __all__ = ["run_four_post"]
 _CORNER_ONLY = {
     "sprung_mass": None, "corner_load": None, "fixed_body": False, "rack": "held",
     "rack_position": 0.0, "bump_stop": None, "rebound_stop": None, "stop_rate": None,
+    "stops_on": None,
     "initial": "equilibrium", "plots": None, "amplitude": None,
     "frequency": None, "f0": None, "f1": None, "sweep_time": None,
 }  # fmt: skip

@@ -15,6 +15,7 @@ __all__ = ["register"]
 _CORNER_ONLY = {
     "sprung_mass": None, "corner_load": None, "fixed_body": False, "rack": "held",
     "rack_position": 0.0, "bump_stop": None, "rebound_stop": None, "stop_rate": None,
+    "stops_on": None,
 }  # fmt: skip
 
 

@@ -89,14 +89,16 @@ def add_rig_arguments(sp: argparse.ArgumentParser) -> None:
         type=positive,
         default=None,
         metavar="L",
-        help="bump stop: spring length below which a progressive stop acts (m)",
+        help="bump stop: spring length (the damper's with --stops-on damper) below which a "
+        "progressive stop acts (m)",
     )
     g.add_argument(
         "--rebound-stop",
         type=positive,
         default=None,
         metavar="L",
-        help="rebound stop: spring length above which a progressive stop acts (m)",
+        help="rebound stop: spring length (the damper's with --stops-on damper) above which a "
+        "progressive stop acts (m)",
     )
     g.add_argument(
         "--stop-rate",
@@ -104,6 +106,14 @@ def add_rig_arguments(sp: argparse.ArgumentParser) -> None:
         default=None,
         metavar="K",
         help="stop rate k in F = k d^2 (N/m^2, default 1e8)",
+    )
+    g.add_argument(
+        "--stops-on",
+        choices=("spring", "damper"),
+        default=None,
+        help="the line the stops are on: the coil spring's length (default: rig.stops_on of "
+        "the file, else spring) or the length of the damper on its own line, eye to eye "
+        "(a file's [damper])",
     )
 
 
@@ -143,9 +153,12 @@ def make_rig(args):
         if args.rebound_stop is not None
         else filed.get("rebound_stop_length"),
         rate=args.stop_rate or filed.get("stop_rate") or 1e8,
+        line=args.stops_on or filed.get("stops_on") or "spring",
     )
     rig = build_rig(susp, params)
     stops = stops if stops.active else None
+    if stops is not None:
+        stops.on(rig.fm)  # a damper's line the corner lacks: one line, before any work
     return rig, stops, info
 
 

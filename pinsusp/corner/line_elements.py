@@ -14,7 +14,9 @@ The damper then acts along the line between its two points (a
 :class:`~pinsusp.model.elements.FrameSpringDamper` with no spring) while the spring
 stays on the slide; ``spring.damping`` (default 0 when ``[damper]`` is given) is a
 damper on the slide besides it.  The points are fixed in the named parts (their
-copies at the design pose); a hardpoint tolerance does not move them.
+copies at the design pose); a hardpoint tolerance does not move them.  The ride's travel
+stops may act on the damper's line (``[rig] stops_on = "damper"``, their lengths then the
+damper's, eye to eye: :class:`pinsusp.ride.forces.Stops`, docs/model.md#damper-line-stops).
 
 The spring may have its own line too: ``[spring]``'s optional ``top``, ``bottom`` and
 ``parts`` (the same keys and defaults as ``[damper]``) put the coil spring (its

@@ -24,6 +24,7 @@ _RIDE_COLUMNS = (
     "rack",
     "tyre_force",
     "dynamic_tyre_load",
+    "stop_force",
     "energy",
     "dissipated",
     "road_work",

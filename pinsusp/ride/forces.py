@@ -22,7 +22,9 @@ at contact (force and its slope vanish), potential k_stop d^3 / 3.  L is the coi
 spring's length wherever the spring is (:meth:`Stops.on`): on the slide, a
 :class:`~pinsusp.model.elements.JointStop` on the slide coordinate; on its own line
 (a file's ``[spring]`` with ``top``/``bottom``), a
-:class:`~pinsusp.model.elements.FrameStop` on that line's length less l7.
+:class:`~pinsusp.model.elements.FrameStop` on that line's length less l7.  With
+``Stops(line="damper")`` L is the length of the damper on its own line (a file's
+``[damper]``, eye to eye), a ``FrameStop`` between its two points.
 
 A damper on its own line (a file's ``[damper]``) is one of ``rig.fm.lines``
 (:class:`~pinsusp.model.elements.FrameSpringDamper`, on the rig's model): -c L' along
@@ -45,27 +47,37 @@ from pinsusp.errors import InputError
 from pinsusp.model.bushings import bushing_forces
 from pinsusp.model.elements import FrameStop, JointSpringDamper, JointStop
 
-__all__ = ["TYRE_MODES", "Stops", "ride_force_function", "ride_potential"]
+__all__ = ["STOP_LINES", "TYRE_MODES", "Stops", "ride_force_function", "ride_potential"]
 
 TYRE_MODES = ("bilateral", "unilateral")
+#: Where the travel stops may act (:attr:`Stops.line`): the coil spring's or the damper's length.
+STOP_LINES = ("spring", "damper")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True)
 class Stops:
-    """Bump and rebound stops on the spring length (m, N/m^2).
+    """Bump and rebound stops on the spring's (or the damper's) length (m, N/m^2).
 
     Attributes:
-        bump_length: the spring length below which the bump stop acts, or None.
-        rebound_length: the spring length above which the rebound stop acts, or None.
+        bump_length: the length below which the bump stop acts, or None.
+        rebound_length: the length above which the rebound stop acts, or None.
         rate: k_stop in F = k_stop d^2 (N/m^2).
+        line: ``"spring"`` (the coil spring's length, wherever the spring is) or
+            ``"damper"`` (the length of the damper on its own line, eye to eye: a file's
+            ``[damper]`` ``top`` to ``bottom``), :data:`STOP_LINES`.
     """
 
     bump_length: float | None = None
     rebound_length: float | None = None
     rate: float = 1e8
+    line: str = "spring"
 
     def __post_init__(self) -> None:
+        if self.line not in STOP_LINES:
+            raise InputError(
+                f"stops on {self.line!r}: the stops go on one of {', '.join(STOP_LINES)}"
+            )
         for name, v in (
             ("bump stop length", self.bump_length),
             ("rebound stop length", self.rebound_length),
@@ -100,12 +112,19 @@ class Stops:
         )
 
     def on(self, fm) -> JointStop | FrameStop:
-        """The stops on the coil spring's length, wherever the force model ``fm`` puts it.
+        """The stops as the force element on :attr:`line` of the force model ``fm``.
 
-        The slide (``fm.spring_line`` None): :meth:`element` of ``fm.spring``.  Its own
-        line: a :class:`~pinsusp.model.elements.FrameStop` between the line's two points
-        with L = line length - l7 (``fm.spring_length_gradient``'s length).
+        The spring's: on the slide (``fm.spring_line`` None), :meth:`element` of
+        ``fm.spring``; on its own line, a :class:`~pinsusp.model.elements.FrameStop`
+        between the line's two points with L = line length - l7
+        (``fm.spring_length_gradient``'s length).  The damper's: a ``FrameStop`` between
+        the damper line's two points with L = their distance (eye to eye).
+
+        Raises:
+            InputError: ``line`` is ``"damper"`` and ``fm`` has no damper on its own line.
         """
+        if self.line == "damper":
+            return self._on_damper(fm)
         line = fm.spring_line
         if line is None:
             return self.element(fm.spring)
@@ -118,6 +137,25 @@ class Stops:
             bump=self.bump_length,
             rebound=self.rebound_length,
             length_offset=fm.spring_line_offset,
+        )
+
+    def _on_damper(self, fm) -> FrameStop:
+        """The stops on the damper's own line (L = its length, eye to eye)."""
+        dampers = [line for line in fm.lines if line is not fm.spring_line]
+        if not dampers:
+            raise InputError(
+                "stops on the damper's line (--stops-on / rig.stops_on damper): this corner "
+                "has no damper on its own line (a file's [damper] with top and bottom)"
+            )
+        line = dampers[0]  # a file has one [damper]
+        return FrameStop(
+            joint_a=line.joint_a,
+            point_a=line.point_a,
+            joint_b=line.joint_b,
+            point_b=line.point_b,
+            rate=self.rate,
+            bump=self.bump_length,
+            rebound=self.rebound_length,
         )
 
     def force(self, length: float) -> float:

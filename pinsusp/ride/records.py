@@ -13,6 +13,13 @@ the kernel's state rate (the body acceleration) and the contact point's vertical
 velocity (for the tyre force, :meth:`pinsusp.model.elements.VerticalTyre.force`) are
 evaluated.  Without a kernel (``PINSUSP_NATIVE=0``) the Python pass: the rig's forces,
 ``pin.constraintDynamics`` and the potential of every state.
+
+Either pass gives the travel stops' force ``stop_force`` (N, + in compression, - in
+rebound, along the line the stops are on: :meth:`pinsusp.ride.forces.Stops.on`) from the
+recorded configurations by the stop element's own law on its length: array-wise for a
+stop on the slide (L = offset + q_slide), a forward pass per state for a stop on a line
+(:class:`~pinsusp.model.elements.FrameStop`: its two points' distance plus its offset);
+zeros without stops.
 """
 
 from __future__ import annotations
@@ -23,12 +30,15 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.model import kinematics as kin
+from pinsusp.model.elements import JointStop
 from pinsusp.ride.forces import ride_potential
 
-__all__ = ["HISTORY_NAMES", "ride_records"]
+__all__ = ["HISTORY_NAMES", "ride_records", "stop_forces"]
 
 #: The scalar histories of a ride's record pass (``u`` is n x nu beside them).
-HISTORY_NAMES = ("t", "road", "road_rate", "body_acceleration", "tyre_force", "energy")
+HISTORY_NAMES = (
+    "t", "road", "road_rate", "body_acceleration", "tyre_force", "stop_force", "energy",
+)  # fmt: skip
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -53,11 +63,51 @@ def ride_records(form, states: np.ndarray, times: np.ndarray) -> tuple[np.ndarra
     else:
         checks, rec = _python_pass(form, states, times, zr, zrd)
     rec["t"], rec["road"], rec["road_rate"] = times.copy(), zr, zrd
+    rec["stop_force"] = stop_forces(form, states[:, : form.nq])
     rec["energy"] = checks[:, 2].copy()
     rec["dissipated"] = states[:, -3].copy()
     rec["road_work"] = states[:, -2].copy()
     checks[:, 3] = states[:, -3] - states[:, -2]
     return checks, rec
+
+
+def stop_forces(form, qs: np.ndarray) -> np.ndarray:
+    """The travel stops' force (N, + compression) at each configuration row of ``qs``.
+
+    The element is ``form.stops.on(form.rig.fm)`` (the one the run steps), its length
+    the slide's offset + q_slide (:class:`~pinsusp.model.elements.JointStop`) or the
+    line's (:meth:`~pinsusp.model.elements.FrameStop.length`'s: the two points' distance
+    plus the offset, a forward pass per row on a workspace of its own), its law
+    ``force_at_length``.  Zeros without stops.
+    """
+    n = len(qs)
+    stops = form.stops
+    if stops is None or not stops.active:
+        return np.zeros(n)
+    stop = stops.on(form.rig.fm)
+    if isinstance(stop, JointStop):
+        lengths = qs[:, stop.index] + stop.length_offset
+    else:
+        lengths = _line_lengths(form.model, stop, qs) + stop.length_offset
+    law = stop.force_at_length
+    return np.fromiter((law(float(x)) for x in lengths), dtype=float, count=n)
+
+
+def _line_lengths(model, stop, qs: np.ndarray) -> np.ndarray:
+    """|p_b - p_a| (m) of a FrameStop's two points at each row of ``qs`` (positions only).
+
+    ``FrameStop.length``'s points without its Jacobians (a forward pass and two placements
+    per row; the cost is in docs/ride.md).
+    """
+    data = model.createData()
+    fk, omi = pin.forwardKinematics, data.oMi
+    ja, pa, jb, pb = stop.joint_a, stop.point_a, stop.joint_b, stop.point_b
+    out = np.empty(len(qs))
+    for k, q in enumerate(qs):
+        fk(model, data, q)
+        d = omi[jb].act(pb) - omi[ja].act(pa)
+        out[k] = math.sqrt(float(d @ d))
+    return out
 
 
 def _coordinates(rig, qs: np.ndarray, z8: np.ndarray) -> np.ndarray:

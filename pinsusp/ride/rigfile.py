@@ -7,7 +7,10 @@ rest with the hardpoint file's own validation.  Keys (SI units, all optional):
 - ``sprung_mass`` (kg): m_s of the rig;
 - ``tyre_damping`` (N s/m): the tyre damper ct used on the rig;
 - ``bump_stop_length``, ``rebound_stop_length`` (m), ``stop_rate`` (N/m^2):
-  travel stops on the spring length (:class:`pinsusp.ride.forces.Stops`).
+  travel stops on the spring length (:class:`pinsusp.ride.forces.Stops`);
+- ``stops_on`` (``"spring"``, the default, or ``"damper"``): the line the stops are on;
+  with ``"damper"`` their lengths are the length of the damper on its own line (the
+  file's ``[damper]``, eye to eye).
 """
 
 from __future__ import annotations
@@ -19,10 +22,12 @@ from pathlib import Path
 
 from pinsusp.errors import ModelFileError
 from pinsusp.io import read_input
+from pinsusp.ride.forces import STOP_LINES
 
 __all__ = ["RIG_KEYS", "load_corner"]
 
-RIG_KEYS = ("sprung_mass", "tyre_damping", "bump_stop_length", "rebound_stop_length", "stop_rate")
+RIG_KEYS = ("sprung_mass", "tyre_damping", "bump_stop_length", "rebound_stop_length", "stop_rate",
+            "stops_on")  # fmt: skip
 
 
 def _rig_table(doc: dict, where: str) -> dict:
@@ -35,6 +40,14 @@ def _rig_table(doc: dict, where: str) -> dict:
             raise ModelFileError(
                 f"{where}: rig.{key}: unknown key (valid here: {', '.join(RIG_KEYS)})"
             )
+        if key == "stops_on":
+            if val not in STOP_LINES:
+                raise ModelFileError(
+                    f"{where}: rig.stops_on: must be one of {', '.join(map(repr, STOP_LINES))}, "
+                    f"got {val!r}"
+                )
+            out[key] = val
+            continue
         if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
             raise ModelFileError(f"{where}: rig.{key}: must be a finite number, got {val!r}")
         if val < 0 or (val == 0 and key != "tyre_damping"):

@@ -90,8 +90,9 @@ class RideResult:
         series: name -> array per time: road z_r (m), road_rate (m/s), body_z (m),
             body_acceleration (m/s^2), travel (m, wheel relative to body, bump
             positive), rack (m), tyre_force (N, up on the wheel), dynamic_tyre_load
-            (N, minus the static load), energy H (J), dissipated W_damp (J), road_work
-            W_road (J).
+            (N, minus the static load), stop_force (N, the travel stops' force along
+            their line, + compression, - rebound; 0 without stops), energy H (J),
+            dissipated W_damp (J), road_work W_road (J).
         metrics: the run's metrics (see :func:`ride`).
         trajectory: the :class:`~pinsusp.dynamics.integrators.Trajectory`.
         linear: the linear model about the equilibrium the run started from.
@@ -208,7 +209,8 @@ def ride(
 
     Metrics: ``rms_body_acceleration`` and ``rms_body_acceleration_wk`` (ISO
     2631-1 Wk, m/s^2), ``rms_dynamic_tyre_load_over_static``,
-    ``suspension_travel_peak_to_peak`` (m), ``lift_off`` (first time, total
+    ``suspension_travel_peak_to_peak`` (m), ``peak_stop_force`` (N: the largest bump-stop
+    force, >= 0, and the largest rebound-stop force, <= 0), ``lift_off`` (first time, total
     duration and count of tyre force <= 0; bilateral: the time it pulls),
     ``energy_balance`` (max |H - H0 - W_road + W_damp| over the scale
     int |F_tyre z_r'| dt + W_damp), ``speed`` (the stepping's wall time ``wall_s``
@@ -364,6 +366,7 @@ def ride_series(rig: Rig, lin: LinearModel, rec: dict, m: int) -> tuple[np.ndarr
         else np.full(len(zr), rig.params.rack_position),
         "tyre_force": f,
         "dynamic_tyre_load": f - lin.tyre_load,
+        "stop_force": rec["stop_force"][:m],
         "energy": rec["energy"][:m],
         "dissipated": rec["dissipated"][:m],
         "road_work": rec["road_work"][:m],
@@ -447,6 +450,10 @@ def _metrics(tr, t, s, lin, road, h, tyre, form) -> dict:
         "suspension_travel_peak_to_peak": float(np.ptp(s["travel"])),
         "body_z_peak_to_peak": float(np.ptp(s["body_z"])),
         "min_tyre_force": float(np.min(f)),
+        "peak_stop_force": {
+            "bump": float(max(np.max(s["stop_force"]), 0.0)),
+            "rebound": float(min(np.min(s["stop_force"]), 0.0)),
+        },
         "lift_off": {
             "first_time": float(t[np.argmax(off)]) if np.any(off) else None,
             "duration": float(np.count_nonzero(off) * h),

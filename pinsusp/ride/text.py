@@ -211,6 +211,13 @@ def ride_text(res) -> str:
             f"  road PSD / ISO 8608 target: mean log10 ratio {m['road_psd_log10_ratio_mean']:+.3f} "
             "over 0.05-2 cycles/m"
         )
+    stops = res.settings.get("stops")
+    if stops:
+        ps = m["peak_stop_force"]
+        lines.append(
+            f"  peak stop force            bump {ps['bump']:.1f} N, rebound {ps['rebound']:.1f} N "
+            f"(on the {stops.get('line', 'spring')}'s length)"
+        )
     if m.get("rack_range"):
         lo_s, hi_s = m["rack_range"]
         lines.append(
