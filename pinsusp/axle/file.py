@@ -16,6 +16,16 @@ corner in the same ISO frame as ``corner``, and mirrored in the same plane)::
     rack_ratio = 0.055                # m of rack travel per steering-wheel revolution
     rack_line = "tie_rod_inner"       # or "left_axis": the rack's line (docs/axle.md)
 
+    # or, instead of the rack (docs/axle.md, "Pitman arm and idler"):
+    # [steering]
+    # linkage = "pitman_idler"        # Pitman arm (driven, left) + idler arm + centre link
+    # pitman_pivot = [-0.25, 0.0, 0.03]  # m; default: the corner's Pitman arm, if it has one
+    # pitman_axis = [0.05, 0.0, 0.99875]
+    # pitman_arm_end = [-0.4, 0.01, 0.02]
+    # idler_pivot / idler_axis / idler_arm_end: mirror images, default the Pitman arm's
+    # box_ratio = 20.0                # hand-wheel angle per Pitman arm angle (optional)
+    # centre_link_mass = 1.0          # kg (default)
+
     [anti_roll_bar]                   # optional; m, the left corner file's ISO frame
     mount = [-0.27, 0.05, 0.02]       # the left bar bushing, on the bar's axis
     arm_end = [-0.02, 0.20, 0.03]     # the left arm's end: the drop link's bar end
@@ -48,7 +58,17 @@ import numpy as np
 from pinsusp.corner.hardpoint_reader import COINCIDENT, Reader, parse_document
 from pinsusp.errors import ModelFileError
 
-__all__ = ["BAR_KEYS", "BAR_POINTS", "RACK_LINES", "AntiRollBarFile", "AxleFile", "read_axle_file"]
+__all__ = [
+    "BAR_KEYS",
+    "BAR_POINTS",
+    "LINKAGES",
+    "PITMAN_KEYS",
+    "RACK_LINES",
+    "AntiRollBarFile",
+    "AxleFile",
+    "PitmanIdlerFile",
+    "read_axle_file",
+]
 
 #: The rack-line choices: the line through the two tie-rod inner points, or the left
 #: corner's rack axis through its tie-rod inner point (docs/axle.md, "The rack").
@@ -57,6 +77,16 @@ RACK_LINES = ("tie_rod_inner", "left_axis")
 _KEYS = (
     "name", "description", "corner", "right", "centreline_y", "track", "wheelbase", "steering",
     "anti_roll_bar",
+)  # fmt: skip
+
+#: The steering linkages of ``[steering] linkage`` (docs/axle.md, "Pitman arm and idler").
+LINKAGES = ("rack", "pitman_idler")
+
+#: The ``[steering]`` keys of the Pitman-and-idler linkage (points m, ISO, the left corner
+#: file's frame; the idler's written as their mirror image, a left-hand point).
+PITMAN_KEYS = (
+    "pitman_pivot", "pitman_axis", "pitman_arm_end", "idler_pivot", "idler_axis",
+    "idler_arm_end", "box_ratio", "centre_link_mass",
 )  # fmt: skip
 
 #: The ``[anti_roll_bar]`` keys (docs/axle.md).
@@ -111,6 +141,41 @@ class AntiRollBarFile:
 
 
 @dataclass(frozen=True)
+class PitmanIdlerFile:
+    """What ``[steering] linkage = "pitman_idler"`` says (m, ISO, the left corner file's frame).
+
+    The ``pitman_*`` points and axis are the left side's (the steering box); the ``idler_*``
+    ones are the right side's written as their mirror image (left-hand values, as a right
+    corner file), default the Pitman arm's (a symmetric linkage).  ``None``: the default
+    from the corner (:func:`pinsusp.axle.compose.add_pitman_idler`).
+
+    Attributes:
+        pitman_pivot: a point on the steering box's output shaft (the Pitman arm's hinge).
+        pitman_axis: the shaft's direction (positive Pitman arm angle: right hand about it).
+        pitman_arm_end: the Pitman arm's end, the centre link's ball joint.
+        idler_pivot: a point on the idler arm's hinge axis (mirror image).
+        idler_axis: the idler hinge's direction (mirror image).
+        idler_arm_end: the idler arm's end, the centre link's other ball (mirror image).
+        box_ratio: hand-wheel angle per Pitman arm angle, or ``None``.
+        centre_link_mass: kg (a slender rod between the arm ends).
+    """
+
+    pitman_pivot: tuple | None
+    pitman_axis: tuple | None
+    pitman_arm_end: tuple | None
+    idler_pivot: tuple | None
+    idler_axis: tuple | None
+    idler_arm_end: tuple | None
+    box_ratio: float | None
+    centre_link_mass: float
+
+    def idler(self, key: str) -> tuple | None:
+        """The idler's ``pivot``, ``axis`` or ``arm_end`` (mirror image), default the Pitman's."""
+        own = getattr(self, f"idler_{key}")
+        return own if own is not None else getattr(self, f"pitman_{key}")
+
+
+@dataclass(frozen=True)
 class AxleFile:
     """What an axle file says.
 
@@ -128,6 +193,7 @@ class AxleFile:
         rack_line: one of :data:`RACK_LINES`.
         steering: the file has a ``[steering]`` table.
         bar: the ``[anti_roll_bar]`` table, or ``None``: no bar.
+        linkage: the Pitman-and-idler steering linkage, or ``None``: a rack (or none).
     """
 
     path: str
@@ -141,6 +207,7 @@ class AxleFile:
     rack_line: str
     steering: bool
     bar: AntiRollBarFile | None = None
+    linkage: PitmanIdlerFile | None = None
 
 
 def _corner_path(rd: Reader, base: Path, key: str, required: bool) -> Path | None:
@@ -179,7 +246,9 @@ def read_axle_file(path: str | Path) -> AxleFile:
     rd = Reader(doc, str(p))
     rd.check_keys("", doc, _KEYS)
     steering = rd.table("steering", required=False)
-    rd.check_keys("steering", steering, ("rack_ratio", "rack_line"))
+    kind = rd.string("steering.linkage", required=False, choices=LINKAGES) or LINKAGES[0]
+    allowed = ("linkage", "rack_ratio", "rack_line") if kind == "rack" else ("linkage",)
+    rd.check_keys("steering", steering, allowed + (PITMAN_KEYS if kind != "rack" else ()))
     base = p.parent
     centre = rd.number("centreline_y", required=False)
     track = rd.number("track", required=False, positive=True)
@@ -198,6 +267,32 @@ def read_axle_file(path: str | Path) -> AxleFile:
         or RACK_LINES[0],
         steering=bool(steering),
         bar=_bar(rd),
+        linkage=_linkage(rd) if kind == "pitman_idler" else None,
+    )
+
+
+def _linkage(rd: Reader) -> PitmanIdlerFile:
+    """The Pitman-and-idler keys of ``[steering]`` (reach checks: the model's)."""
+
+    def vec(key: str, axis: bool = False) -> tuple | None:
+        v = rd.vector(f"steering.{key}", required=False)
+        if v is None:
+            return None
+        if axis and not float(np.linalg.norm(v)) > 1e-9:
+            raise rd.fail(f"steering.{key}", "a zero direction")
+        return tuple(float(x) for x in v)
+
+    return PitmanIdlerFile(
+        pitman_pivot=vec("pitman_pivot"),
+        pitman_axis=vec("pitman_axis", True),
+        pitman_arm_end=vec("pitman_arm_end"),
+        idler_pivot=vec("idler_pivot"),
+        idler_axis=vec("idler_axis", True),
+        idler_arm_end=vec("idler_arm_end"),
+        box_ratio=rd.number("steering.box_ratio", required=False, positive=True),
+        centre_link_mass=rd.number(
+            "steering.centre_link_mass", required=False, default=1.0, positive=True
+        ),
     )
 
 

@@ -32,6 +32,7 @@ from pinsusp.axle.compose import (
     slider_joint,
 )
 from pinsusp.axle.file import AxleFile, read_axle_file
+from pinsusp.axle.pitman_idler import add_pitman_idler
 from pinsusp.corner.geometry import SuspensionGeometry, spring_mount_length
 from pinsusp.corner.hardpoint_reader import to0
 from pinsusp.corner.topologies import topology
@@ -110,6 +111,27 @@ class Axle(ClosedLoopModel):
         return () if self.bar is None or self.bar.mounts is None else self.bar.mounts.held
 
     @property
+    def steering_unit(self) -> str:
+        """The steering coordinate's unit: ``m`` (rack), ``rad`` (Pitman arm), ``""``: none."""
+        return self.topology.steering_unit if self.rack_index is not None else ""
+
+    @property
+    def steering_input(self) -> str:
+        """What the steering coordinate is called in outputs (``rack travel``, ...)."""
+        return self.topology.steering_input
+
+    @property
+    def hand_wheel_per_unit(self) -> float | None:
+        """Hand-wheel angle (rad) per unit of the steering coordinate, or ``None``: no ratio.
+
+        A rack: 2 pi / ``rack_ratio``; the Pitman linkage: the box's ``box_ratio``.
+        """
+        if self.file.linkage is not None:
+            return self.file.linkage.box_ratio
+        r = self.file.rack_ratio
+        return None if r is None else 2.0 * np.pi / r
+
+    @property
     def driven(self) -> int:
         """Driven coordinates: (s, y_left, y_right) with a rack, (y_left, y_right) without."""
         return 2 if self.rack_index is None else 3
@@ -152,6 +174,8 @@ def _centre(spec: AxleFile, gl: SuspensionGeometry, gr: SuspensionGeometry, off)
 def _rack_direction(spec, topos, gl, gr, off, c) -> np.ndarray | None:
     """The rack's sliding direction in {0}: the line through the tie-rod inner points."""
     joint = slider_joint(topos[0])
+    if spec.linkage is not None:  # the Pitman-and-idler linkage: no rack line
+        return None
     if joint is None:
         if spec.steering:
             raise ModelFileError(
@@ -237,6 +261,13 @@ def load_axle(path: str | Path) -> Axle:
             )
     gl, gr = left.geometry, right.geometry
     topos = (topology(gl.kind), topology(gr.kind))
+    if spec.linkage is None and any(
+        t.steering_joint is not None and slider_joint(t) is None for t in topos
+    ):  # each corner's own driven hinge: two steering inputs, nothing joins them
+        raise ModelFileError(
+            f"{spec.path}: steering: the corners are steered by their own Pitman arms; an "
+            'axle joins them with [steering] linkage = "pitman_idler" (docs/axle.md)'
+        )
     off = to0(_origin(gr) - _origin(gl))
     c = _centre(spec, gl, gr, off)
     rack = _rack_direction(spec, topos, gl, gr, off, c)
@@ -252,6 +283,11 @@ def load_axle(path: str | Path) -> Axle:
         topo, geom = add_anti_roll_bar(
             topo, geom, spec.bar, topos, origin_iso=_origin(gl), centre=c, path=spec.path
         )
+    if spec.linkage is not None:  # the Pitman arm, idler and centre link (pitman_idler)
+        topo, geom = add_pitman_idler(
+            topo, geom, spec.linkage, topos, gl, origin_iso=_origin(gl), centre=c, path=spec.path
+        )
+        joint = topo.steering_joint
     tree = urdf_tree(geom, topo)
     if spec.bar is not None and spec.bar.bushed:  # the mounts' compliant chains (bar_mounts)
         add_mount_chains(tree, geom, spec.bar)

@@ -117,7 +117,7 @@ def columns(run: AxleRun) -> dict[str, list[float | None]]:
     split equally (:func:`pinsusp.axle.force_rc.sweep_columns`).  With an anti-roll bar
     also its twist, torque, motion ratio and drop-link ratios (:func:`pinsusp.axle.bar.columns`).
     """
-    out = pose_columns(run.poses)
+    out = pose_columns(run.poses, run.axle.steering_unit)
     rates = wheel_rate.wheel_rates(run.axle, run.poses, run.s)
     for side, r in zip(SIDES, rates, strict=True):  # the rig's wheel rate (pinsusp kc's)
         out[side_kc.column_name(side, "wheel_rate")] = r
@@ -127,11 +127,16 @@ def columns(run: AxleRun) -> dict[str, list[float | None]]:
     return out
 
 
-def pose_columns(poses) -> dict[str, list[float | None]]:
-    """The per-side and roll-centre columns of solved poses (SI; ``None``: at infinity)."""
-    out: dict[str, list] = {"s_m": [], "y_left_m": [], "y_right_m": []}
+def pose_columns(poses, s_unit: str = "m") -> dict[str, list[float | None]]:
+    """The per-side and roll-centre columns of solved poses (SI; ``None``: at infinity).
+
+    ``s_unit``: the steering coordinate's unit in its column's name (``s_m``; ``s_rad``:
+    the Pitman arm angle).
+    """
+    key = f"s_{s_unit or 'm'}"
+    out: dict[str, list] = {key: [], "y_left_m": [], "y_right_m": []}
     for p in poses:
-        out["s_m"].append(p.target[0])
+        out[key].append(p.target[0])
         out["y_left_m"].append(p.target[1])
         out["y_right_m"].append(p.target[2])
         for side, m in zip(SIDES, p.sides, strict=True):
@@ -166,11 +171,16 @@ def payload(run: AxleRun) -> dict:
         "held_side": (
             {"left": "right", "right": "left"}[run.side] if run.test == "single" else None
         ),
-        "rack_travel_m": run.s,
+        "rack_travel_m": run.s if a.steering_unit != "rad" else None,
+        **({"pitman_arm_angle_rad": run.s} if a.steering_unit == "rad" else {}),
         "centreline_y_m": a.centreline_y,
         "wheelbase_m": a.file.wheelbase,
         "rack_ratio_m_per_rev": a.file.rack_ratio,
-        "steering": "no rack" if a.rack_index is None else f"rack line: {a.file.rack_line}",
+        "steering": "no rack"
+        if a.rack_index is None
+        else "Pitman arm + idler arm + centre link"
+        if a.file.linkage is not None
+        else f"rack line: {a.file.rack_line}",
         "frame": "ISO 8855 chassis frame, origin at the left corner's o1 (as pinsusp kc)",
         "conventions": (
             "camber + top outboard, toe + toe-in, on each side; roll_centre_height above the "
@@ -238,8 +248,13 @@ def summary_text(run: AxleRun, rows: int = 11) -> str:
         held = {"left": "right", "right": "left"}[run.side]
         what = f"single ({run.side} moving, {held} held at y = 0)"
     head = (
-        f"{a.name}: {what} wheel travel at s = {1e3 * run.s:g} mm "
-        f"(centreline y = {1e3 * a.centreline_y:.1f} mm from the left o1)"
+        f"{a.name}: {what} wheel travel at "
+        + (
+            f"Pitman arm angle s = {run.s:g} rad "
+            if a.steering_unit == "rad"
+            else f"s = {1e3 * run.s:g} mm "
+        )
+        + f"(centreline y = {1e3 * a.centreline_y:.1f} mm from the left o1)"
     )
     cols = ("y_L mm", "y_R mm", "camb_L deg", "camb_R deg", "toe_L deg", "toe_R deg",
             "wc_y_L mm", "wc_y_R mm", "RC h mm", "RC lat mm")  # fmt: skip

@@ -73,6 +73,12 @@ TRACKS = {
 #: Why an item is absent (the axle file lacks what it needs).
 NO_WHEELBASE = "no wheelbase in the axle file (add wheelbase = L in m)"
 NO_RACK_RATIO = "no [steering] rack_ratio in the axle file (m of rack per hand-wheel revolution)"
+NO_BOX_RATIO = "no [steering] box_ratio in the axle file (hand-wheel angle per Pitman arm angle)"
+
+
+def no_ratio(axle: Axle) -> str:
+    """Why the hand-wheel items are absent: the ratio the axle's steering lacks."""
+    return NO_BOX_RATIO if axle.file.linkage is not None else NO_RACK_RATIO
 
 
 def ideal_inner_angle(outer: float, track: float, wheelbase: float) -> float:
@@ -222,33 +228,37 @@ class SteerRun:
 
     @property
     def steering_ratio_at_centre(self) -> float | None:
-        """(360 deg / rack_ratio) / |d delta_mean / ds| at s = 0, or ``None``: no ratio."""
-        r = self.axle.file.rack_ratio
-        return None if r is None else 2.0 * math.pi / r / abs(self.centre_rate[0])
+        """(d theta / ds) / |d delta_mean / ds| at s = 0, or ``None``: no ratio.
+
+        d theta / ds: 360 deg / rack_ratio (a rack), box_ratio (the Pitman linkage).
+        """
+        r = self.axle.hand_wheel_per_unit
+        return None if r is None else r / abs(self.centre_rate[0])
 
 
 def _rack_points(axle, rack, hand_wheel, steps, sign) -> tuple[np.ndarray, np.ndarray | None]:
     """The rack travels (m) of the sweep and the hand-wheel angles (rad) if there is a ratio."""
     if not 2 <= steps <= KC_MAX_POINTS:
         raise InputError(f"steps must be 2 to {KC_MAX_POINTS}, got {steps!r}")
-    ratio = axle.file.rack_ratio
+    ratio = axle.hand_wheel_per_unit  # hand-wheel rad per unit of s
     rng = hand_wheel if hand_wheel is not None else rack
     lo, hi = (float(x) for x in rng)
-    what = "hand-wheel range (deg)" if hand_wheel is not None else "rack range (m)"
+    unit = axle.steering_unit
+    what = "hand-wheel range (deg)" if hand_wheel is not None else f"steering range ({unit})"
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise InputError(f"{what} must be MIN < MAX, got {lo!r} {hi!r}")
     if hand_wheel is not None:
         if ratio is None:
-            raise InputError(f"{axle.name}: a hand-wheel range needs {NO_RACK_RATIO[3:]}")
+            raise InputError(f"{axle.name}: a hand-wheel range needs {no_ratio(axle)[3:]}")
         theta = np.radians(np.linspace(lo, hi, steps))
-        return sign * theta * ratio / (2.0 * math.pi), theta
+        return sign * theta / ratio, theta
     s = np.linspace(lo, hi, steps)
-    return s, None if ratio is None else sign * 2.0 * math.pi * s / ratio + 0.0
+    return s, None if ratio is None else sign * ratio * s + 0.0
 
 
 def run_steer(
     axle: Axle,
-    rack=(-0.05, 0.05),
+    rack=None,
     steps: int = 21,
     *,
     hand_wheel=None,
@@ -256,6 +266,9 @@ def run_steer(
     tol: float = 1e-12,
 ) -> SteerRun:
     """Sweep the rack over ``rack`` (m), or the hand wheel over ``hand_wheel`` (deg).
+
+    With the Pitman-and-idler linkage the steering coordinate is the Pitman arm angle:
+    ``rack`` is its range in rad (``None``: the linkage's default range, else +-0.05 m).
 
     ``tol``: Newton's residual tolerance (m) of every solve.
 
@@ -266,6 +279,8 @@ def run_steer(
     """
     if axle.rack_index is None:
         raise InputError(f"{axle.name} has no steering (no rack): no steering test")
+    if rack is None:
+        rack = axle.topology.steering_range or (-0.05, 0.05)
     if track not in TRACKS:
         raise InputError(f"track must be one of {', '.join(TRACKS)}, got {track!r}")
     data = ak.create_data(axle)
@@ -273,7 +288,9 @@ def run_steer(
     rates = [m["steer_rate"] for m in centre.sides]
     mean_rate = 0.5 * (rates[0] + rates[1])
     if not abs(mean_rate) > 1e-6:
-        raise InputError(f"{axle.name}: the rack does not steer the wheels at the centre")
+        raise InputError(
+            f"{axle.name}: the {axle.steering_input} does not steer the wheels at the centre"
+        )
     sign = 1.0 if mean_rate > 0.0 else -1.0
     s, theta = _rack_points(axle, rack, hand_wheel, steps, sign)
     poses = ak.sweep(axle, data, [(float(x), 0.0, 0.0) for x in s], centre.q, tol=tol)
@@ -293,8 +310,8 @@ def run_steer(
     absent = {}
     if wb is None:
         absent.update({k: NO_WHEELBASE for k in ("ackermann", "turning_circle")})
-    if axle.file.rack_ratio is None:
-        absent.update({k: NO_RACK_RATIO for k in ("hand_wheel_angle", "steering_ratio")})
+    if axle.hand_wheel_per_unit is None:
+        absent.update({k: no_ratio(axle) for k in ("hand_wheel_angle", "steering_ratio")})
     return SteerRun(
         axle, poses, centre, delta, turns, track, tracks[track], tracks, label, sign,
         (mean_rate, rates[0], rates[1]), theta, absent,

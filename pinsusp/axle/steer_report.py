@@ -55,12 +55,13 @@ FORMULAS = {
 
 def columns(run: SteerRun) -> dict[str, list]:
     """Column name (SI units in the name) -> values per point; absent items left out."""
-    out = pose_columns(run.poses)
+    out = pose_columns(run.poses, run.axle.steering_unit)
     out["left_steer_rad"] = [float(d) for d in run.delta[:, 0]]
     out["right_steer_rad"] = [float(d) for d in run.delta[:, 1]]
     out["mean_steer_rad"] = [float(d) for d in run.delta.mean(axis=1)]
+    per = _per(run)
     for side in ("left", "right"):
-        out[f"{side}_steer_rate_rad_per_m"] = [
+        out[f"{side}_steer_rate_rad_per_{per}"] = [
             p.sides[0 if side == "left" else 1]["steer_rate"] for p in run.poses
         ]
     if run.hand_wheel is not None:
@@ -91,7 +92,7 @@ def payload(run: SteerRun) -> dict:
         "centreline_y_m": a.centreline_y,
         "wheelbase_m": a.file.wheelbase,
         "rack_ratio_m_per_rev": a.file.rack_ratio,
-        "steering": f"rack line: {a.file.rack_line}",
+        **_steering(a),
         "frame": "ISO 8855 chassis frame, origin at the left corner's o1 (as pinsusp kc)",
         "wheel_travel": "both wheels at their design heights (y_left = y_right = 0)",
         "kingpin": run.kingpin,
@@ -103,14 +104,32 @@ def payload(run: SteerRun) -> dict:
             "contact_track_m": run.tracks["contact"],
         },
         "hand_wheel_sign": run.hand_wheel_sign,
-        "mean_steer_rate_at_centre_rad_per_m": run.centre_rate[0],
-        "left_steer_rate_at_centre_rad_per_m": run.centre_rate[1],
-        "right_steer_rate_at_centre_rad_per_m": run.centre_rate[2],
+        f"mean_steer_rate_at_centre_rad_per_{_per(run)}": run.centre_rate[0],
+        f"left_steer_rate_at_centre_rad_per_{_per(run)}": run.centre_rate[1],
+        f"right_steer_rate_at_centre_rad_per_{_per(run)}": run.centre_rate[2],
         "steering_ratio_at_centre": run.steering_ratio_at_centre,
         "formulas": FORMULAS,
         "absent": run.absent,
         "columns": columns(run),
         "turn_notes": sorted({t.note for t in run.turns if t.note}),
+    }
+
+
+def _per(run: SteerRun) -> str:
+    """The steering coordinate's unit in column names: ``m`` (rack) or ``rad`` (Pitman arm)."""
+    return run.axle.steering_unit
+
+
+def _steering(a) -> dict:
+    """The payload's steering items: the rack line, or the Pitman linkage and its box ratio."""
+    if a.file.linkage is None:
+        return {"steering": f"rack line: {a.file.rack_line}"}
+    return {
+        "steering": "Pitman arm (driven, left) + idler arm (right) + centre link; s is the "
+        "Pitman arm angle (rad)",
+        "steering_input": a.steering_input,
+        "steering_unit": a.steering_unit,
+        "box_ratio": a.file.linkage.box_ratio,
     }
 
 
@@ -131,6 +150,13 @@ def _csv(v) -> str:
     return v if isinstance(v, str) else repr(float(v))
 
 
+def _rate_text(run: SteerRun, rate: float) -> str:
+    """A steer rate in display units: deg/mm (rack), deg/deg (Pitman arm: rad/rad)."""
+    if run.axle.steering_unit == "rad":
+        return f"{rate:.4f} deg/deg"
+    return f"{math.degrees(rate) / 1e3:.4f} deg/mm"
+
+
 def _deg(x, width: int = 9) -> str:
     return f"{'-':>{width}}" if x is None else f"{math.degrees(x):{width}.3f}"
 
@@ -147,16 +173,29 @@ def summary_text(run: SteerRun, rows: int = 11) -> str:
         + ("absent" if a.file.wheelbase is None else f"{1e3 * a.file.wheelbase:.0f} mm"),
         "  steering ratio at centre: "
         + (f"{ratio:.3f}" if ratio is not None else f"absent ({run.absent['steering_ratio']})")
-        + f"; d delta_mean/ds = {math.degrees(run.centre_rate[0]) / 1e3:.4f} deg/mm",
+        + f"; d delta_mean/ds = {_rate_text(run, run.centre_rate[0])}",
+        "  per side d delta/ds: left "
+        + f"{_rate_text(run, run.centre_rate[1])}, right {_rate_text(run, run.centre_rate[2])}",
     ]
-    cols = ["s mm", "hw deg", "dL deg", "dR deg", "inner", "TOOT deg", "Ack %", "D m"]
+    angle = run.axle.steering_unit == "rad"
+    cols = [
+        "s deg" if angle else "s mm",
+        "hw deg",
+        "dL deg",
+        "dR deg",
+        "inner",
+        "TOOT deg",
+        "Ack %",
+        "D m",
+    ]
     lines = [*head, "  ".join(f"{c:>9}" for c in cols)]
     idx = np.unique(np.linspace(0, len(run.poses) - 1, min(rows, len(run.poses))).round())
     for i in idx.astype(int):
         t = run.turns[i]
         hw = None if run.hand_wheel is None else run.hand_wheel[i]
         vals = [
-            f"{1e3 * run.poses[i].target[0]:9.2f}", _deg(hw, 9),
+            f"{(math.degrees(1.0) if angle else 1e3) * run.poses[i].target[0]:9.2f}",
+            _deg(hw, 9),
             _deg(run.delta[i, 0]), _deg(run.delta[i, 1]), f"{t.inner_side or '-':>9}",
             _deg(t.toe_out),
             f"{'-':>9}" if t.ackermann is None else f"{t.ackermann:9.2f}",

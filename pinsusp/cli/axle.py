@@ -83,7 +83,7 @@ def _cmd_axle(args) -> int:
         from pinsusp.axle.steer import run_steer
 
         run = run_steer(
-            axle, tuple(args.rack_travel or (-0.05, 0.05)), args.steps,
+            axle, None if args.rack_travel is None else tuple(args.rack_travel), args.steps,
             hand_wheel=None if args.hand_wheel is None else tuple(args.hand_wheel),
             track=args.ackermann_track or "kingpin",
         )  # fmt: skip
@@ -164,7 +164,7 @@ def register(sub) -> None:
     sp.add_argument(
         "--rack", type=finite_float, default=None, metavar="S",
         help="rack travel s held during a wheel-travel test (m, + to the vehicle's left; "
-        "default 0)",
+        "a Pitman-and-idler axle: the Pitman arm angle, rad; default 0)",
     )  # fmt: skip
     sp.add_argument(
         "--side", choices=("left", "right"), default=None,
@@ -172,12 +172,13 @@ def register(sub) -> None:
     )  # fmt: skip
     sp.add_argument(
         "--rack-travel", type=finite_float, nargs=2, default=None, metavar=("MIN", "MAX"),
-        help="--test steer: the rack travel range (m, default -0.05 0.05)",
+        help="--test steer: the rack travel range (m, default -0.05 0.05; a Pitman-and-idler "
+        "axle: the Pitman arm angle range, rad, default -0.35 0.35)",
     )  # fmt: skip
     sp.add_argument(
         "--hand-wheel", type=finite_float, nargs=2, default=None, metavar=("MIN", "MAX"),
         help="--test steer: the hand-wheel angle range instead (deg, + steers left; needs "
-        "[steering] rack_ratio)",
+        "[steering] rack_ratio, or box_ratio with a Pitman linkage)",
     )  # fmt: skip
     sp.add_argument(
         "--ackermann-track", choices=("kingpin", "contact"), default=None,
