@@ -169,10 +169,15 @@ class PitmanIdlerFile:
     box_ratio: float | None
     centre_link_mass: float
 
+    def pitman(self, key: str) -> tuple | None:
+        """The Pitman arm's ``pivot``, ``axis`` or ``arm_end`` as given (``None``: default)."""
+        return {"pivot": self.pitman_pivot, "axis": self.pitman_axis,
+                "arm_end": self.pitman_arm_end}[key]  # fmt: skip
+
     def idler(self, key: str) -> tuple | None:
-        """The idler's ``pivot``, ``axis`` or ``arm_end`` (mirror image), default the Pitman's."""
-        own = getattr(self, f"idler_{key}")
-        return own if own is not None else getattr(self, f"pitman_{key}")
+        """The idler's ``pivot``, ``axis`` or ``arm_end`` as given (mirror image; ``None``)."""
+        return {"pivot": self.idler_pivot, "axis": self.idler_axis,
+                "arm_end": self.idler_arm_end}[key]  # fmt: skip
 
 
 @dataclass(frozen=True)

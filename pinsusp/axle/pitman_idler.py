@@ -36,7 +36,7 @@ from pinsusp.corner.topologies.blocks import ball_frame, hinge_frame
 from pinsusp.corner.topologies.description import Axis, Hardpoint, Joint, Part, Topology, Visual
 from pinsusp.errors import ModelFileError
 
-__all__ = ["PITMAN_RANGE", "REACH_SAMPLES", "add_pitman_idler", "circle_reach", "names"]
+__all__ = ["PITMAN_RANGE", "REACH_SAMPLES", "add_pitman_idler", "circle_reach"]
 
 #: The steering test's default Pitman arm range (rad), as the Pitman corner's.
 PITMAN_RANGE = (-0.35, 0.35)
@@ -53,11 +53,6 @@ _NAMES = {
 
 #: The linkage's geometry points (m, the left {0}).
 _POINTS = ("pitman_pivot", "pitman_arm_end", "idler_pivot", "idler_arm_end")
-
-
-def names() -> dict[str, str]:
-    """The linkage's part, joint, coordinate and axis names in the axle model."""
-    return dict(_NAMES)
 
 
 def _fail(path: str, key: str, problem: str) -> ModelFileError:
@@ -113,7 +108,7 @@ def _points(link, corner, g, origin_iso, centre, path) -> dict[str, np.ndarray]:
     dflt = _defaults(corner, g)
     out = {}
     for key in ("pivot", "axis", "arm_end"):
-        given = getattr(link, f"pitman_{key}")
+        given = link.pitman(key)
         if given is None and f"pitman_{key}" not in dflt:
             raise _fail(path, f"pitman_{key}", "missing (the corner has no Pitman arm to "
                                                 "take it from)")  # fmt: skip
@@ -121,7 +116,7 @@ def _points(link, corner, g, origin_iso, centre, path) -> dict[str, np.ndarray]:
             left = dflt[f"pitman_{key}"]
         else:
             left = to0(np.array(given)) if key == "axis" else to0(np.array(given) - origin_iso)
-        ig = link.idler_axis if key == "axis" else getattr(link, f"idler_{key}")
+        ig = link.idler(key)
         if ig is None:
             right = left.copy()
         else:
