@@ -70,22 +70,47 @@ namespace pinsusp_native
 
   namespace
   {
-    // The classical acceleration (world axes) at a = 0 of the point at `local` on joint j,
-    // from RNEA's a_gf (the bias acceleration less gravity: the gravity term, the same for
-    // every point, cancels in the cut's difference) and v in the joint's frame.
-    Vector3d bias_point_acceleration(
-      const pin::Data & d, pin::JointIndex j, const Vector3d & local)
+    // The classical acceleration (world axes) at a = 0 of the world point p on joint j, from
+    // the world spatial velocity and bias acceleration of world_bias() (data.ov, data.oa).
+    Vector3d bias_point_acceleration(const pin::Data & d, pin::JointIndex j, const Vector3d & p)
     {
       if (j == 0)
         return Vector3d::Zero();
-      const pin::Motion & vj = d.v[j];
-      const pin::Motion & aj = d.a_gf[j];
+      const pin::Motion & vj = d.ov[j];
+      const pin::Motion & aj = d.oa[j];
       const Vector3d w = vj.angular();
-      const Vector3d acc =
-        aj.linear() + aj.angular().cross(local) + w.cross(vj.linear() + w.cross(local));
-      return d.oMi[j].rotation() * acc;
+      return aj.linear() + aj.angular().cross(p) + w.cross(vj.linear() + w.cross(p));
     }
   } // namespace
+
+  // b = C(q, v) v + g (into kkt_f_ as -b) by RNEA in world axes from CRBA's (WORLD)
+  // placements and joint Jacobians: per 1-DOF joint i with column S_i = data.J.col(idx_v),
+  // ov_i = ov_parent + S_i v_i, oa_i = oa_parent + ov_parent x S_i v_i (S_i is fixed in its
+  // body), f_i = I_i (oa_i - g) + ov_i x* I_i ov_i; b_i = S_i . (f_i + its subtree's).
+  void Solver::world_bias(const VectorXd & v)
+  {
+    data_.ov[0].setZero();
+    data_.oa[0].setZero();
+    const pin::Motion gravity = model_.gravity;
+    for (pin::JointIndex i = 1; i < static_cast<pin::JointIndex>(model_.njoints); ++i)
+    {
+      const pin::JointIndex p = model_.parents[i];
+      const int k = model_.joints[i].idx_v();
+      const pin::Motion vs = pin::Motion(data_.J.col(k)) * v[k];
+      data_.ov[i] = data_.ov[p] + vs;
+      data_.oa[i] = data_.oa[p] + data_.ov[p].cross(vs);
+      const pin::Inertia oi = data_.oMi[i].act(model_.inertias[i]);
+      data_.of[i] = oi * (data_.oa[i] - gravity) + data_.ov[i].cross(oi * data_.ov[i]);
+    }
+    for (pin::JointIndex i = static_cast<pin::JointIndex>(model_.njoints) - 1; i > 0; --i)
+    {
+      const int k = model_.joints[i].idx_v();
+      kkt_f_[k] = -data_.J.col(k).dot(data_.of[i].toVector());
+      const pin::JointIndex p = model_.parents[i];
+      if (p > 0)
+        data_.of[p] += data_.of[i];
+    }
+  }
 
   void Solver::frame_jacobian(const VectorXd & q, pin::FrameIndex f, pin::Data::Matrix6x & jac)
   {
@@ -110,7 +135,7 @@ namespace pinsusp_native
     jacobians_at_q_ = true;
     const double power = forces(q, v, tau_, m_.damper, t);
     jacobians_at_q_ = false;
-    pin::nonLinearEffects(model_, data_, q, v);
+    world_bias(v); // kkt_f_ = -b
     // per cut k: J_k = R1^T (J_p1 - J_p2) and J_k a = R1^T (a_p2 - a_p1) at a = 0
     for (size_t k = 0; k < m_.cuts.size(); ++k)
     {
@@ -136,10 +161,9 @@ namespace pinsusp_native
           u = -(lin + ang.cross(p2));
         kkt_jt_.block<1, 3>(cc.col, row) = (r1t * u).transpose();
       }
-      kkt_rhs_.segment<3>(row) =
-        r1t
-        * (bias_point_acceleration(data_, cm.joint2_id, cm.joint2_placement.translation())
-           - bias_point_acceleration(data_, cm.joint1_id, cm.joint1_placement.translation()));
+      kkt_rhs_.segment<3>(row) = r1t
+                                 * (bias_point_acceleration(data_, cm.joint2_id, p2)
+                                    - bias_point_acceleration(data_, cm.joint1_id, p1));
     }
     // M = L^T L (Featherstone's LTL, no fill-in on the tree); Y = L^-T J^T, z = L^-T f;
     // (Y^T Y) lambda = rhs - Y^T z; a = L^-1 (z + Y lambda)
@@ -149,7 +173,7 @@ namespace pinsusp_native
       lambda_ = data_.lambda_c;
       return power;
     }
-    kkt_f_ = tau_ - data_.nle;
+    kkt_f_ += tau_;
     tree_solve_lt(kkt_f_.data());
     for (Eigen::Index c = 0; c < nc_; ++c)
       tree_solve_lt(kkt_jt_.col(c).data());

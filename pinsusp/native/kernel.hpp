@@ -538,6 +538,7 @@ namespace pinsusp_native
     void frame_jacobian(const VectorXd & q, pin::FrameIndex f, pin::Data::Matrix6x & jac);
     bool jacobians_at_q_ = false;
     bool tree_factor();
+    void world_bias(const VectorXd & v);
     void tree_solve_lt(double * b) const;
     void tree_solve_l(double * x) const;
     bool kkt_ = false;
