@@ -276,20 +276,21 @@ AXLE_ROLES = ("ghost_left", "ghost_right", "left", "right", "cursor", "extent")
 
 
 def axle_series(sweep: str) -> tuple[dict, ...]:
-    """The series options of an axle chart (the same for every update)."""
+    """The series options of an axle chart (the same for every update): x, then AXLE_ROLES."""
     base = {"points": {"show": False}, "auto": False}
     ghost = {"stroke": "#a0a0a0", "width": 1.5, "dash": (6, 4), **base}
-    return (
-        {"label": f"{sweep} (mm)"},
-        {"label": "ghost_left", **ghost},
-        {"label": "ghost_right", **ghost},
-        {"label": "left", "stroke": _LEFT, "width": 2, **base},
-        {"label": "right", "stroke": _RIGHT, "width": 2, "dash": (8, 3), **base},
-        {"label": "cursor", "stroke": "rgba(0,0,0,0)", "width": 0, "auto": False,
+    style = (
+        ghost,
+        ghost,
+        {"stroke": _LEFT, "width": 2, **base},
+        {"stroke": _RIGHT, "width": 2, "dash": (8, 3), **base},
+        {"stroke": "rgba(0,0,0,0)", "width": 0, "auto": False,
          "points": {"show": True, "size": 9, "stroke": "#222222", "fill": "#ffffff",
                     "width": 2}},
-        {"label": "extent", "stroke": "rgba(0,0,0,0)", "width": 0, "points": {"show": False}},
+        {"stroke": "rgba(0,0,0,0)", "width": 0, "points": {"show": False}},
     )  # fmt: skip
+    roles = ({"label": role, **st} for role, st in zip(AXLE_ROLES, style, strict=True))
+    return ({"label": f"{sweep} (mm)"}, *roles)
 
 
 def axle_chart_data(key, current: dict | None, ghost: dict | None, cursor_mm: float):
