@@ -52,6 +52,7 @@ __all__ = [
     "ActuatorSpace",
     "ActuatorTerms",
     "PinocchioActuator",
+    "Reduction",
     "actuator_terms",
 ]
 
@@ -129,7 +130,7 @@ def solve_mass(m_theta: np.ndarray, f: np.ndarray) -> np.ndarray:
     return np.linalg.solve(m_theta, f)
 
 
-class _Reduction:
+class Reduction:
     """Bound constants for the reduction of one suspension (a workspace).
 
     ``forces``: (q, v, damper) -> (tau, P) of every force but gravity, for a closed-loop
@@ -230,7 +231,7 @@ def actuator_terms(
     """
     r, a = closure_system(susp, data, q, 0.0, 0.0)
     del r
-    return _Reduction(susp, data, damper=damper).terms(q, a, np.asarray(thetad, dtype=float))
+    return Reduction(susp, data, damper=damper).terms(q, a, np.asarray(thetad, dtype=float))
 
 
 class ActuatorCoordinates:
@@ -355,7 +356,7 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         self.min_singular_value = min_singular_value
         self.tol = tol
         self.data = create_data(susp)
-        self.red = _Reduction(susp, self.data, damper=self.damper)
+        self.red = Reduction(susp, self.data, damper=self.damper)
         self.fm = force_model(susp)
         nq, nv = susp.model.nq, susp.model.nv
         self._layout(nq, nv, susp.mobility)

@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp import native
-from pinsusp.dynamics.actuator import LAPACK_LU, ActuatorSpace, _Reduction, driven_columns
+from pinsusp.dynamics.actuator import LAPACK_LU, ActuatorSpace, Reduction, driven_columns
 from pinsusp.errors import InputError, SingularityError
 from pinsusp.model.kinematics import closure_error
 from pinsusp.model.suspension import Suspension
@@ -392,7 +392,7 @@ class PartitionedSystem(PinocchioPartitioned):
             cds.append(cm.createData())
         self.data = SimpleNamespace(pin=model.createData(), constraint_datas=cds,
                                     constraint_data_list=list(cds))  # fmt: skip
-        self.red = _Reduction(system, self.data, damper=self.damper, forces=system.forces)
+        self.red = Reduction(system, self.data, damper=self.damper, forces=system.forces)
         self._layout(model.nq, model.nv, system.mobility)
         self.q0 = np.array(q0, dtype=float)
         if self.q0.shape != (model.nq,):

@@ -45,7 +45,7 @@ namespace pinsusp_native
     r[row] = z - m_.forces.p8_reference_z - y;
   }
 
-  // [a_eta; 0; a_y] at q'' = 0 (pinsusp.dynamics.actuator._Reduction.drift): the wheel
+  // [a_eta; 0; a_y] at q'' = 0 (pinsusp.dynamics.actuator.Reduction.drift): the wheel
   // travel's row is the last one (nv = nc + m); the rack's, if any, is a joint coordinate.
   void Solver::drift(const VectorXd & q, const VectorXd & v, VectorXd & out, bool p8_row)
   {
@@ -73,7 +73,7 @@ namespace pinsusp_native
     return std::sqrt(std::max(eig_.eigenvalues()[0], 0.0));
   }
 
-  // pinsusp.dynamics.actuator._Reduction.terms (m = nv - nc driven or joint coordinates).
+  // pinsusp.dynamics.actuator.Reduction.terms (m = nv - nc driven or joint coordinates).
   // p8_row = false: the last m rows of A select joint coordinates (pinsusp.dynamics.partition).
   void Solver::terms(
     const VectorXd & q, const MatrixXd & a, const VectorXd & thetad, Terms & out, bool p8_row,

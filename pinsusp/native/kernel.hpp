@@ -330,7 +330,7 @@ namespace pinsusp_native
     std::vector<double> values;
   };
 
-  // pinsusp.dynamics.actuator._Reduction.terms at one state.
+  // pinsusp.dynamics.actuator.Reduction.terms at one state.
   struct Terms
   {
     MatrixXd jqt;  // nv x m
