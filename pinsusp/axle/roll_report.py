@@ -109,7 +109,7 @@ def payload(run: RollRun) -> dict:
         "axle": a.name,
         "source": a.file.path,
         "test": "roll",
-        "rack_travel_m": run.s,
+        **{("pitman_arm_angle_rad" if a.steering_unit == "rad" else "rack_travel_m"): run.s},
         "centreline_y_m": a.centreline_y,
         "design_track_m": _design_track(run),
         "total_vertical_force_N": run.total_force,

@@ -184,7 +184,7 @@ def payload(run: StaticRun) -> dict:
         "axle": run.axle.name,
         "source": run.axle.file.path,
         "test": "static",
-        "rack_travel_m": run.s,
+        **{("pitman_arm_angle_rad" if run.axle.steering_unit == "rad" else "rack_travel_m"): run.s},
         "load_point": run.at,
         "fx_N": list(run.fx),
         "fy_N": list(run.fy),

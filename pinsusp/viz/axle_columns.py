@@ -9,10 +9,13 @@ against the **abscissa**: ``payload["abscissa"]`` if the test names one, else
 the first column whose values rise or fall strictly (parallel, opposite: the left
 wheel's travel ``y_left_m``; single: the swept side's; steer: the rack travel
 ``s_m``).  Units come from the name's suffix (``_rad`` -> deg, ``_m`` -> mm,
-``_rad_per_m`` -> deg/mm, ...).  A side's point coordinates
-(``<point>_x_m``, ``_y_m``, ``_z_m``) are drawn as changes from the reference pose
-(the abscissa's zero, or the first point when the range does not hold it), the
-lateral one positive **outboard** on both sides (the half-track change); the
+``_rad_per_m`` -> deg/mm, ``_rad_per_rad`` -> deg/deg, ...).  The steering
+coordinate s is the test's (``s_m``: rack travel, shown in mm; ``s_rad``: an angle
+such as a Pitman arm's, shown in deg, named by the object's ``steering_input``), and
+so is the unit of the per-side ``steering_ratio`` = d steer / ds (:func:`steering_unit`).
+A side's point coordinates (``<point>_x_m``, ``_y_m``, ``_z_m``) are drawn as changes
+from the reference pose (the abscissa's zero, or the first point when the range does
+not hold it), the lateral one positive **outboard** on both sides (the half-track change); the
 instant centres are left to the front view (:mod:`pinsusp.viz.axle_front`: they go
 to infinity).  Conventions as docs/axle.md: ISO 8855, camber + top outboard and
 toe + toe-in on both sides, steer + to the left.
@@ -37,6 +40,7 @@ __all__ = [
     "display_unit",
     "panels",
     "reference_index",
+    "steering_unit",
     "test_tag",
     "test_text",
     "values",
@@ -47,6 +51,7 @@ _DEG = 180.0 / math.pi
 
 #: Name suffix -> (scale to the display unit, display unit); the longest match wins.
 _UNITS = (
+    ("_rad_per_rad", 1.0, "deg/deg"),
     ("_rad_per_m", _DEG * 1e-3, "deg/mm"),
     ("_N_m_per_deg", 1.0, "N m/deg"),
     ("_Nm_per_deg", 1.0, "N m/deg"),
@@ -67,7 +72,7 @@ _LABELS: dict[str, str | tuple[str, float, str]] = {
     "camber": "camber (deg, top outboard +)",
     "toe": "toe (deg, toe-in +)",
     "steer": "road-wheel steer δ (deg, ISO + left)",
-    "steer_rate": "dδ/ds (deg/mm)",
+    "steer_rate": "dδ/ds ({unit})",
     "mean_steer": "mean steer (δL + δR)/2 (deg, + left)",
     "inner_steer": "inner angle into the turn δi (deg)",
     "outer_steer": "outer angle into the turn δo (deg)",
@@ -106,7 +111,7 @@ _TEST_TEXT = {
 #: Columns not drawn as panels: the driven inputs and the check; also an axle point's
 #: world ``<p>_y_m`` / ``<p>_z_m`` where ``<p>_lateral_m`` / ``<p>_height_m`` exist (the
 #: roll centres: drawn as height and lateral, and in the front view; not a side's columns).
-_SKIP = {"s_m", "y_left_m", "y_right_m", "closure_residual_m"}
+_SKIP = {"s_m", "s_rad", "y_left_m", "y_right_m", "closure_residual_m"}
 _AS = {"_y_m": "_lateral_m", "_z_m": "_height_m"}
 
 #: Panels first in this order, the rest in column order.
@@ -167,6 +172,29 @@ def display_unit(name: str) -> tuple[str, float, str]:
     return name, 1.0, "-"
 
 
+def steering_unit(payload: dict) -> str:
+    """The unit of the test's steering coordinate s: ``rad`` (an angle) or ``m`` (a rack).
+
+    From the object's ``steering_unit``, its ``s_rad`` column or its
+    ``pitman_arm_angle_rad`` entry; otherwise ``m``.
+    """
+    unit = payload.get("steering_unit")
+    if unit in ("m", "rad"):
+        return unit
+    angle = "s_rad" in payload.get("columns", {}) or "pitman_arm_angle_rad" in payload
+    return "rad" if angle else "m"
+
+
+def _abscissa_label(payload: dict, name: str, unit: str) -> str:
+    """The abscissa's axis label: :data:`_ABSCISSA`'s, an angle s by its input's name."""
+    if name in _ABSCISSA:
+        return _ABSCISSA[name]
+    if name == "s_rad":
+        what = payload.get("steering_input") or "steering angle"
+        return f"{what} s ({unit}, + steers left)"
+    return f"{display_unit(name)[0].replace('_', ' ')} ({unit})"
+
+
 def values(col) -> np.ndarray | None:
     """A column as floats (``None`` -> NaN), or ``None``: not numeric."""
     if any(isinstance(v, (str, bool)) for v in col):
@@ -216,7 +244,8 @@ def _label(quantity: str, scale: float, unit: str) -> tuple[str, float, str]:
     known = _LABELS.get(quantity)
     if isinstance(known, tuple):
         return known
-    return known or f"{quantity.replace('_', ' ')} ({unit})", scale, unit
+    text = (known or "{what} ({unit})").format(what=quantity.replace("_", " "), unit=unit)
+    return text, scale, unit
 
 
 def _point_change(quantity: str, unit: str) -> tuple[str, str] | None:
@@ -238,12 +267,17 @@ _CORNER_LABELS = {
     "camber_gain": "dγ/dy, camber gain (deg/m)",
     "bump_steer": "d toe/dy, bump steer (deg/m)",
 }
+#: The per-side steering ratio's label when s is an angle (its column keeps the corner's
+#: ``_rad_per_m`` name; its values are rad of steer per rad of s).
+_STEERING_RATIO_ANGLE = "d steer / ds (deg/deg, ISO + left)"
 
 
-def _side_panel(cols, quantity, names, x, xlabel, ref, key) -> Panel:
+def _side_panel(cols, quantity, names, x, xlabel, ref, key, s_unit="m") -> Panel:
     _, scale, unit = display_unit(names[0])
     ylabel, scale, unit = _label(quantity, scale, unit)
-    if quantity in _CORNER:  # the corner's display unit and label (pinsusp kc's)
+    if quantity == "steering_ratio" and s_unit == "rad":  # d steer / ds, s an angle
+        ylabel, scale, unit = _STEERING_RATIO_ANGLE, 1.0, "deg/deg"
+    elif quantity in _CORNER:  # the corner's display unit and label (pinsusp kc's)
         m = METRIC_BY_NAME[quantity]
         scale, unit = m.scale, m.display_unit
         ylabel = _CORNER_LABELS.get(quantity, f"{m.label} ({unit})")
@@ -270,7 +304,8 @@ def panels(payload: dict) -> list[Panel]:
     xname = abscissa(payload)
     _, xs, xu = display_unit(xname)
     x = values(cols[xname]) * xs
-    xlabel = _ABSCISSA.get(xname, f"{display_unit(xname)[0].replace('_', ' ')} ({xu})")
+    xlabel = _abscissa_label(payload, xname, xu)
+    s_unit = steering_unit(payload)
     ref = reference_index(x)
     out: list[Panel] = []
     sided = tuple(f"{s}_" for s in SIDES)
@@ -290,7 +325,8 @@ def panels(payload: dict) -> list[Panel]:
             quantity = display_unit(name)[0]
             if other in cols and values(cols[other]) is not None and "instant_centre" not in name:
                 key = f"{quantity}_per_side" if quantity in axle_level else quantity
-                out.append(_side_panel(cols, quantity, (name, other), x, xlabel, ref, key))
+                panel = _side_panel(cols, quantity, (name, other), x, xlabel, ref, key, s_unit)
+                out.append(panel)
             continue
         if name.startswith("right_") or np.all(v == v[0]):
             continue

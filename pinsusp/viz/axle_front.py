@@ -41,7 +41,7 @@ OPTIONAL = tuple(
     + ["force_roll_centre_y_m", "force_roll_centre_z_m"]
 )
 
-_SHORT = {"y_left_m": "y_L", "y_right_m": "y_R", "s_m": "s", "roll_angle_rad": "φ"}
+_SHORT = {"y_left_m": "y_L", "y_right_m": "y_R", "s_m": "s", "s_rad": "s", "roll_angle_rad": "φ"}
 
 
 def has_front_view(payload: dict) -> bool:

@@ -95,8 +95,10 @@ def draw_panel(ax, panel: Panel | BarPanel, *, small: bool = True) -> None:
 
 
 def _header(payload: dict) -> str:
-    rack = payload.get("rack_travel_m")
+    rack, angle = payload.get("rack_travel_m"), payload.get("pitman_arm_angle_rad")
     at = "" if rack is None else f" at rack travel s = {1e3 * rack:g} mm"
+    if angle is not None:
+        at = f" at Pitman arm angle s = {math.degrees(angle):g} deg"
     conv = payload.get("conventions", "")
     conv = conv if isinstance(conv, str) else "the conventions: the --json object's 'conventions'"
     lines = textwrap.wrap(f"{payload.get('frame', 'ISO 8855')}; {conv}", 170)
