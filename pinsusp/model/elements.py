@@ -326,11 +326,7 @@ class FrameSpringDamper:
 
     def length(self, model, data, q: np.ndarray) -> float:
         """The length L (m) at configuration q (``data``'s kinematics are recomputed)."""
-        pin.forwardKinematics(model, data, q)
-        pa = self._point(model, data, self.joint_a, self.point_a)[0]
-        pb = self._point(model, data, self.joint_b, self.point_b)[0]
-        d = pb - pa
-        return math.sqrt(float(d @ d))
+        return _distance(model, data, q, self)
 
     def potential(self, model, data, q: np.ndarray) -> float:
         """Spring potential (J) at configuration q."""
@@ -338,12 +334,25 @@ class FrameSpringDamper:
 
     def native(self) -> dict:
         """The kernel's description of this element (frames as (joint, R = I, point))."""
-        eye = np.eye(3)
-        return {"kind": self.kind,
-                "frame_a": (int(self.joint_a), eye, np.array(self.point_a, dtype=float)),
-                "frame_b": (int(self.joint_b), eye, np.array(self.point_b, dtype=float)),
+        return {"kind": self.kind, **_frames(self),
                 "k": float(self.rate), "c": float(self.damping), "rest": float(self.rest),
                 "preload": float(self.preload)}  # fmt: skip
+
+
+def _distance(model, data, q: np.ndarray, el) -> float:
+    """|p_b - p_a| (m) of a line element's two body points at q (kinematics recomputed)."""
+    pin.forwardKinematics(model, data, q)
+    pa = FrameSpringDamper._point(model, data, el.joint_a, el.point_a)[0]
+    pb = FrameSpringDamper._point(model, data, el.joint_b, el.point_b)[0]
+    d = pb - pa
+    return math.sqrt(float(d @ d))
+
+
+def _frames(el) -> dict:
+    """The kernel's two frames of a line element: (joint, R = I, point) each."""
+    eye = np.eye(3)
+    return {"frame_a": (int(el.joint_a), eye, np.array(el.point_a, dtype=float)),
+            "frame_b": (int(el.joint_b), eye, np.array(el.point_b, dtype=float))}  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -405,11 +414,7 @@ class FrameStop:
 
     def length(self, model, data, q: np.ndarray) -> float:
         """The stop length L (m) at configuration q (``data``'s kinematics are recomputed)."""
-        pin.forwardKinematics(model, data, q)
-        pa = FrameSpringDamper._point(model, data, self.joint_a, self.point_a)[0]
-        pb = FrameSpringDamper._point(model, data, self.joint_b, self.point_b)[0]
-        d = pb - pa
-        return math.sqrt(float(d @ d)) + self.length_offset
+        return _distance(model, data, q, self) + self.length_offset
 
     def potential(self, model, data, q: np.ndarray) -> float:
         """Stop potential (J) at configuration q."""
@@ -417,9 +422,6 @@ class FrameStop:
 
     def native(self) -> dict:
         """The kernel's description of this element (frames as (joint, R = I, point))."""
-        eye = np.eye(3)
-        return {"kind": self.kind,
-                "frame_a": (int(self.joint_a), eye, np.array(self.point_a, dtype=float)),
-                "frame_b": (int(self.joint_b), eye, np.array(self.point_b, dtype=float)),
+        return {"kind": self.kind, **_frames(self),
                 "k": float(self.rate), "offset": float(self.length_offset),
                 "bump_length": self.bump, "rebound_length": self.rebound}  # fmt: skip

@@ -128,6 +128,10 @@ class Stops:
         line = fm.spring_line
         if line is None:
             return self.element(fm.spring)
+        return self._on_line(line, fm.spring_line_offset)
+
+    def _on_line(self, line, length_offset: float = 0.0) -> FrameStop:
+        """The stops on a line element's two points, L = their distance + ``length_offset``."""
         return FrameStop(
             joint_a=line.joint_a,
             point_a=line.point_a,
@@ -136,7 +140,7 @@ class Stops:
             rate=self.rate,
             bump=self.bump_length,
             rebound=self.rebound_length,
-            length_offset=fm.spring_line_offset,
+            length_offset=length_offset,
         )
 
     def _on_damper(self, fm) -> FrameStop:
@@ -147,16 +151,7 @@ class Stops:
                 "stops on the damper's line (--stops-on / rig.stops_on damper): this corner "
                 "has no damper on its own line (a file's [damper] with top and bottom)"
             )
-        line = dampers[0]  # a file has one [damper]
-        return FrameStop(
-            joint_a=line.joint_a,
-            point_a=line.point_a,
-            joint_b=line.joint_b,
-            point_b=line.point_b,
-            rate=self.rate,
-            bump=self.bump_length,
-            rebound=self.rebound_length,
-        )
+        return self._on_line(dampers[0])  # a file has one [damper]
 
     def force(self, length: float) -> float:
         """Stop force along +L (N) at spring length L (m)."""
