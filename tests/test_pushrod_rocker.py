@@ -1,11 +1,12 @@
-"""The pushrod double wishbone with a rocker (``pushrod_rocker``, models/pushrod_rocker.toml).
+"""The double wishbone with a rocker: pushrod and pullrod (the rod on the upper arm).
 
-Independent check: a small point-constraint solve written here (numpy + scipy, the file's
+``pushrod_rocker`` (models/pushrod_rocker.toml) and ``pullrod_rocker``
+(models/pullrod_rocker.toml).  Independent check: a small point-constraint solve written here (numpy + scipy, the file's
 raw numbers, no pinsusp): the lower and upper arms turn about their hinge lines (one
 angle each), the rocker about the line through its two pivots (one angle), the upright
 is a free body (six unknowns) joined to the arms by its ball joints (3 + 3 rows), the tie
-rod and the pushrod are distance rows (a link with a universal joint at one end and a
-ball at the other keeps its length; its spin moves no point that matters), and the
+rod and the push- or pullrod are distance rows (a link with a universal joint at one end
+and a ball at the other keeps its length; its spin moves no point that matters), and the
 contact point's height fixes the travel: 9 unknowns, 9 rows.  The coil-over's length is
 |spring_lower (on the rocker) - spring_top| - dead_length.
 """
@@ -25,8 +26,15 @@ from scipy.spatial.transform import Rotation
 import pinsusp
 from pinsusp.analysis.equilibrium import static_equilibrium
 from pinsusp.analysis.kc import run_kc
+from pinsusp.corner.topologies import topology
 
-FILE = Path(__file__).resolve().parents[1] / "models" / "pushrod_rocker.toml"
+MODELS = Path(__file__).resolve().parents[1] / "models"
+FILE = MODELS / "pushrod_rocker.toml"
+#: (file, the rod's name, the arm that carries its outer end) of each rocker corner.
+ROCKERS = {
+    "pushrod": (FILE, "pushrod", "lower"),
+    "pullrod": (MODELS / "pullrod_rocker.toml", "pullrod", "upper"),
+}
 #: The poses checked (m of contact-point travel from the design pose).
 POSES = (-0.03, -0.015, 0.0, 0.015, 0.03)
 
@@ -34,7 +42,8 @@ POSES = (-0.03, -0.015, 0.0, 0.015, 0.03)
 class _Reference:
     """The point-constraint solve of the file (see the module docstring)."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, rod: str = "pushrod", arm: str = "lower") -> None:
+        self.rod_name, self.arm = rod, arm
         doc = tomllib.loads(path.read_text("utf-8"))
         self.hp = {k: np.array(v, dtype=float) for k, v in doc["hardpoints"].items()}
         self.axes = {
@@ -49,7 +58,7 @@ class _Reference:
         self.rocker_axis = hp["rocker_pivot_rear"] - hp["rocker_pivot"]
         self.rocker_axis /= np.linalg.norm(self.rocker_axis)
         self.tie = np.linalg.norm(hp["tie_rod_outer"] - hp["tie_rod_inner"])
-        self.rod = np.linalg.norm(hp["pushrod_outer"] - hp["pushrod_inner"])
+        self.rod = np.linalg.norm(hp[f"{rod}_outer"] - hp[f"{rod}_inner"])
         self.x = np.zeros(9)
 
     @staticmethod
@@ -69,12 +78,13 @@ class _Reference:
     def residual(self, x, y, s):
         hp = self.hp
         lower, upper, rocker, upright, _ = self._poses(x)
+        arm, rod = (lower if self.arm == "lower" else upper), self.rod_name
         inner = hp["tie_rod_inner"] + s * self.axes["rack"]
         return np.concatenate([
             upright(hp["lower_ball_joint"]) - lower(hp["lower_ball_joint"]),
             upright(hp["upper_ball_joint"]) - upper(hp["upper_ball_joint"]),
             [np.linalg.norm(upright(hp["tie_rod_outer"]) - inner) - self.tie,
-             np.linalg.norm(lower(hp["pushrod_outer"]) - rocker(hp["pushrod_inner"])) - self.rod,
+             np.linalg.norm(arm(hp[f"{rod}_outer"]) - rocker(hp[f"{rod}_inner"])) - self.rod,
              upright(self.contact)[2] - self.contact[2] - y],
         ])  # fmt: skip
 
@@ -95,16 +105,22 @@ class _Reference:
         }
 
 
+@pytest.fixture(scope="module", params=sorted(ROCKERS))
+def rocker_kind(request):
+    """``"pushrod"`` or ``"pullrod"``: which rocker corner the module-scoped fixtures hold."""
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def susp():
+def susp(rocker_kind):
     """The example corner."""
-    return pinsusp.load(str(FILE))
+    return pinsusp.load(str(ROCKERS[rocker_kind][0]))
 
 
 @pytest.fixture(scope="module")
-def reference():
+def reference(rocker_kind):
     """Its point solve."""
-    return _Reference(FILE)
+    return _Reference(*ROCKERS[rocker_kind])
 
 
 @pytest.fixture(scope="module")
@@ -112,6 +128,14 @@ def sweep(susp):
     """The K&C travel sweep from the design pose over the checked poses."""
     return run_kc(susp, travel=(POSES[0], POSES[-1]), rack=(-0.02, 0.02), steps=len(POSES),
                   start="design")  # fmt: skip
+
+
+def test_the_pullrod_is_the_pushrod_description_with_the_rod_on_the_upper_arm():
+    """The pullrod description is the pushrod's with the rod ``pullrod`` on the upper arm (data)."""
+    topo, push = topology("pullrod_rocker"), topology("pushrod_rocker")
+    assert topo.owner("pullrod_outer") == "upper_arm" and push.owner("pushrod_outer") == "lower_arm"
+    assert "pullrod" in topo.body_names and "pushrod" not in topo.body_names
+    assert len(topo.joints) == len(push.joints) and len(topo.parts) == len(push.parts)
 
 
 def test_mobility(susp):
@@ -137,6 +161,8 @@ def test_kinematics_equal_the_point_solve(susp, sweep, reference):
         assert abs(sweep.travel.q[k, iq] - ref["rocker"]) < 1e-9
     # the sweep moved the rocker (a check that can fail): > 10 deg over 60 mm
     assert abs(sweep.travel.q[-1, iq] - sweep.travel.q[0, iq]) > math.radians(10.0)
+    # bump shortens the coil-over, pushed or pulled (the rocker turns the compressing way)
+    assert cols["spring_length"][-1] < cols["spring_length"][0] - 0.02
 
 
 def test_rack_pose_equals_the_point_solve(susp, reference):
@@ -155,14 +181,15 @@ def test_motion_ratios_through_the_rocker(sweep, reference):
     rocker angle -> spring length) multiply to it: (dphi/dy)(dL/dphi) = dL/dy, to 1e-6.
     """
     h = 1e-4
-    y0 = float(sweep.travel.columns["y"][2])
-    lo, hi = reference.solve(y0 - h), reference.solve(y0 + h)
-    mr = -(hi["spring_length"] - lo["spring_length"]) / (2 * h)
-    assert abs(sweep.travel.columns["motion_ratio"][2] - mr) < 1e-6
-    dphi = (hi["rocker"] - lo["rocker"]) / (2 * h)
-    dl_dphi = (hi["spring_length"] - lo["spring_length"]) / (hi["rocker"] - lo["rocker"])
-    assert abs(-dphi * dl_dphi - mr) < 1e-6
-    assert 0.3 < mr < 1.5  # a plausible installation ratio
+    for k in (0, 2, 4):
+        y0 = float(sweep.travel.columns["y"][k])
+        lo, hi = reference.solve(y0 - h), reference.solve(y0 + h)
+        mr = -(hi["spring_length"] - lo["spring_length"]) / (2 * h)
+        assert abs(sweep.travel.columns["motion_ratio"][k] - mr) < 1e-6
+        dphi = (hi["rocker"] - lo["rocker"]) / (2 * h)
+        dl_dphi = (hi["spring_length"] - lo["spring_length"]) / (hi["rocker"] - lo["rocker"])
+        assert abs(-dphi * dl_dphi - mr) < 1e-6
+        assert 0.3 < mr < 1.5  # a plausible installation ratio
 
 
 def test_equilibrium_residual(susp):
