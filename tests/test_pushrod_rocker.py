@@ -1,7 +1,9 @@
 """The double wishbone with a rocker: pushrod and pullrod (the rod on the upper arm).
 
 ``pushrod_rocker`` (models/pushrod_rocker.toml) and ``pullrod_rocker``
-(models/pullrod_rocker.toml).  Independent check: a small point-constraint solve written here (numpy + scipy, the file's
+(models/pullrod_rocker.toml).
+
+Independent check: a small point-constraint solve written here (numpy + scipy, the file's
 raw numbers, no pinsusp): the lower and upper arms turn about their hinge lines (one
 angle each), the rocker about the line through its two pivots (one angle), the upright
 is a free body (six unknowns) joined to the arms by its ball joints (3 + 3 rows), the tie
