@@ -27,6 +27,11 @@ Gravity acts on the whole vehicle model.  No code here knows a topology or an el
 kind: an element is skipped when its ``group`` is ``gravity``, and the roll test without
 the bar drops the elements of group ``bar``.
 
+The **dampers** (:attr:`AxleSlot.damping_lines`, no static force): a corner's damper on
+its slide, on its spring's line, or on its own line (a corner file's ``[damper]``): then a
+rate-0 :class:`~pinsusp.model.elements.FrameSpringDamper` between the same two parts of
+the axle model, its points the corner's mapped to the side (:func:`_own_lines`).
+
 **Tyres**: per wheel the corner's vertical tyre (rate kt, free height p8_ref +
 m5 g / kt, as :class:`~pinsusp.axle.statics.Tyre`) between the contact point p8 and its
 post (height r above the rest position), one-sided in the ride (no pull), a
@@ -52,10 +57,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pinsusp.axle.model import Axle
+from pinsusp.axle.model import Axle, Side
 from pinsusp.axle.statics import AxleStatics, Tyre, axle_elements, body_point
 from pinsusp.errors import InputError
 from pinsusp.limits import MAX_PLAUSIBLE_TYRE_DAMPING, RIDE_TYRE_DAMPING
+from pinsusp.model.elements import FrameSpringDamper
 from pinsusp.model.forces import force_model
 from pinsusp.vehicle.file import AXLES
 from pinsusp.vehicle.model import Vehicle
@@ -121,8 +127,9 @@ class AxleSlot:
             evaluation context of its elements.
         elements: its force elements but gravity.
         damping_lines: the corners' dampers as (side index, axle q index of a damper on
-            a slide joint or ``None``, the spring-line element of a damper on the spring's
-            line or ``None``, cs in N s/m).
+            a slide joint or ``None``, the line element of a damper on the spring's line
+            or on its own line (a corner file's ``[damper]``, rate 0) or ``None``, cs in
+            N s/m).
     """
 
     position: str
@@ -278,17 +285,12 @@ def _cut(cm, where: dict) -> tuple:
 
 
 def _damping_lines(axle: Axle) -> tuple:
-    """The corners' dampers as (side index, axle q index or None, spring-line element, cs)."""
+    """The corners' dampers as (side index, axle q index or None, line element or None, cs)."""
     out = []
     springs = [e for e in axle_elements(axle) if getattr(e, "group", "") == "springs"]
     for k, side in enumerate(axle.sides):
         fm = force_model(side.corner)
-        extra = [ln for ln in fm.lines if ln is not fm.spring_line and ln.damping > 0.0]
-        if extra:
-            raise InputError(
-                f"{axle.name}: corner {side.corner.source}: a damper on its own line "
-                f"({extra[0].name}) is not supported on the four-post rig yet"
-            )
+        out += [(k, None, line, line.damping) for line in _own_lines(axle, side)]
         if fm.cs == 0.0:
             continue
         if fm.spring_line is None:
@@ -297,6 +299,49 @@ def _damping_lines(axle: Axle) -> tuple:
         else:
             out.append((k, None, springs[k].line, fm.cs))
     return tuple(out)
+
+
+def _own_lines(axle: Axle, side: Side) -> list[FrameSpringDamper]:
+    """A side's dampers on their own lines (the corner file's ``[damper]``) on the axle's joints.
+
+    Each end stays on its part (the side's copy, or the shared chassis or rack); its point,
+    given in the corner's {0} at the design pose, goes to the axle's {0} by the affine map that
+    takes the corner's hardpoints to the side's (the identity on the left, the mirror image on
+    the right), then into the frame of the joint carrying that part at the design pose.  Rate
+    0, rest the design length: the twin of :func:`pinsusp.model.forces.line_elements`.
+    """
+    given = side.corner.geometry.extras.get("line_elements", ())
+    if not given:
+        return []
+    hp = side.corner.geometry.hardpoints
+    keys = sorted(hp)
+    src = np.array([[*hp[h], 1.0] for h in keys])
+    dst = np.array([axle.geometry.hardpoints[f"{side.name}_{h}"] for h in keys])
+    to_axle, _, rank, _ = np.linalg.lstsq(src, dst, rcond=None)
+    if rank < 4:  # coplanar hardpoints: no unique map (no real corner)
+        raise InputError(f"{axle.name}: corner {side.corner.source}: its hardpoints are "
+                         "coplanar: its damper line cannot be placed on the axle")  # fmt: skip
+    data = axle.model.createData()
+    pin.forwardKinematics(axle.model, data, pin.neutral(axle.model))
+    parts = {p.name for p in axle.topology.parts}
+    out = []
+    for line in given:
+        if line.rate != 0.0:
+            raise InputError(
+                f"{axle.name}: corner {side.corner.source}: a spring on the line "
+                f"{line.name} (rate {line.rate:g} N/m) is not supported in a vehicle"
+            )
+        ends = []
+        for part, p0 in zip(line.parts, line.points, strict=True):
+            name = f"{side.name}_{part}" if f"{side.name}_{part}" in parts else part
+            joint = int(axle.model.frames[axle.model.getFrameId(name)].parentJoint)
+            world = axle.to_world(np.append(p0, 1.0) @ to_axle)
+            ends.append((joint, data.oMi[joint].actInv(world)))
+        (ja, pa), (jb, pb) = ends
+        out.append(FrameSpringDamper(name=f"{side.name}_{line.name}", joint_a=ja, point_a=pa,
+                                     joint_b=jb, point_b=pb, rate=0.0, damping=line.damping,
+                                     rest=line.design_length))  # fmt: skip
+    return out
 
 
 def _tyres(model: pin.Model, vehicle: Vehicle, given: float | None) -> tuple[WheelTyre, ...]:

@@ -301,7 +301,9 @@ def build_vehicle_model(
     With the file's ``[setup] springs = "ride_height"`` (the default) the springs' free
     lengths and the tyres' preloads are solved so that the rig's static equilibrium is
     the design pose (:func:`ride_height_model`); with
-    ``"as_files"`` they are the corner files'.  :attr:`VehicleModel.setup` says which.
+    ``"as_files"`` they are the corner files'.  :attr:`VehicleModel.setup` says which.  A
+    damper (on its slide, its spring's line or its own line) has no static force: the setup
+    is that of the same car without it.
 
     Args:
         vehicle: the vehicle.
@@ -309,7 +311,6 @@ def build_vehicle_model(
             :func:`pinsusp.vehicle.multibody.tyre_damping`'s.
 
     Raises:
-        InputError: a corner with a damper on its own line (not supported yet).
         InputError: ``ride_height`` with masses that lift a wheel at the design pose, or
             no spring free lengths that put the car there.
     """
