@@ -30,7 +30,7 @@ from pinsusp.analysis.kc_metrics import METRIC_BY_NAME  # noqa: E402
 from pinsusp.axle.side_kc import column_name  # noqa: E402
 from pinsusp.workbench import probe  # noqa: E402
 from pinsusp.workbench.app import Workbench  # noqa: E402
-from pinsusp.workbench.axle import AXLE_PLOTS  # noqa: E402
+from pinsusp.workbench.axle import AXLE_PLOTS, AxleEngine  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 AXLE_FILE = ROOT / "models" / "macpherson_axle.toml"
@@ -163,3 +163,40 @@ def test_save_writes_the_edited_corner_file_in_chromium(tab, save_dir, capsys, t
                   AXLE_FILE.read_text(encoding="utf-8"))  # fmt: skip
     (tmp_path / "axle.toml").write_text(axle, encoding="utf-8")
     assert_sides_equal(fig, axle_json(tmp_path / "axle.toml", capsys))
+
+
+PITMAN_FILE = ROOT / "models" / "double_wishbone_pitman_axle.toml"
+
+
+def test_pitman_axle_page_loads_with_its_curves_and_angle_slider_in_chromium(
+    page, tmp_path, capsys
+):
+    """The Pitman-idler axle's page: both sides' curves are ``pinsusp axle``'s (to 1e-9).
+
+    Its steering slider is the Pitman arm angle in deg over the description's
+    -0.35..0.35 rad (+-20.05 deg), and its value is turned into rad for the pose
+    (:meth:`AxleEngine.steering`: 10 deg on the slider -> 10 pi/180 rad).  A second
+    tab in the module's browser (one Playwright per process).
+    """
+    wb = Workbench(str(PITMAN_FILE), port=0, save_dir=tmp_path)
+    blocked: list[str] = []
+    try:
+        ctx = page.context.browser.new_context(viewport={"width": 1200, "height": 800})
+        tab = ctx.new_page()
+        probe.local_only(tab, blocked)
+        tab.goto(wb.url)
+        probe.wait_revision(tab, 0, PAGE_TIMEOUT_S)
+        fig = probe.figure(tab)
+        body = tab.inner_text("body")
+        ctx.close()
+        assert fig["meta"]["status"] == "ok"
+        assert_sides_equal(fig, axle_json(PITMAN_FILE, capsys))
+        assert "Pitman arm angle (deg)" in body and "rack (mm)" not in body
+        engine = AxleEngine(str(PITMAN_FILE), wb.state.text, wb.state.loaded)  # a tab's
+        engine.close()
+        lo, hi = (1e3 * v for v in engine.ranges["rack"])
+        assert abs(hi - 0.35 * 180 / np.pi) <= 1e-12 and abs(lo + hi) <= 1e-12
+        assert abs(engine.steering(10e-3) - np.radians(10.0)) <= 1e-15  # a few ulps of 0.17
+    finally:
+        wb.close()
+    assert not blocked, f"requests not to 127.0.0.1: {blocked[:5]}"

@@ -10,6 +10,11 @@ them; the curves are the per-side columns of :func:`pinsusp.axle.rig.pose_column
 (``left_camber_rad``, ``right_toe_rad``, ...; the columns of ``--json``).  A
 separate ``right`` corner file, if the axle has one, is not edited.
 
+The pose slider moves the axle's steering coordinate: a rack's travel (mm, -50..50),
+or an angle such as the Pitman-idler linkage's Pitman arm angle (deg on the slider,
+rad underneath; over the axle description's ``steering_range``, -0.35..0.35 rad):
+:attr:`AxleEngine.rack_label`.
+
 Each chart holds, against the wheel travel of both sides (mm): the ghost and
 current curves of the left and of the right side (series ``ghost_left``,
 ``ghost_right``, ``left``, ``right``), the cursor and the undrawn ``extent``
@@ -19,6 +24,7 @@ current curves of the left and of the right side (series ``ghost_left``,
 from __future__ import annotations
 
 import json
+import math
 import re
 import shutil
 import tempfile
@@ -54,6 +60,8 @@ __all__ = [
 
 #: ``pinsusp axle``'s default test and travel (m, both sides together), 51 points.
 TEST, TRAVEL, STEPS = "parallel", (-0.05, 0.05), 51
+#: A rack's slider range (m) when its description gives none.
+RACK = (-0.05, 0.05)
 #: The charts: every one against both sides' wheel travel.
 AXLE_PLOTS = tuple(
     ("travel", m)
@@ -125,7 +133,11 @@ class AxleEngine:
     """
 
     plots = AXLE_PLOTS
-    ranges: ClassVar[dict] = {"travel": TRAVEL, "rack": (-0.05, 0.05)}
+    #: sweep -> (least, greatest) of its slider in display units / 1e3 (the panel's mm:
+    #: a rack's m; an angle's deg / 1e3), set per axle in ``__init__``
+    ranges: ClassVar[dict] = {"travel": TRAVEL, "rack": RACK}
+    #: the steering slider's label; its unit is the slider's display unit
+    rack_label = "rack (mm)"
     steps = STEPS
     studies = False
     assembles_text = "the axle assembles over the parallel-travel sweep (51 points)"
@@ -135,6 +147,13 @@ class AxleEngine:
         self.spec = read_axle_file(self.path)
         self.text = self.path.read_text(encoding="utf-8")
         self.corner_text, self.corner_loaded = corner_text, corner_loaded
+        axle = load_axle(self.path)
+        self.angle = axle.steering_unit == "rad"  # the steering coordinate is an angle
+        if self.angle:
+            lo, hi = axle.topology.steering_range
+            self.ranges = {"travel": TRAVEL, "rack": (1e-3 * math.degrees(lo),
+                                                      1e-3 * math.degrees(hi))}  # fmt: skip
+            self.rack_label = f"{axle.steering_input} (deg)"
         self.folder = Path(tempfile.mkdtemp(prefix="pinsusp-workbench-axle-"))
 
     def close(self) -> None:
@@ -168,9 +187,14 @@ class AxleEngine:
         cols = rig.pose_columns(run.poses)
         return AxleEvaluation(doc, axle, run.poses, cols, None, time.perf_counter() - t0)
 
-    @staticmethod
-    def pose(ev: AxleEvaluation, travel: float, rack: float, *, design: bool) -> np.ndarray:
-        """The design pose, or both wheels at ``travel`` and the rack at ``rack`` (m).
+    def steering(self, rack: float) -> float:
+        """The steering coordinate (SI: m, or rad) of the slider's value / 1e3 ``rack``."""
+        return math.radians(rack * 1e3) if self.angle else rack
+
+    def pose(self, ev: AxleEvaluation, travel: float, rack: float, *, design: bool) -> np.ndarray:
+        """The design pose, or both wheels at ``travel`` (m) and the slider's ``rack``.
+
+        ``rack`` is the steering slider's value / 1e3 (:meth:`steering`).
 
         Raises:
             InputError: the pose cannot be reached.
@@ -180,7 +204,7 @@ class AxleEngine:
             return pin.neutral(axle.model)
         ys = np.array([p.target[1] for p in ev.poses])
         q0 = ev.poses[int(np.argmin(np.abs(ys - travel)))].q
-        s = rack if axle.rack_index is not None else 0.0
+        s = self.steering(rack) if axle.rack_index is not None else 0.0
         try:
             return ak.solve(axle, ak.create_data(axle), (s, travel, travel), q0)
         except (PinsuspError, ArithmeticError, np.linalg.LinAlgError) as exc:

@@ -35,6 +35,8 @@ class CornerEngine:
     #: sweep -> (least, greatest) abscissa (m) and the points of each sweep
     ranges: ClassVar[dict] = {"travel": eng.SETTINGS.travel, "rack": eng.SETTINGS.rack}
     steps = eng.SETTINGS.steps
+    #: the steering slider's label (its value / 1e3 is what :meth:`pose` takes as ``rack``)
+    rack_label = "rack (mm)"
     #: the sensitivity panel, the optimiser and Open work on this design
     studies = True
     assembles_text = "the design assembles over both sweeps (51 points each)"

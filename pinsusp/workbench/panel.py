@@ -78,7 +78,7 @@ def _charts(gui, plots, series, ranges) -> dict:
 
 
 def build_panel(gui, points: list[str], plots, *, series=chart_series, ranges=None,
-                steps: int = SETTINGS.steps) -> Panel:  # fmt: skip
+                steps: int = SETTINGS.steps, rack_label: str = "rack (mm)") -> Panel:  # fmt: skip
     """Add the workbench's widgets to ``gui`` (a tab's ``client.gui``).
 
     Args:
@@ -88,6 +88,7 @@ def build_panel(gui, points: list[str], plots, *, series=chart_series, ranges=No
         series: sweep -> a chart's series options (the corner's: ``chart_series``).
         ranges: sweep -> (least, greatest) abscissa (m); default the corner's sweeps'.
         steps: the points of each sweep.
+        rack_label: the steering slider's label (its unit the slider's: mm, or deg).
     """
     ranges = ranges or {"travel": SETTINGS.travel, "rack": SETTINGS.rack}
     t_lo, t_hi = (v * 1e3 for v in ranges["travel"])
@@ -109,7 +110,7 @@ def build_panel(gui, points: list[str], plots, *, series=chart_series, ranges=No
     with gui.add_folder("Pose"):
         design_pose = gui.add_checkbox("design pose (edit)", True)
         travel = gui.add_slider("travel (mm)", t_lo, t_hi, t_step, 0.0)
-        rack = gui.add_slider("rack (mm)", r_lo, r_hi, r_step, 0.0)
+        rack = gui.add_slider(rack_label, r_lo, r_hi, r_step, 0.0)
     with gui.add_folder("Changes against the file"):
         changes = gui.add_markdown("none")
     with gui.add_folder("Sensitivity of the point"):

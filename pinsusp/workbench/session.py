@@ -105,7 +105,8 @@ class Session:
         self.scene = CornerScene(client.scene, self.select, self.dragged)
         en = self.engine
         self.panel = build_panel(client.gui, points, en.plots, series=en.series,
-                                 ranges=en.ranges, steps=en.steps)  # fmt: skip
+                                 ranges=en.ranges, steps=en.steps,
+                                 rack_label=en.rack_label)  # fmt: skip
         self.scene.selected = "tie_rod_inner" if "tie_rod_inner" in points else points[0]
         self.panel.point.value = self.scene.selected
         if not en.studies:
@@ -252,7 +253,8 @@ class Session:
                 q = self.engine.pose(shown, p.travel.value * 1e-3, p.rack.value * 1e-3,
                                      design=p.design_pose.value)  # fmt: skip
             except InputError as exc:
-                pose_error = f"pose travel {p.travel.value:g} mm, rack {p.rack.value:g} mm: {exc}"
+                rack = self.engine.rack_label.replace(" (", f" {p.rack.value:g} ").rstrip(")")
+                pose_error = f"pose travel {p.travel.value:g} mm, {rack}: {exc}"
         self.revision += 1
         with self.client.atomic():
             if shown is not None and q is not None:  # only what moved is sent
