@@ -52,6 +52,29 @@ namespace pinsusp_native
         return pin::JointModelPrismaticUnaligned(j.axis);
       throw std::invalid_argument("unsupported joint type " + kind);
     }
+
+    // The travel stops' law on a length L (JOINT_STOP, FRAME_STOP; kernel.hpp): the force
+    // along +L, k (bump - L)^2 below bump minus k (L - rebound)^2 above rebound (a NaN
+    // limit is no stop: the comparisons are false), and its potential k d^3 / 3.
+    double stop_force(const ElementSpec & s, double length)
+    {
+      double f = 0.0;
+      if (length < s.bump)
+        f += s.k * ((s.bump - length) * (s.bump - length));
+      if (length > s.rebound)
+        f -= s.k * ((length - s.rebound) * (length - s.rebound));
+      return f;
+    }
+
+    double stop_potential(const ElementSpec & s, double length)
+    {
+      double energy = 0.0;
+      if (length < s.bump)
+        energy += s.k * std::pow(s.bump - length, 3) / 3.0;
+      if (length > s.rebound)
+        energy += s.k * std::pow(length - s.rebound, 3) / 3.0;
+      return energy;
+    }
   } // namespace
 
   Model::Model(
@@ -287,12 +310,7 @@ namespace pinsusp_native
     case ElementSpec::JOINT_STOP:
     {
       const double length = s.rest + q[s.index];
-      double f = 0.0;
-      if (length < s.bump) // false for NaN: no bump stop
-        f += s.k * ((s.bump - length) * (s.bump - length));
-      if (length > s.rebound)
-        f -= s.k * ((length - s.rebound) * (length - s.rebound));
-      tau[s.index] += f;
+      tau[s.index] += stop_force(s, length);
       return 0.0;
     }
     case ElementSpec::JOINT_TORSION:
@@ -310,11 +328,7 @@ namespace pinsusp_native
       const Vector3d d = pb - pa;
       const double distance = d.norm();
       const double length = distance + s.rest;
-      double f = 0.0;
-      if (length < s.bump) // false for NaN: no bump stop
-        f += s.k * ((s.bump - length) * (s.bump - length));
-      if (length > s.rebound)
-        f -= s.k * ((length - s.rebound) * (length - s.rebound));
+      const double f = stop_force(s, length);
       if (f != 0.0)
         tau += (jac6b_.topRows<3>() - jac6_.topRows<3>()).transpose() * (d / distance) * f;
       return 0.0;
@@ -447,10 +461,7 @@ namespace pinsusp_native
       case ElementSpec::JOINT_STOP:
       {
         const double length = s.rest + q[s.index];
-        if (length < s.bump)
-          energy += s.k * std::pow(s.bump - length, 3) / 3.0;
-        if (length > s.rebound)
-          energy += s.k * std::pow(length - s.rebound, 3) / 3.0;
+        energy += stop_potential(s, length);
         break;
       }
       case ElementSpec::JOINT_TORSION:
@@ -465,10 +476,7 @@ namespace pinsusp_native
         const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
         const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
         const double length = (pb - pa).norm() + s.rest;
-        if (length < s.bump)
-          energy += s.k * std::pow(s.bump - length, 3) / 3.0;
-        if (length > s.rebound)
-          energy += s.k * std::pow(length - s.rebound, 3) / 3.0;
+        energy += stop_potential(s, length);
         break;
       }
       case ElementSpec::FRAME_SPRING_DAMPER:
