@@ -235,6 +235,12 @@ def test_steer_test_reports_ackermann_and_ratio_per_side(axle, capsys):
         < 1e-12
     )
     assert cols["ackermann_percent"][-1] is not None and cols["toe_out_on_turns_rad"][-1] > 0.0
+    # the corner's K&C steering ratio per side is per rad of s here, named so (not _per_m),
+    # and is the same d steer / ds as the steer test's rate (two computations: 1e-9)
+    assert not any(k.endswith("steering_ratio_rad_per_m") for k in cols)
+    for side in ("left", "right"):
+        a, b = (np.array(cols[f"{side}_{k}_rad_per_rad"]) for k in ("steering_ratio", "steer_rate"))
+        assert np.max(np.abs(a - b)) < 1e-9
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])

@@ -151,7 +151,7 @@ def pose_columns(poses, s_unit: str = "m") -> dict[str, list[float | None]]:
             }
             for k, v in vals.items():
                 out.setdefault(f"{side}_{k}", []).append(_val(v))
-            for k, v in side_kc.columns_of(side, m).items():  # the corner's K&C columns
+            for k, v in side_kc.columns_of(side, m, s_unit).items():  # the corner's K&C
                 out.setdefault(k, []).append(v)
         rc = p.roll_centre
         for k, v in (("y", rc.y), ("z", rc.z), ("height", rc.height), ("lateral", rc.lateral)):
@@ -192,7 +192,8 @@ def payload(run: AxleRun) -> dict:
             "..., as pinsusp kc) in the mirrored convention: the right side's are its mirror "
             "image's, a left-hand corner's (KPI + top inboard, scrub radius + kingpin inboard "
             "of C, half-track change + outboard, on both sides) but <side>_steer_rad and "
-            "<side>_steering_ratio_rad_per_m, ISO (+ left) on both; changes from the design pose"
+            "<side>_steering_ratio_rad_per_m (_rad_per_rad with a Pitman arm), ISO (+ left) on "
+            "both; changes from the design pose"
         ),
         "kingpin": side_kc.side_constants(a)[0].kingpin_source.label,
         "absent": side_kc.absent(a),

@@ -29,7 +29,8 @@ CONVENTIONS = {
     "unit body roll (deg/deg), steer + to the left",
     "travel": "y: the contact point's height above its travel reference, relative to the body",
     "track": "the contact points' distance along the ground; change from the design track",
-    "corner_columns": "<side>_caster_rad ... <side>_steering_ratio_rad_per_m: the corner's "
+    "corner_columns": "<side>_caster_rad ... <side>_steering_ratio_rad_per_m (_rad_per_rad with "
+    "a Pitman arm): the corner's "
     "K&C columns (as pinsusp kc) relative to the body, in the mirrored convention (the right "
     "side's are its mirror image's), <side>_steer_rad ISO (+ left) on both sides; changes "
     "from the design pose (docs/axle.md)",
@@ -71,7 +72,7 @@ def columns(run: RollRun) -> dict[str, list[float | None]]:
             put(f"{side}_contact_z_m", m["contact"][2])
             put(f"{side}_lateral_force_N", fr.lateral_forces[i])
             put(f"{side}_jacking_force_N", fr.jacking[i])
-            for k, v in side_kc.columns_of(side, m).items():  # the corner's K&C columns
+            for k, v in side_kc.columns_of(side, m, run.axle.steering_unit).items():
                 if len(out.get(k, ())) < len(out["roll_angle_rad"]):  # not one of the above
                     put(k, v)
         put("net_jacking_force_N", fr.net_jacking)

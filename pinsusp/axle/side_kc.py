@@ -35,7 +35,7 @@ import pinocchio as pin
 from pinsusp.axle.model import Axle
 from pinsusp.corner.topologies import topology
 from pinsusp.model.forces import force_model
-from pinsusp.model.kc_columns import METRIC_BY_NAME
+from pinsusp.model.steering_columns import steering_metrics
 from pinsusp.model.wheel_metrics import (
     KingpinSource,
     absent_metrics,
@@ -66,7 +66,10 @@ METRICS = (
     "steering_ratio",
 )  # fmt: skip
 
-_SUFFIX = {"m": "_m", "rad": "_rad", "rad/m": "_rad_per_m", "N/m": "_N_per_m", "1": ""}
+_SUFFIX = {
+    "m": "_m", "rad": "_rad", "rad/m": "_rad_per_m", "rad/rad": "_rad_per_rad",
+    "N/m": "_N_per_m", "1": "",
+}  # fmt: skip
 _M = np.diag([1.0, -1.0, 1.0])
 _MV = np.diag(_M)
 _MM = np.outer(_MV, _MV)
@@ -75,14 +78,19 @@ _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-def column_name(side: str, name: str) -> str:
-    """``<side>_<metric>_<SI unit>`` (``left_caster_rad``, ``right_motion_ratio``)."""
-    return f"{side}_{name}{_SUFFIX[METRIC_BY_NAME[name].unit]}"
+def column_name(side: str, name: str, s_unit: str = "m") -> str:
+    """``<side>_<metric>_<SI unit>`` (``left_caster_rad``, ``right_motion_ratio``).
+
+    ``s_unit``: the steering coordinate's unit (``m`` a rack, ``rad`` a Pitman arm), which
+    is the ``steering_ratio``'s denominator (``_rad_per_m``, ``_rad_per_rad``).
+    """
+    unit = next(m.unit for m in steering_metrics(s_unit) if m.name == name)
+    return f"{side}_{name}{_SUFFIX[unit]}"
 
 
-def columns_of(side: str, m: dict) -> dict[str, float]:
+def columns_of(side: str, m: dict, s_unit: str = "m") -> dict[str, float]:
     """The :data:`METRICS` a pose's side dict ``m`` has, by :func:`column_name`."""
-    return {column_name(side, k): float(m[k]) for k in METRICS if k in m}
+    return {column_name(side, k, s_unit): float(m[k]) for k in METRICS if k in m}
 
 
 @dataclass(frozen=True)

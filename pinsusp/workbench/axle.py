@@ -184,7 +184,7 @@ class AxleEngine:
             text = " ".join(str(exc).split()).replace(str(self.folder) + "/", "")
             return AxleEvaluation(doc, axle, None, None, f"does not assemble: {text}",
                                   time.perf_counter() - t0)  # fmt: skip
-        cols = rig.pose_columns(run.poses)
+        cols = rig.pose_columns(run.poses, axle.steering_unit)
         return AxleEvaluation(doc, axle, run.poses, cols, None, time.perf_counter() - t0)
 
     def steering(self, rack: float) -> float:
