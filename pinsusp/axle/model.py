@@ -259,6 +259,11 @@ def load_axle(path: str | Path) -> Axle:
                 f"{spec.path}: corner {c.source}: bushed corners are not supported in an axle "
                 "yet; use an ideal-joint corner file"
             )
+        if c.geometry.extras.get("spring_line") is not None:  # the axle's springs would sit
+            raise ModelFileError(  # on the description's spring points, not the file's line
+                f"{spec.path}: corner {c.source}: a spring on its own line ([spring] top and "
+                "bottom) is not supported in an axle yet; put the spring on the strut or leg"
+            )
     gl, gr = left.geometry, right.geometry
     topos = (topology(gl.kind), topology(gr.kind))
     if spec.linkage is None and any(
