@@ -168,6 +168,7 @@ namespace pinsusp_native
         {
           py::gil_scoped_release release;
           Solver solver(*model_);
+          solver.stage_cache = stage_cache_.get();
           r = solver.run_configuration(
             x0, n_steps, dt, every, stabilisation == "projection", position_tol, velocity_tol,
             first_step);
@@ -181,6 +182,7 @@ namespace pinsusp_native
       {
         py::gil_scoped_release release;
         Solver solver(*model_);
+        solver.stage_cache = stage_cache_.get();
         return solver.records(qs, vs, knuckle_joint, ts);
       }
 
@@ -192,6 +194,7 @@ namespace pinsusp_native
       {
         py::gil_scoped_release release;
         Solver solver(*model_);
+        solver.stage_cache = stage_cache_.get();
         return solver.vehicle_records(qs, vs, ts, joint);
       }
 
@@ -471,6 +474,8 @@ namespace pinsusp_native
 
       std::shared_ptr<const Model> model_;
       Solver solver_;
+      // the four-post run's first stages, read by its checks and record passes (StageCache)
+      std::shared_ptr<StageCache> stage_cache_ = std::make_shared<StageCache>();
     };
   } // namespace
 } // namespace pinsusp_native

@@ -50,6 +50,20 @@ namespace pinsusp_native
       }
       cut_cols_.push_back(cols);
     }
+    // a column of L^-T J^T fills only its cut's columns (its joints' supports, closed
+    // under the tree's ancestors, where L^-T passes a row's part)
+    kkt_pairs_.clear();
+    for (size_t k = 0; k < cut_cols_.size(); ++k)
+      for (size_t l = k; l < cut_cols_.size(); ++l)
+      {
+        CutPair pair{static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(l), {}};
+        for (const auto & a : cut_cols_[k])
+          for (const auto & b : cut_cols_[l])
+            if (a.col == b.col)
+              pair.rows.push_back(a.col);
+        if (!pair.rows.empty())
+          kkt_pairs_.push_back(std::move(pair));
+      }
     kkt_par_.assign(static_cast<size_t>(nv_), -1);
     for (pin::JointIndex j = 1; j < static_cast<pin::JointIndex>(model_.njoints); ++j)
     {
@@ -177,8 +191,22 @@ namespace pinsusp_native
     tree_solve_lt(kkt_f_.data());
     for (Eigen::Index c = 0; c < nc_; ++c)
       tree_solve_lt(kkt_jt_.col(c).data());
+    // D = Y^T Y (lower triangle), cut pair by cut pair on the rows both may fill
     kkt_d_.setZero();
-    kkt_d_.selfadjointView<Eigen::Lower>().rankUpdate(kkt_jt_.transpose());
+    for (const auto & pr : kkt_pairs_)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+        {
+          const Eigen::Index r = 3 * pr.l + i, c = 3 * pr.k + j;
+          if (r < c)
+            continue;
+          const double * yr = kkt_jt_.col(r).data();
+          const double * yc = kkt_jt_.col(c).data();
+          double sum = 0.0;
+          for (const Eigen::Index row : pr.rows)
+            sum += yr[row] * yc[row];
+          kkt_d_(r, c) = sum;
+        }
     kkt_dl_.compute(kkt_d_);
     kkt_rhs_.noalias() -= kkt_jt_.transpose() * kkt_f_;
     lambda_ = kkt_dl_.solve(kkt_rhs_);
@@ -336,12 +364,32 @@ namespace pinsusp_native
     RunResult res;
     std::vector<VectorXd> rec;
     VectorXd x = x0, k1(nx), k2(nx), k3(nx), k4(nx), xs(nx), a(n);
-    auto f = [&](const VectorXd & s, double t, VectorXd & out) {
-      state_rate(s, t, a, out);
-      return true;
-    };
     // several unilateral tyres (the four-post ride): pinsusp.vehicle.landing's split
     const bool several = unilateral_tyres().size() > 1;
+    StageCache * cache = several ? stage_cache : nullptr;
+    if (cache)
+    {
+      std::lock_guard<std::mutex> lock(cache->mutex);
+      if (first_step == 0 || cache->dt != dt)
+        cache->entries.clear();
+      cache->dt = dt;
+    }
+    long stage_step = -1; // >= 0: the next right-hand side is that step's first stage
+    auto f = [&](const VectorXd & s, double t, VectorXd & out) {
+      state_rate(s, t, a, out);
+      if (stage_step >= 0)
+      {
+        const std::uint64_t key = StageCache::hash(s.head(n), s.segment(n, n));
+        std::lock_guard<std::mutex> lock(cache->mutex);
+        if (StageCache::Entry * e = cache->slot(stage_step, key, t))
+        {
+          e->a = a;
+          e->tyre_forces = tyre_forces_;
+        }
+        stage_step = -1;
+      }
+      return true;
+    };
     const Element * tyre = several ? nullptr : unilateral_tyre();
     VectorXd x_start;
     std::vector<double> dv0, dv1;
@@ -353,6 +401,8 @@ namespace pinsusp_native
       {
         x_start = x;
         tyre_deflections(x.head(n), t0, dv0);
+        if (cache)
+          stage_step = first_step + k - 1;
         rk4_step(x, t0, t, dt, f, k1, k2, k3, k4, xs);
         tyre_deflections(x.head(n), t, dv1);
         bool crossed = false;
@@ -406,6 +456,18 @@ namespace pinsusp_native
         }
         x.head(n) = q;
         x.segment(n, n) = v;
+        if (cache) // e_ and jc_ are at the projected q: the checks pass's |eta|, |J v|
+        {
+          const std::uint64_t key = StageCache::hash(q, v);
+          const double jv = (jc_ * v).norm();
+          std::lock_guard<std::mutex> lock(cache->mutex);
+          if (StageCache::Entry * e = cache->slot(first_step + k, key, t))
+          {
+            e->has_checks = true;
+            e->e_norm = e_.norm();
+            e->jv_norm = jv;
+          }
+        }
       }
       else if (!std::isfinite(x.sum()))
       {
@@ -467,13 +529,45 @@ namespace pinsusp_native
     {
       q = qs.row(i).transpose();
       v = vs.row(i).transpose();
-      closure_error(q, e_, jc_);
-      const double kinetic = pin::computeKineticEnergy(model_, data_, q, v);
-      const double gravity = pin::computePotentialEnergy(model_, data_, q);
+      // the projection's |eta| and |J v| at this state in a four-post run (StageCache)
+      bool have_checks = false;
+      if (stage_cache && !ts.empty())
+      {
+        const double t = ts[static_cast<size_t>(i)];
+        const std::uint64_t key = StageCache::hash(q, v);
+        std::lock_guard<std::mutex> lock(stage_cache->mutex);
+        const StageCache::Entry * e = stage_cache->find(t, key, stage_cache->time_tol(t));
+        if (e && e->has_checks)
+        {
+          have_checks = true;
+          out(i, 0) = e->e_norm;
+          out(i, 1) = e->jv_norm;
+        }
+      }
+      if (!have_checks)
+      {
+        closure_error(q, e_, jc_);
+        out(i, 0) = e_.norm();
+        out(i, 1) = (jc_ * v).norm();
+      }
+      // computeKineticEnergy(q, v) and computePotentialEnergy(q) on one forward kinematics
+      pin::forwardKinematics(model_, data_, q, v);
+      const double kinetic = pin::computeKineticEnergy(model_, data_);
+      const double gravity = pin::computePotentialEnergy(model_, data_);
       const Vector3d p8 = pin::updateFramePlacement(model_, data_, m_.p8).translation();
-      out(i, 0) = e_.norm();
-      out(i, 1) = (jc_ * v).norm();
       out(i, 2) = potential(q, ts.empty() ? 0.0 : ts[static_cast<size_t>(i)], kinetic + gravity);
+      if (stage_cache && !ts.empty()) // the four-post record pass reads this row's H
+      {
+        const double t = ts[static_cast<size_t>(i)];
+        const std::uint64_t key = StageCache::hash(q, v);
+        std::lock_guard<std::mutex> lock(stage_cache->mutex);
+        if (StageCache::Entry * e = stage_cache->find(t, key, stage_cache->time_tol(t)))
+        {
+          e->has_h = true;
+          e->h_t = t;
+          e->h = out(i, 2);
+        }
+      }
       out(i, 3) = kinetic;
       out.block<1, 3>(i, 4) = p8.transpose();
       const Matrix3d & rot = data_.oMi[static_cast<size_t>(knuckle_joint)].rotation();

@@ -41,8 +41,13 @@
 
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <limits>
+#include <mutex>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -391,6 +396,45 @@ namespace pinsusp_native
     Eigen::Ref<VectorXd> rate;
   };
 
+  // What a several-tyre run (the four-post ride) computed at each step's start, kept by the
+  // Python Kernel between its calls so that vehicle_records reads it instead of redoing the
+  // same arithmetic: a step starts at the state the last step recorded, at the same q, v and
+  // t (to the rounding of the recorded times), so its first RK4 stage is that row's
+  // acceleration and tyre forces, and the projection that ended the last step leaves its
+  // |eta| and |J v| at it; the checks pass (records) adds that row's H.  Entries are
+  // found by step number round(t / dt) and must match the bits of (q, v) (a 64-bit hash);
+  // anything else is recomputed.
+  struct StageCache
+  {
+    struct Entry
+    {
+      double t = 0.0;                  // the stage's time (s)
+      std::uint64_t key = 0;           // StageCache::hash of (q, v)
+      VectorXd a;                      // acceleration()
+      std::vector<double> tyre_forces; // per element, as Solver::tyre_forces_
+      bool has_h = false;              // the checks pass's H = T + V (J) at (q, v, h_t)
+      double h_t = 0.0, h = 0.0;
+      bool has_checks = false;         // the projection's |eta| (m) and |J v| (m/s) at (q, v)
+      double e_norm = 0.0, jv_norm = 0.0;
+    };
+    static constexpr size_t MAX_ENTRIES = 200000; // ~0.5 kB each at nv 31: 200 s at 1 ms
+    std::mutex mutex;
+    double dt = 0.0;
+    std::unordered_map<long, Entry> entries; // by step number
+    static std::uint64_t hash(const VectorXd & q, const VectorXd & v);
+    // The entry of step `step` for (q, v) (key) at time t, emptied when it held another
+    // state, or nullptr when full; hold `mutex`.
+    Entry * slot(long step, std::uint64_t key, double t);
+    // The entry at time t (within t_tol) whose key is (q, v)'s, or nullptr; hold `mutex`.
+    Entry * find(double t, std::uint64_t key, double t_tol);
+    // How far a recorded time (k dt rounded to dt's decimals) may be from the run's k dt:
+    // 16 ulp of max(|t|, dt).
+    double time_tol(double t) const
+    {
+      return 16.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(t), dt);
+    }
+  };
+
   // The algorithms on one model with their own workspace.  Not thread safe itself: use one
   // Solver per thread (they are cheap: one pin::Data).
   class Solver
@@ -447,6 +491,8 @@ namespace pinsusp_native
     // ---- several unilateral tyres (vehicle.cpp, pinsusp.vehicle.landing) ----------------
     // Per element (empty: contact_mode for every tyre): the override of each unilateral tyre.
     std::vector<int> tyre_modes;
+    // The Python Kernel's cache of each step's first stage (nullptr: none; StageCache).
+    StageCache * stage_cache = nullptr;
     // The unilateral VERTICAL_TYRE elements, in element order.
     std::vector<const Element *> unilateral_tyres() const;
     // Their deflections d = z_a - r(t) - rest (m) at q, time t (one forward kinematics).
@@ -549,6 +595,14 @@ namespace pinsusp_native
     };
     std::vector<std::vector<CutColumn>> cut_cols_;
     std::vector<int> kkt_par_; // per row of v: its parent row in the tree (-1: none)
+    // per pair of cuts (k <= l) the rows of v both cuts' columns of L^-T J^T may fill (the
+    // corners' cuts share only the body's rows): Y^T Y from these rows alone
+    struct CutPair
+    {
+      Eigen::Index k, l;
+      std::vector<Eigen::Index> rows;
+    };
+    std::vector<CutPair> kkt_pairs_;
     MatrixXd kkt_l_, kkt_jt_, kkt_d_; // M = L^T L with L's tree sparsity, L_ki in (i, k)
     VectorXd kkt_f_, kkt_rhs_, lambda_;
     Eigen::LLT<MatrixXd> kkt_dl_;

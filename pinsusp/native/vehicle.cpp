@@ -2,6 +2,9 @@
 // split at every unilateral tyre's landing or lift-off, the records of recorded states.
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <mutex>
 #include <stdexcept>
 
 #include "kernel.hpp"
@@ -35,6 +38,47 @@ namespace pinsusp_native
   {
     const double phi = q[s.index] - q[s.index_b] - s.rest;
     return 0.5 * s.k * phi * phi;
+  }
+
+  std::uint64_t StageCache::hash(const VectorXd & q, const VectorXd & v)
+  {
+    std::uint64_t h = 1469598103934665603ULL; // FNV-1a over the 64-bit words of q, then v
+    for (const VectorXd * x : {&q, &v})
+      for (Eigen::Index i = 0; i < x->size(); ++i)
+      {
+        std::uint64_t w;
+        std::memcpy(&w, x->data() + i, sizeof w);
+        h = (h ^ w) * 1099511628211ULL;
+        h ^= h >> 29;
+      }
+    return h;
+  }
+
+  StageCache::Entry * StageCache::slot(long step, std::uint64_t key, double t)
+  {
+    auto it = entries.find(step);
+    if (it == entries.end())
+    {
+      if (entries.size() >= MAX_ENTRIES)
+        return nullptr;
+      it = entries.emplace(step, Entry{}).first;
+    }
+    Entry & e = it->second;
+    if (e.key != key || e.t != t)
+      e = Entry{};
+    e.key = key;
+    e.t = t;
+    return &e;
+  }
+
+  StageCache::Entry * StageCache::find(double t, std::uint64_t key, double t_tol)
+  {
+    if (!(dt > 0.0))
+      return nullptr;
+    const auto it = entries.find(std::lround(t / dt));
+    if (it == entries.end() || it->second.key != key || !(std::abs(it->second.t - t) <= t_tol))
+      return nullptr;
+    return &it->second;
   }
 
   std::vector<const Element *> Solver::unilateral_tyres() const
@@ -216,12 +260,42 @@ namespace pinsusp_native
       const double t = ts[static_cast<size_t>(i)];
       q = qs.row(i).transpose();
       v = vs.row(i).transpose();
-      acceleration(q, v, a, t);
-      out.block(i, 0, 1, nv_) = a.transpose();
-      for (Eigen::Index k = 0; k < nt; ++k)
-        out(i, nv_ + k) = tyre_forces_[tyres[static_cast<size_t>(k)]];
-      const double kinetic = pin::computeKineticEnergy(model_, data_, q, v);
-      const double gravity = pin::computePotentialEnergy(model_, data_, q);
+      // the run's first stage at this state (StageCache): the same arithmetic, not redone
+      bool have_a = false, have_h = false;
+      double h = 0.0;
+      if (stage_cache)
+      {
+        const std::uint64_t key = StageCache::hash(q, v);
+        std::lock_guard<std::mutex> lock(stage_cache->mutex);
+        const StageCache::Entry * e = stage_cache->find(t, key, stage_cache->time_tol(t));
+        if (e)
+        {
+          have_h = e->has_h && e->h_t == t;
+          h = e->h;
+        }
+        if (e && e->a.size() == nv_)
+        {
+          have_a = true;
+          out.block(i, 0, 1, nv_) = e->a.transpose();
+          for (Eigen::Index k = 0; k < nt; ++k)
+            out(i, nv_ + k) = e->tyre_forces[tyres[static_cast<size_t>(k)]];
+        }
+      }
+      if (!have_a)
+      {
+        acceleration(q, v, a, t);
+        out.block(i, 0, 1, nv_) = a.transpose();
+        for (Eigen::Index k = 0; k < nt; ++k)
+          out(i, nv_ + k) = tyre_forces_[tyres[static_cast<size_t>(k)]];
+      }
+      double kinetic = 0.0, gravity = 0.0;
+      if (have_h)
+        pin::forwardKinematics(model_, data_, q);
+      else
+      {
+        kinetic = pin::computeKineticEnergy(model_, data_, q, v);
+        gravity = pin::computePotentialEnergy(model_, data_, q);
+      }
       const pin::SE3 & body = data_.oMi[static_cast<size_t>(joint)];
       for (Eigen::Index k = 0; k < nt; ++k)
       {
@@ -232,7 +306,7 @@ namespace pinsusp_native
         out(i, nv_ + nt + k) = r;
         out(i, nv_ + 2 * nt + k) = body.actInv(p)[2];
       }
-      out(i, nv_ + 3 * nt) = potential(q, t, kinetic + gravity);
+      out(i, nv_ + 3 * nt) = have_h ? h : potential(q, t, kinetic + gravity);
     }
     return out;
   }
