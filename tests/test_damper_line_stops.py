@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from stop_ride import bump_ride
 
 import pinsusp
 from pinsusp import native
@@ -25,8 +26,7 @@ from pinsusp.model.forces import force_model
 from pinsusp.ride.forces import Stops
 from pinsusp.ride.linear import linearise
 from pinsusp.ride.rig import build_rig
-from pinsusp.ride.road import make_road
-from pinsusp.ride.simulate import KEEP_ROWS, ride
+from pinsusp.ride.simulate import KEEP_ROWS
 
 ROOT = Path(__file__).resolve().parents[1]
 FILE = ROOT / "models" / "double_wishbone_separate_damper.toml"
@@ -91,13 +91,6 @@ def test_no_damper_line_is_refused(cli):
     assert run.stderr.count("\n") == 1 and "no damper on its own line" in run.stderr, run.stderr
 
 
-def _bump_ride(rig, stops, monkeypatch, native_on: bool):
-    """0.25 s over a 40 mm bump at 10 m/s (h = 1 ms), the given loop."""
-    monkeypatch.setenv("PINSUSP_NATIVE", "1" if native_on else "0")
-    road = make_road("bump", height=0.04, length=0.5, speed=10, t0=0.05)
-    return ride(rig, road, duration=0.25, dt=1e-3, stops=stops)
-
-
 @pytest.fixture(scope="module")
 def rides(rig):
     """The bump ride without stops, with the damper line's (C++ loop where built, Python).
@@ -110,9 +103,9 @@ def rides(rig):
     mp = pytest.MonkeyPatch()
     try:
         out = {
-            "free": _bump_ride(rig, None, mp, True),
-            "native": _bump_ride(rig, stops, mp, True),
-            "python": _bump_ride(rig, stops, mp, False),
+            "free": bump_ride(rig, None, mp, True),
+            "native": bump_ride(rig, stops, mp, True),
+            "python": bump_ride(rig, stops, mp, False),
         }
     finally:
         mp.undo()
@@ -192,7 +185,7 @@ def test_the_slide_stop_column_is_the_law_on_the_spring_length(rig, monkeypatch)
     q0 = linearise(rig).equilibrium.q
     static = fm.spring_offset + q0[fm.slide_index]
     stops = Stops(bump_length=static - 0.004, rate=RATE)
-    res = _bump_ride(rig, stops, monkeypatch, True)
+    res = bump_ride(rig, stops, monkeypatch, True)
     lengths = fm.spring_offset + res.trajectory.states[:, fm.slide_index]
     want = np.array([law(x, stops.bump_length, None) for x in lengths])
     peak = float(np.max(res.series["stop_force"]))

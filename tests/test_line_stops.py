@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from stop_ride import bump_ride
 
 import pinsusp
 from pinsusp import native
@@ -22,8 +23,6 @@ from pinsusp.model.forces import force_model
 from pinsusp.ride.forces import Stops
 from pinsusp.ride.linear import linearise
 from pinsusp.ride.rig import build_rig
-from pinsusp.ride.road import make_road
-from pinsusp.ride.simulate import ride
 
 ROOT = Path(__file__).resolve().parents[1]
 FILE = ROOT / "models" / "pushrod_rocker.toml"
@@ -140,13 +139,6 @@ def test_stop_force_is_minus_its_potential_gradient(susp, stop):
     assert inside >= 6
 
 
-def _bump_ride(rig, stops, monkeypatch, native_on: bool):
-    """0.25 s over a 40 mm bump at 10 m/s (h = 1 ms), the given loop."""
-    monkeypatch.setenv("PINSUSP_NATIVE", "1" if native_on else "0")
-    road = make_road("bump", height=0.04, length=0.5, speed=10, t0=0.05)
-    return ride(rig, road, duration=0.25, dt=1e-3, stops=stops)
-
-
 @pytest.fixture(scope="module")
 def rides(susp):
     """The bump ride without stops, with them (C++ loop where built) and with them (Python)."""
@@ -158,9 +150,9 @@ def rides(susp):
     mp = pytest.MonkeyPatch()
     try:
         out = {
-            "free": _bump_ride(rig, None, mp, True),
-            "native": _bump_ride(rig, stops, mp, True),
-            "python": _bump_ride(rig, stops, mp, False),
+            "free": bump_ride(rig, None, mp, True),
+            "native": bump_ride(rig, stops, mp, True),
+            "python": bump_ride(rig, stops, mp, False),
         }
     finally:
         mp.undo()

@@ -297,12 +297,7 @@ class FrameSpringDamper:
 
     def length_gradient(self, model, data, q: np.ndarray) -> tuple[float, np.ndarray]:
         """(L, dL/dq) at configuration q (``data``'s joint Jacobians are recomputed)."""
-        pin.computeJointJacobians(model, data, q)
-        pa, ja = self._point(model, data, self.joint_a, self.point_a)
-        pb, jb = self._point(model, data, self.joint_b, self.point_b)
-        d = pb - pa
-        length = math.sqrt(float(d @ d))
-        return length, (jb - ja).T @ (d / length)
+        return _distance_gradient(model, data, q, self)
 
     def force(self, model, data, q: np.ndarray, v: np.ndarray, damper: bool):
         """(tau, P): the generalised force (nv) and the power the damper dissipates (W)."""
@@ -346,6 +341,16 @@ def _distance(model, data, q: np.ndarray, el) -> float:
     pb = FrameSpringDamper._point(model, data, el.joint_b, el.point_b)[0]
     d = pb - pa
     return math.sqrt(float(d @ d))
+
+
+def _distance_gradient(model, data, q: np.ndarray, el) -> tuple[float, np.ndarray]:
+    """(|p_b - p_a|, its gradient dL/dq) of a line element's two body points at q."""
+    pin.computeJointJacobians(model, data, q)
+    pa, ja = FrameSpringDamper._point(model, data, el.joint_a, el.point_a)
+    pb, jb = FrameSpringDamper._point(model, data, el.joint_b, el.point_b)
+    d = pb - pa
+    distance = math.sqrt(float(d @ d))
+    return distance, (jb - ja).T @ (d / distance)
 
 
 def _frames(el) -> dict:
@@ -400,12 +405,8 @@ class FrameStop:
 
     def length_gradient(self, model, data, q: np.ndarray) -> tuple[float, np.ndarray]:
         """(L, dL/dq) at configuration q (``data``'s joint Jacobians are recomputed)."""
-        pin.computeJointJacobians(model, data, q)
-        pa, ja = FrameSpringDamper._point(model, data, self.joint_a, self.point_a)
-        pb, jb = FrameSpringDamper._point(model, data, self.joint_b, self.point_b)
-        d = pb - pa
-        distance = math.sqrt(float(d @ d))
-        return distance + self.length_offset, (jb - ja).T @ (d / distance)
+        distance, grad = _distance_gradient(model, data, q, self)
+        return distance + self.length_offset, grad
 
     def force(self, model, data, q: np.ndarray) -> np.ndarray:
         """The generalised force (nv) at configuration q."""
