@@ -558,6 +558,8 @@ namespace pinsusp_native
     double element_force(
       const Element & el, const VectorXd & q, const VectorXd & v, VectorXd & tau, bool dampers,
       double t);
+    // p_b - p_a (world) of a line element's frames, with their Jacobians in jac6_, jac6b_.
+    Vector3d line_vector(const VectorXd & q, const Element & el);
     VectorXd pack(const Head & head, const Anchor & an) const;
     void unpack(const VectorXd & x, Head & head, Anchor & an) const;
 

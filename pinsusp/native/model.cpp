@@ -244,6 +244,17 @@ namespace pinsusp_native
          + (3.0 * w * w - 2.0 * w) * d1;
   }
 
+  Vector3d Solver::line_vector(const VectorXd & q, const Element & el)
+  {
+    jac6_.setZero();
+    jac6b_.setZero();
+    frame_jacobian(q, el.a, jac6_);
+    frame_jacobian(q, el.b, jac6b_);
+    const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
+    const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
+    return pb - pa;
+  }
+
   double Solver::element_force(
     const Element & el, const VectorXd & q, const VectorXd & v, VectorXd & tau, bool dampers,
     double t)
@@ -319,13 +330,7 @@ namespace pinsusp_native
       return joint_mount::force(s.mount, q, v, tau, dampers);
     case ElementSpec::FRAME_STOP:
     {
-      jac6_.setZero();
-      jac6b_.setZero();
-      frame_jacobian(q, el.a, jac6_);
-      frame_jacobian(q, el.b, jac6b_);
-      const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
-      const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
-      const Vector3d d = pb - pa;
+      const Vector3d d = line_vector(q, el);
       const double distance = d.norm();
       const double length = distance + s.rest;
       const double f = stop_force(s, length);
@@ -335,13 +340,7 @@ namespace pinsusp_native
     }
     case ElementSpec::FRAME_SPRING_DAMPER:
     {
-      jac6_.setZero();
-      jac6b_.setZero();
-      frame_jacobian(q, el.a, jac6_);
-      frame_jacobian(q, el.b, jac6b_);
-      const Vector3d pa = pin::updateFramePlacement(model_, data_, el.a).translation();
-      const Vector3d pb = pin::updateFramePlacement(model_, data_, el.b).translation();
-      const Vector3d d = pb - pa;
+      const Vector3d d = line_vector(q, el);
       const double length = d.norm();
       const Vector3d u = d / length;
       const VectorXd g = (jac6b_.topRows<3>() - jac6_.topRows<3>()).transpose() * u; // dL/dq
