@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from stop_ride import bump_ride
+from stop_ride import bump_ride, bump_rides
 
 import pinsusp
 from pinsusp import native
@@ -100,15 +100,7 @@ def rides(rig):
     static = damper_length(rig, linearise(rig).equilibrium.q)
     stops = Stops(bump_length=static - 0.004, rebound_length=static + 0.03, rate=RATE,
                   line="damper")  # fmt: skip
-    mp = pytest.MonkeyPatch()
-    try:
-        out = {
-            "free": bump_ride(rig, None, mp, True),
-            "native": bump_ride(rig, stops, mp, True),
-            "python": bump_ride(rig, stops, mp, False),
-        }
-    finally:
-        mp.undo()
+    out = bump_rides(rig, stops)
     return stops, out
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from stop_ride import bump_ride
+from stop_ride import bump_rides
 
 import pinsusp
 from pinsusp import native
@@ -147,15 +147,7 @@ def rides(susp):
     fm = rig.fm
     length = fm.spring_length_gradient(rig.susp.model, rig.susp.model.createData(), eq)[0]
     stops = Stops(bump_length=length - 0.004, rebound_length=length + 0.03, rate=1e8)
-    mp = pytest.MonkeyPatch()
-    try:
-        out = {
-            "free": bump_ride(rig, None, mp, True),
-            "native": bump_ride(rig, stops, mp, True),
-            "python": bump_ride(rig, stops, mp, False),
-        }
-    finally:
-        mp.undo()
+    out = bump_rides(rig, stops)
     return rig, stops, out
 
 
