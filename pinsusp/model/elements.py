@@ -337,9 +337,7 @@ class FrameSpringDamper:
 def _distance(model, data, q: np.ndarray, el) -> float:
     """|p_b - p_a| (m) of a line element's two body points at q (kinematics recomputed)."""
     pin.forwardKinematics(model, data, q)
-    pa = FrameSpringDamper._point(model, data, el.joint_a, el.point_a)[0]
-    pb = FrameSpringDamper._point(model, data, el.joint_b, el.point_b)[0]
-    d = pb - pa
+    d = data.oMi[el.joint_b].act(el.point_b) - data.oMi[el.joint_a].act(el.point_a)
     return math.sqrt(float(d @ d))
 
 

@@ -87,27 +87,11 @@ def stop_forces(form, qs: np.ndarray) -> np.ndarray:
     stop = stops.on(form.rig.fm)
     if isinstance(stop, JointStop):
         lengths = qs[:, stop.index] + stop.length_offset
-    else:
-        lengths = _line_lengths(form.model, stop, qs) + stop.length_offset
+    else:  # FrameStop.length: a forward pass per row on a workspace of its own
+        data = form.model.createData()
+        lengths = [stop.length(form.model, data, q) for q in qs]
     law = stop.force_at_length
     return np.fromiter((law(float(x)) for x in lengths), dtype=float, count=n)
-
-
-def _line_lengths(model, stop, qs: np.ndarray) -> np.ndarray:
-    """|p_b - p_a| (m) of a FrameStop's two points at each row of ``qs`` (positions only).
-
-    ``FrameStop.length``'s points without its Jacobians (a forward pass and two placements
-    per row; the cost is in docs/ride.md).
-    """
-    data = model.createData()
-    fk, omi = pin.forwardKinematics, data.oMi
-    ja, pa, jb, pb = stop.joint_a, stop.point_a, stop.joint_b, stop.point_b
-    out = np.empty(len(qs))
-    for k, q in enumerate(qs):
-        fk(model, data, q)
-        d = omi[jb].act(pb) - omi[ja].act(pa)
-        out[k] = math.sqrt(float(d @ d))
-    return out
 
 
 def _coordinates(rig, qs: np.ndarray, z8: np.ndarray) -> np.ndarray:
