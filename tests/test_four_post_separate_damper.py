@@ -96,7 +96,7 @@ def test_damper_lines_are_the_files_points(car):
 
     The corner's origin (lower_arm_pivot) is the ISO origin, so the left ends are the
     file's ISO ``top`` (chassis) and ``bottom`` (lower arm) and the right ends the same with
-    y mirrored about the centreline plane; bound 1e-12 m (one affine map of ~1 m points).
+    y mirrored about the centreline plane; bound 1e-12 m (one mirror map of ~1 m points).
     """
     vm, _ = car
     spec = tomllib.loads(CORNER.read_text())["damper"]

@@ -321,8 +321,22 @@ def combine_geometry(
         wheel_axis=left.wheel_axis,
         wheel_width=left.wheel_width,
         wheel_radius=left.wheel_radius,
-        extras={"centreline_x0": centre},
+        extras={
+            "centreline_x0": centre,
+            # per side, each corner line element's two points in the axle's {0}, mapped as
+            # the hardpoints are (the four-post's dampers on their own lines)
+            "line_points": {
+                "left": _line_points(left, lambda p: p),
+                "right": _line_points(right, mirror_point),
+            },
+        },
     )
+
+
+def _line_points(g: SuspensionGeometry, to_axle) -> tuple:
+    """The two points of each of ``g``'s line elements, through ``to_axle`` (axle {0}, m)."""
+    lines = g.extras.get("line_elements", ())
+    return tuple(tuple(np.array(to_axle(p), dtype=float) for p in ln.points) for ln in lines)
 
 
 # --- the anti-roll bar (docs/axle.md, "The anti-roll bar") ---------------------------------

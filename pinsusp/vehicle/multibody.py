@@ -304,38 +304,31 @@ def _damping_lines(axle: Axle) -> tuple:
 def _own_lines(axle: Axle, side: Side) -> list[FrameSpringDamper]:
     """A side's dampers on their own lines (the corner file's ``[damper]``) on the axle's joints.
 
-    Each end stays on its part (the side's copy, or the shared chassis or rack); its point,
-    given in the corner's {0} at the design pose, goes to the axle's {0} by the affine map that
-    takes the corner's hardpoints to the side's (the identity on the left, the mirror image on
-    the right), then into the frame of the joint carrying that part at the design pose.  Rate
-    0, rest the design length: the twin of :func:`pinsusp.model.forces.line_elements`.
+    Each end stays on its part (the side's copy, or the shared chassis or rack); its point in
+    the axle's {0} (mapped from the corner's as the hardpoints are, the axle geometry's
+    ``line_points``: the identity on the left, the mirror image on the right) goes into the
+    frame of the joint carrying that part at the design pose.  Rate 0, rest the design
+    length: the twin of :func:`pinsusp.model.forces.line_elements`.
     """
     given = side.corner.geometry.extras.get("line_elements", ())
     if not given:
         return []
-    hp = side.corner.geometry.hardpoints
-    keys = sorted(hp)
-    src = np.array([[*hp[h], 1.0] for h in keys])
-    dst = np.array([axle.geometry.hardpoints[f"{side.name}_{h}"] for h in keys])
-    to_axle, _, rank, _ = np.linalg.lstsq(src, dst, rcond=None)
-    if rank < 4:  # coplanar hardpoints: no unique map (no real corner)
-        raise InputError(f"{axle.name}: corner {side.corner.source}: its hardpoints are "
-                         "coplanar: its damper line cannot be placed on the axle")  # fmt: skip
+    mapped = axle.geometry.extras["line_points"][side.name]
     data = axle.model.createData()
     pin.forwardKinematics(axle.model, data, pin.neutral(axle.model))
     parts = {p.name for p in axle.topology.parts}
     out = []
-    for line in given:
+    for line, points in zip(given, mapped, strict=True):
         if line.rate != 0.0:
             raise InputError(
                 f"{axle.name}: corner {side.corner.source}: a spring on the line "
                 f"{line.name} (rate {line.rate:g} N/m) is not supported in a vehicle"
             )
         ends = []
-        for part, p0 in zip(line.parts, line.points, strict=True):
+        for part, p0 in zip(line.parts, points, strict=True):
             name = f"{side.name}_{part}" if f"{side.name}_{part}" in parts else part
             joint = int(axle.model.frames[axle.model.getFrameId(name)].parentJoint)
-            world = axle.to_world(np.append(p0, 1.0) @ to_axle)
+            world = axle.to_world(p0)
             ends.append((joint, data.oMi[joint].actInv(world)))
         (ja, pa), (jb, pb) = ends
         out.append(FrameSpringDamper(name=f"{side.name}_{line.name}", joint_a=ja, point_a=pa,
