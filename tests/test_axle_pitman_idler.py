@@ -301,3 +301,15 @@ def test_idler_that_cannot_reach_is_exit_2(tmp_path, capsys):
     plain.write_text(f'corner = "{MODELS / "double_wishbone_pitman.toml"}"\ntrack = 1.5\n')
     with pytest.raises(ModelFileError, match="pitman_idler"):
         load_axle(plain)
+
+
+@pytest.mark.parametrize("native_on", ["1", "0"])
+def test_an_unreachable_pitman_angle_names_its_unit(axle, monkeypatch, native_on):
+    """A Pitman angle past the fold: UnreachableError naming s in rad, y in m, on both loops."""
+    from pinsusp.errors import UnreachableError
+
+    monkeypatch.setenv("PINSUSP_NATIVE", native_on)
+    with pytest.raises(UnreachableError) as info:
+        ak.sweep(axle, ak.create_data(axle), [(0.0, 0.0, 0.0), (3.0, 0.0, 0.0)])
+    msg = str(info.value)
+    assert "= (3 rad, 0 m, 0 m)" in msg and " rad, " in msg.split("folds near")[1], msg

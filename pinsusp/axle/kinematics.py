@@ -148,11 +148,7 @@ def _follow(axle, data, targets, q0, tol, max_step, max_iter):
                 continue
             step = 0.5 * h
             if step < 1e-7:
-                raise UnreachableError(
-                    f"unreachable (s, y_left, y_right) = ({t[0]:.6g}, {t[1]:.6g}, {t[2]:.6g}) m: "
-                    f"the linkage folds near ({here[0]:.6g}, {here[1]:.6g}, {here[2]:.6g}) m",
-                    s=float(t[0]), y=float(t[1]),
-                )  # fmt: skip
+                raise native_sweep.unreachable(axle, t, here)
         yield q, factors
 
 

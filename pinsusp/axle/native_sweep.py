@@ -35,7 +35,7 @@ from pinsusp.axle.model import Axle, Side
 from pinsusp.errors import InputError, UnreachableError
 from pinsusp.model.elements import frame_spec
 
-__all__ = ["drivers", "frames", "kernel", "sweep"]
+__all__ = ["drivers", "frames", "kernel", "sweep", "unreachable"]
 
 #: per axle: (kernel, drivers, frames), or False where the kernel does not serve it
 _KERNELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -87,6 +87,23 @@ def frames(axle: Axle) -> list[tuple]:
     return [frame_spec(axle.model, f) for f in ids]
 
 
+def unreachable(axle: Axle, target, here) -> UnreachableError:
+    """The error of a target (s, y_left, y_right) the branch cannot reach, folded near ``here``.
+
+    Both in m on a rack axle; s in its own unit (rad: a Pitman arm) otherwise.
+    """
+    t, h = target, here
+    if axle.steering_unit in ("m", ""):
+        text = (f"unreachable (s, y_left, y_right) = ({t[0]:.6g}, {t[1]:.6g}, {t[2]:.6g}) m: "
+                f"the linkage folds near ({h[0]:.6g}, {h[1]:.6g}, {h[2]:.6g}) m")  # fmt: skip
+    else:
+        u = axle.steering_unit
+        text = (f"unreachable (s, y_left, y_right) = ({t[0]:.6g} {u}, {t[1]:.6g} m, "
+                f"{t[2]:.6g} m): the linkage folds near ({h[0]:.6g} {u}, {h[1]:.6g} m, "
+                f"{h[2]:.6g} m)")  # fmt: skip
+    return UnreachableError(text, s=float(t[0]), y=float(t[1]))
+
+
 def sweep(axle: Axle, targets, q0, *, tol: float, check) -> list[tuple] | None:
     """:func:`pinsusp.axle.kinematics.sweep` in the kernel, or None where it does not run.
 
@@ -125,12 +142,7 @@ def sweep(axle: Axle, targets, q0, *, tol: float, check) -> list[tuple] | None:
     if status == "start_failed":
         raise UnreachableError("the start configuration does not close the loops", s=0.0, y=0.0)
     if status == "unreachable":
-        t, h = checked[k], np.concatenate([np.zeros(3 - d), here[:d]])
-        raise UnreachableError(
-            f"unreachable (s, y_left, y_right) = ({t[0]:.6g}, {t[1]:.6g}, {t[2]:.6g}) m: "
-            f"the linkage folds near ({h[0]:.6g}, {h[1]:.6g}, {h[2]:.6g}) m",
-            s=float(t[0]), y=float(t[1]),
-        )  # fmt: skip
+        raise unreachable(axle, checked[k], np.concatenate([np.zeros(3 - d), here[:d]]))
     if bad is not None:
         raise bad
     q, x, residual, pose, jac = rows
