@@ -237,19 +237,8 @@ def test_bad_axle_file_is_one_line(tmp_path, text, expected):
 
 
 def test_corners_an_axle_cannot_carry_yet_are_one_line(tmp_path):
-    """A bushed corner and a corner with its spring on its own line: one ModelFileError line.
-
-    The axle's springs sit on the description's spring points (a strut's or leg's slide),
-    so a file's ``[spring] top/bottom`` line would be silently replaced: refused instead.
-    """
-    rocker = (MODELS / "pushrod_rocker.toml").read_text("utf-8")
-    marker = "dead_length = 0.12  # m: the coil-over's length that carries no spring\n"
-    assert marker in rocker
-    line = tmp_path / "line.toml"
-    line.write_text(rocker.replace(marker, marker + 'top = [-0.03, -0.15, 0.214]\n'
-                    'bottom = [-0.03, 0.02, 0.32]\nparts = ["chassis", "rocker"]\n'))  # fmt: skip
-    for corner, words in ((MODELS / "macpherson_bushed.toml", "bushed corners"),
-                          (line, "spring on its own line")):  # fmt: skip
+    """A bushed corner: one ModelFileError line (spring lines work: test_axle_spring_line.py)."""
+    for corner, words in ((MODELS / "macpherson_bushed.toml", "bushed corners"),):
         path = tmp_path / "axle.toml"
         path.write_text(f"corner = '{corner}'\ntrack = 1.5\n")
         with pytest.raises(ModelFileError) as info:

@@ -329,6 +329,12 @@ def combine_geometry(
                 "left": _line_points(left, lambda p: p),
                 "right": _line_points(right, mirror_point),
             },
+            # per side, the coil spring's own line ([spring] top/bottom): (parts, points)
+            # mapped likewise, or None (the spring is on the strut's or leg's slide)
+            "spring_line_points": {
+                "left": _spring_line_points(left, lambda p: p),
+                "right": _spring_line_points(right, mirror_point),
+            },
         },
     )
 
@@ -337,6 +343,14 @@ def _line_points(g: SuspensionGeometry, to_axle) -> tuple:
     """The two points of each of ``g``'s line elements, through ``to_axle`` (axle {0}, m)."""
     lines = g.extras.get("line_elements", ())
     return tuple(tuple(np.array(to_axle(p), dtype=float) for p in ln.points) for ln in lines)
+
+
+def _spring_line_points(g: SuspensionGeometry, to_axle) -> tuple | None:
+    """(parts, (top, bottom)) of ``g``'s spring on its own line, points through ``to_axle``."""
+    line = g.extras.get("spring_line")
+    if line is None:
+        return None
+    return tuple(line.parts), tuple(np.array(to_axle(p), dtype=float) for p in line.points)
 
 
 # --- the anti-roll bar (docs/axle.md, "The anti-roll bar") ---------------------------------

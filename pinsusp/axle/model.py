@@ -41,6 +41,7 @@ from pinsusp.errors import ModelFileError
 from pinsusp.model import massless
 from pinsusp.model.closed_loop import ClosedLoopModel, closed_loop_fields
 from pinsusp.model.suspension import Suspension, load_hardpoint_file
+from pinsusp.model.tree import spanning_tree
 from pinsusp.model.urdf import urdf_tree
 from pinsusp.model.visuals import Shape
 
@@ -63,6 +64,10 @@ class Side:
         spin_axis: the unit wheel spin axis (outboard) in the wheel-centre frame's axes.
         radius: wheel radius (m).
         outboard: +1 (left: +y outboard) or -1 (right).
+        spring: the (top, bottom) frame ids between which the side's coil spring acts: the
+            description's spring points (on the strut's or leg's slide), or the frames
+            ``<side>_spring_line_top/_bottom`` of a spring on its own line (the corner
+            file's ``[spring] top/bottom`` on their parts); None: no spring points.
     """
 
     name: str
@@ -74,6 +79,7 @@ class Side:
     spin_axis: np.ndarray
     radius: float
     outboard: float
+    spring: tuple[int, int] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -220,6 +226,36 @@ def _add_right_wheel(tree, g: SuspensionGeometry, gr: SuspensionGeometry, carrie
     tree.fixed_point(carrier, "right_wheel_centre", wc)
 
 
+def _add_spring_lines(tree, geom: SuspensionGeometry, topo: Topology) -> None:
+    """Frames ``<side>_spring_line_top/_bottom`` on the parts of a spring on its own line.
+
+    Each end is fixed in its part (the side's copy, or the shared chassis or rack) at its
+    point in the axle's {0}, mapped from the corner file's as the hardpoints are
+    (:func:`~pinsusp.axle.compose.combine_geometry`'s ``spring_line_points``).
+    """
+    parts, root = {p.name for p in topo.parts}, spanning_tree(topo).root
+    for side in SIDES:
+        given = geom.extras["spring_line_points"][side]
+        if given is None:
+            continue
+        for end, part, point in zip(("top", "bottom"), *given, strict=True):
+            link = f"{side}_{part}" if f"{side}_{part}" in parts else part
+            link = "frame0" if link == root else link  # the root's points hang on {0}
+            tree.fixed_point(link, f"{side}_spring_line_{end}", point)
+
+
+def _spring_frames(name: str, corner: Suspension, model) -> tuple[int, int] | None:
+    """The side's :attr:`Side.spring` frames (top, bottom), or None."""
+    if corner.geometry.extras.get("spring_line") is not None:
+        ends = (f"{name}_spring_line_top", f"{name}_spring_line_bottom")
+    else:
+        top, bottom = topology(corner.kind).spring_points
+        if not top:
+            return None
+        ends = (f"{name}_{top}", f"{name}_{bottom}")
+    return tuple(model.getFrameId(e) for e in ends)
+
+
 def _side(name, corner, model, carrier, p8_height, r0) -> Side:
     g = corner.geometry
     wc = model.getFrameId(f"{name}_wheel_centre")
@@ -239,6 +275,7 @@ def _side(name, corner, model, carrier, p8_height, r0) -> Side:
         spin_axis=data.oMf[wc].rotation.T @ (r0 @ a),
         radius=float(g.wheel_radius),
         outboard=1.0 if name == "left" else -1.0,
+        spring=_spring_frames(name, corner, model),
     )
 
 
@@ -258,11 +295,6 @@ def load_axle(path: str | Path) -> Axle:
             raise ModelFileError(
                 f"{spec.path}: corner {c.source}: bushed corners are not supported in an axle "
                 "yet; use an ideal-joint corner file"
-            )
-        if c.geometry.extras.get("spring_line") is not None:  # the axle's springs would sit
-            raise ModelFileError(  # on the description's spring points, not the file's line
-                f"{spec.path}: corner {c.source}: a spring on its own line ([spring] top and "
-                "bottom) is not supported in an axle yet; put the spring on the strut or leg"
             )
     gl, gr = left.geometry, right.geometry
     topos = (topology(gl.kind), topology(gr.kind))
@@ -296,6 +328,7 @@ def load_axle(path: str | Path) -> Axle:
     tree = urdf_tree(geom, topo)
     if spec.bar is not None and spec.bar.bushed:  # the mounts' compliant chains (bar_mounts)
         add_mount_chains(tree, geom, spec.bar)
+    _add_spring_lines(tree, geom, topo)
     carrier_r = f"right_{topos[1].wheel_carrier}"
     _add_right_wheel(tree, geom, gr, carrier_r)
     xml = tree.xml(spec.name, f"pinsusp axle {spec.name}: generated from {spec.path}; do not edit")

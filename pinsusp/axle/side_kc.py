@@ -176,10 +176,7 @@ def _constants(axle: Axle, i: int) -> SideConstants:
         hi = world(axle.frames[f"{side.name}_{topo.kingpin_top}"])
         k = rot0.T @ ((hi - lo) / np.linalg.norm(hi - lo))
         p1 = rot0.T @ (lo - t0)
-    top, bottom = topo.spring_points
-    spring = None
-    if top:
-        spring = tuple(model.getFrameId(f"{side.name}_{p}") for p in (top, bottom))
+    spring = side.spring
     fm = force_model(side.corner)
     out = SideConstants(
         p1=p1, kingpin=k, wheel_centre=np.zeros(3),

@@ -20,8 +20,9 @@ and :meth:`AxleStatics.potential`); every derivative is analytic, the contracted
 Hessians :func:`~pinsusp.model.statics.point_hessian_dot`.
 
 Each side's spring is the corner's: a :class:`~pinsusp.model.elements.FrameSpringDamper`
-between the side's spring-point frames (the description's ``spring_points``: o2-p1 on a
-strut, o3-p7 on a spring leg), rate ks, rest length l0 + l7 (spring length L = |top -
+between the side's spring frames (:attr:`pinsusp.axle.model.Side.spring`: the description's
+``spring_points``, o2-p1 on a strut, o3-p7 on a spring leg, or the ends of a spring on its
+own line, ``<side>_spring_line_top/_bottom``), rate ks, rest length l0 + l7 (spring length L = |top -
 bottom| - l7, free length l0, no preload beyond that: the corner file's values).  The
 corner files have no bump or rebound stops (they are a ride-rig option) and a damper on
 its own line exerts no static force: neither is an element here.
@@ -51,7 +52,6 @@ import pinocchio as pin
 from pinsusp.axle.bar import bar_elements
 from pinsusp.axle.bar_mounts import mount_elements
 from pinsusp.axle.model import Axle
-from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError
 from pinsusp.model.elements import FrameSpringDamper
 from pinsusp.model.forces import force_model
@@ -142,10 +142,7 @@ def spring_elements(axle: Axle) -> list[LineSpring]:
     out = []
     for side in axle.sides:
         fe = side.corner.geometry.forces
-        top, bottom = topology(side.corner.kind).spring_points
-        (ja, pa), (jb, pb) = (
-            body_point(axle.model, axle.model.getFrameId(f"{side.name}_{p}")) for p in (top, bottom)
-        )
+        (ja, pa), (jb, pb) = (body_point(axle.model, f) for f in side.spring)
         line = FrameSpringDamper(
             name=f"{side.name}_spring", joint_a=ja, point_a=pa, joint_b=jb, point_b=pb,
             rate=fe.ks, damping=0.0, rest=fe.l0 + fe.l7,
