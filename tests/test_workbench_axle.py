@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import json
 import re
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -31,10 +32,12 @@ from pinsusp.axle.side_kc import column_name  # noqa: E402
 from pinsusp.workbench import probe  # noqa: E402
 from pinsusp.workbench.app import Workbench  # noqa: E402
 from pinsusp.workbench.axle import AXLE_PLOTS, AxleEngine  # noqa: E402
+from pinsusp.workbench.session import SENSITIVITY_ID  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 AXLE_FILE = ROOT / "models" / "macpherson_axle.toml"
 CORNER_FILE = ROOT / "models" / "macpherson.toml"
+PITMAN_FILE = ROOT / "models" / "double_wishbone_pitman_axle.toml"
 TOL = 1e-9  # display units (the issue's bound; both sides run the same code)
 PAGE_TIMEOUT_S = 90.0
 UPDATE_TIMEOUT_S = 60.0
@@ -165,7 +168,147 @@ def test_save_writes_the_edited_corner_file_in_chromium(tab, save_dir, capsys, t
     assert_sides_equal(fig, axle_json(tmp_path / "axle.toml", capsys))
 
 
-PITMAN_FILE = ROOT / "models" / "double_wishbone_pitman_axle.toml"
+def session_of(bench, page):
+    """The server-side session of the tab ``page`` (the meta's token is its client id)."""
+    token = probe.figure(page)["meta"]["token"]
+    return next(s for s in list(bench.sessions.values()) if str(s.client.client_id) == token)
+
+
+def page_sensitivity(page, z_mm: float) -> dict:
+    """The sensitivity panel's unrounded numbers once they are of the design with ``z_mm``."""
+    js = f"""(z) => {{
+      const el = document.getElementById('{SENSITIVITY_ID}');
+      if (!el) return null;
+      const d = JSON.parse(el.dataset.sensitivity);
+      return Math.abs(d.xyz_mm[2] - z) < 1e-9 ? d : null;
+    }}"""
+    handle = page.wait_for_function(js, arg=z_mm, timeout=UPDATE_TIMEOUT_S * 1e3)
+    return handle.json_value()
+
+
+def test_targets_sensitivity_and_optimiser_on_the_axle_in_chromium(
+    bench, tab, monkeypatch, capsys, tmp_path
+):
+    """The axle page's sensitivity, targets and optimiser, in the tab edited above (z = 95 mm).
+
+    Sensitivity: every derivative the page holds for tie_rod_inner equals
+    ``pinsusp sensitivity CORNER --at design --travel -0.05 0.05`` of the edited corner
+    file to 1e-9 (display units per mm; the same code on the same numbers).  Targets
+    (``pinsusp optimise``'s syntax) are drawn on the charts of their metric: the curve
+    target over its range only, the value target at 0 mm.  The optimiser shows its
+    progress; Cancel (its evaluations held until the click: no race) leaves the design;
+    a second run ends, moves tie_rod_inner.z, and the left bump steer over -40..40 mm is
+    flatter than before (the optimiser fits the left corner, whose curves are the axle's
+    left columns).
+    """
+    from pinsusp.study.evaluate import CornerEvaluator
+
+    page = tab
+    session = session_of(bench, page)
+    coords = [f"tie_rod_inner.{a}" for a in "xyz"]
+    got = page_sensitivity(page, 95.0)
+    edited_axle(tmp_path, 0.095)
+    capsys.readouterr()
+    code = cli.main(["sensitivity", str(tmp_path / "edited.toml"), "--at", "design",
+                     "--travel", "-0.05", "0.05", "--coordinates", *coords, "--json"])  # fmt: skip
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    want = json.loads(out.out)["display_per_mm"]
+    assert got["point"] == "tie_rod_inner" and got["coordinates"] == coords
+    assert {"bump_steer", "camber_gain", "toe"} <= set(got["metrics"])
+    for metric, row in got["metrics"].items():
+        for c, v in zip(coords, row["per_mm"], strict=True):
+            ref = want[metric][c]
+            assert (v is None) == (ref is None or not np.isfinite(ref)), metric
+            if v is not None:
+                assert abs(v - ref) <= TOL, f"{metric} d/d{c}: page {v!r}, cli {ref!r}"
+    assert "of the left corner alone" in page.inner_text("body")
+
+    rev = probe.figure(page)["meta"]["revision"]
+    page.get_by_text("Targets and optimiser", exact=True).click()
+    probe.set_text(page, "targets", "bump_steer=0@-40:40 camber=-1")
+    fig = probe.wait_revision(page, rev, UPDATE_TIMEOUT_S)
+    target = probe.trace(fig, "bump_steer", role="target")
+    x, y = np.array(target["x"], dtype=float), np.array(target["y"], dtype=float)
+    inside = np.abs(x) <= 40 + 1e-9
+    assert np.all(y[inside] == 0.0) and np.all(np.isnan(y[~inside])) and inside.sum() == 41
+    value = probe.trace(fig, "camber", role="target_value")
+    marks = [(a, b) for a, b in zip(value["x"], value["y"], strict=True) if b == b]
+    assert len(marks) == 1 and abs(marks[0][0]) <= 1e-9 and marks[0][1] == -1.0  # at 0 mm
+    before = np.array(probe.trace(fig, "bump_steer", role="left")["y"], dtype=float)
+
+    kc, held = CornerEvaluator.kc, {}
+
+    def kc_held_until_cancel(self, offsets):
+        s = held.get("session")
+        if (s is not None and threading.current_thread() is s._optimiser
+                and s.panel.optimiser.content.startswith("evaluation")):  # fmt: skip
+            assert s._cancel.wait(120), "the Cancel click never reached the session"
+            held["waited"] = True
+        return kc(self, offsets)
+
+    monkeypatch.setattr(CornerEvaluator, "kc", kc_held_until_cancel)
+    held["session"] = session
+    doc = session.state.doc
+    page.get_by_role("button", name="Optimise").click()
+    page.wait_for_function(
+        "() => /evaluation \\d+ \\(at most 200\\)/.test(document.body.innerText)",
+        timeout=UPDATE_TIMEOUT_S * 1e3,
+    )
+    page.get_by_role("button", name="Cancel").click()
+    page.wait_for_function(
+        "() => document.body.innerText.includes('cancelled: the design is unchanged')",
+        timeout=UPDATE_TIMEOUT_S * 1e3,
+    )
+    assert session.state.doc is doc and held.get("waited")
+    held["session"] = None
+    rev = probe.figure(page)["meta"]["revision"]
+    page.get_by_role("button", name="Optimise").click()
+    page.wait_for_function(
+        "() => document.body.innerText.includes('done: cost')", timeout=UPDATE_TIMEOUT_S * 1e3
+    )
+    assert session.worker.idle(UPDATE_TIMEOUT_S)
+    fig = probe.wait_revision(page, max(rev, session.revision - 1), UPDATE_TIMEOUT_S)
+    assert session.state.doc is not doc and session.state.undo_stack[-1] is doc
+    z = session.state.point("tie_rod_inner")[2]
+    assert abs(z - 0.095) > 1e-4  # m: the optimiser moved it
+    after = np.array(probe.trace(fig, "bump_steer", role="left")["y"], dtype=float)
+    assert np.max(np.abs(after[inside])) < 0.5 * np.max(np.abs(before[inside]))
+
+
+def test_open_a_hardpoint_file_and_an_axle_file_in_chromium(bench, tab, capsys, tmp_path):
+    """File > Open on an axle: a hardpoint file becomes its corner, an axle file is that axle.
+
+    After each the page's curves are ``pinsusp axle``'s for that design (to 1e-9); an axle
+    whose steering slider is another (the Pitman arm's angle) is refused in one line.
+    """
+    page = tab
+    session = session_of(bench, page)
+    edited = edited_axle(tmp_path, 0.09)  # its corner: models/macpherson.toml, z = 90 mm
+    other = tmp_path / "edited.toml"
+    if not page.get_by_role("button", name="Open").is_visible():  # Save's test opened it
+        page.get_by_text("File", exact=True).click()
+    for path, ref, corner in (
+        (other, edited, other),
+        (AXLE_FILE, AXLE_FILE, CORNER_FILE),
+    ):
+        rev = probe.figure(page)["meta"]["revision"]
+        probe.set_text(page, "hardpoint file", str(path))
+        page.get_by_role("button", name="Open").click()
+        page.wait_for_function(
+            "(p) => document.body.innerText.includes('opened ' + p)", arg=str(path)
+        )
+        probe.wait_revision(page, rev, UPDATE_TIMEOUT_S)
+        assert session.worker.idle(UPDATE_TIMEOUT_S)
+        fig = probe.wait_revision(page, session.revision - 1, UPDATE_TIMEOUT_S)
+        assert fig["meta"]["status"] == "ok"
+        assert Path(session.state.path) == corner
+        assert_sides_equal(fig, axle_json(ref, capsys))
+    assert not session.state.changes()
+    probe.set_text(page, "hardpoint file", str(PITMAN_FILE))
+    page.get_by_role("button", name="Open").click()
+    page.wait_for_function("() => document.body.innerText.includes('is not this axle')")
+    assert Path(session.state.path) == CORNER_FILE
 
 
 def test_pitman_axle_page_loads_with_its_curves_and_angle_slider_in_chromium(
@@ -200,3 +343,34 @@ def test_pitman_axle_page_loads_with_its_curves_and_angle_slider_in_chromium(
     finally:
         wb.close()
     assert not blocked, f"requests not to 127.0.0.1: {blocked[:5]}"
+
+
+def test_every_tab_reuses_the_axles_steering(monkeypatch, tmp_path):
+    """A tab's engine builds no axle to learn its steering: one build per file version.
+
+    Two engines of one axle file build it once (:func:`pinsusp.workbench.axle.steering_of`);
+    a changed file (another size and modification time) is built again.
+    """
+    from pinsusp.workbench import axle as wa
+
+    built = []
+
+    def counted(path):
+        built.append(path)
+        return load(path)
+
+    load = wa.load_axle
+    monkeypatch.setattr(wa, "load_axle", counted)
+    wa._steering.cache_clear()
+    for name in ("macpherson.toml", "macpherson_axle.toml"):
+        (tmp_path / name).write_bytes((ROOT / "models" / name).read_bytes())
+    path = tmp_path / "macpherson_axle.toml"
+    text, loaded = CORNER_FILE.read_text(encoding="utf-8"), {"kind": "macpherson"}
+    engines = [AxleEngine(str(path), text, loaded) for _ in range(2)]
+    assert len(built) == 1 and engines[0].steering_info == engines[1].steering_info
+    assert engines[0].steering_info.unit == "m" and engines[0].rack_label == "rack (mm)"
+    path.write_text(path.read_text(encoding="utf-8") + "\n# changed\n", encoding="utf-8")
+    engines.append(AxleEngine(str(path), text, loaded))
+    assert len(built) == 2
+    for e in engines:
+        e.close()

@@ -25,11 +25,10 @@ import threading
 import warnings
 from pathlib import Path
 
-from pinsusp.axle import load_axle
 from pinsusp.axle.file import read_axle_file
 from pinsusp.errors import InputError
 from pinsusp.viz.server import port_is_free
-from pinsusp.workbench.axle import AxleEngine, is_axle_file
+from pinsusp.workbench.axle import AxleEngine, is_axle_file, steering_of
 from pinsusp.workbench.session import Session
 from pinsusp.workbench.state import DesignState
 
@@ -61,7 +60,7 @@ class Workbench:
         if is_axle_file(model):
             self.axle = model
             spec = read_axle_file(model)  # a bad axle file fails before any server starts
-            load_axle(model)  # an axle that does not build fails here too
+            steering_of(model)  # an axle that does not build fails here (built once, kept)
             self.state = DesignState.open(str(spec.corner))
             self.name = spec.name
         else:

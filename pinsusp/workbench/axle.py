@@ -17,12 +17,22 @@ rad underneath; over the axle description's ``steering_range``, -0.35..0.35 rad)
 
 Each chart holds, against the wheel travel of both sides (mm): the ghost and
 current curves of the left and of the right side (series ``ghost_left``,
-``ghost_right``, ``left``, ``right``), the cursor and the undrawn ``extent``
+``ghost_right``, ``left``, ``right``), the targets on the left side (``target``,
+``target_value``), the cursor and the undrawn ``extent``
 (:mod:`pinsusp.workbench.figures` says why).
+
+The studies (sensitivity, optimiser) are of the edited left corner alone, as
+``pinsusp sensitivity`` and ``pinsusp optimise`` take it (neither takes an axle
+file): :data:`KC_SETTINGS`, from the design pose over the axle's travel, whose
+K&C curves are the axle's left columns (to ~1e-10 on the shipped axles; the
+roll-centre height excepted: the axle's is of both sides).  A target names a
+K&C metric (``bump_steer=0@-50:50``) and refers to the left corner, the design
+edited; the right follows as its mirror image.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import re
@@ -43,25 +53,33 @@ from pinsusp.axle.compose import SIDES
 from pinsusp.axle.file import read_axle_file
 from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError, PinsuspError
+from pinsusp.study.evaluate import KCSettings
 from pinsusp.viz.axle_viewer import axle_camera, axle_parts, axle_poses
 from pinsusp.workbench import figures
 from pinsusp.workbench.state import saved_text
 
 __all__ = [
     "AXLE_PLOTS",
+    "KC_SETTINGS",
     "STEPS",
     "TRAVEL",
     "AxleEngine",
     "AxleEvaluation",
+    "Steering",
     "axle_chart_data",
     "axle_series",
     "is_axle_file",
+    "steering_of",
 ]
 
 #: ``pinsusp axle``'s default test and travel (m, both sides together), 51 points.
 TEST, TRAVEL, STEPS = "parallel", (-0.05, 0.05), 51
 #: A rack's slider range (m) when its description gives none.
 RACK = (-0.05, 0.05)
+#: The left corner's sweeps for the studies: from the design pose (the axle's design
+#: height) over the axle's travel (``pinsusp sensitivity CORNER --at design --travel
+#: -0.05 0.05``; ``pinsusp optimise CORNER --start design --travel -0.05 0.05``).
+KC_SETTINGS = KCSettings(travel=TRAVEL, rack=RACK, steps=STEPS, start="design")
 #: The charts: every one against both sides' wheel travel.
 AXLE_PLOTS = tuple(
     ("travel", m)
@@ -85,6 +103,45 @@ def is_axle_file(model: str) -> bool:
         return "corner" in tomllib.loads(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         return False
+
+
+@dataclass(frozen=True)
+class Steering:
+    """An axle's steering coordinate, as the workbench's slider needs it.
+
+    Attributes:
+        unit: ``m`` (a rack), ``rad`` (an angle, e.g. a Pitman arm's), ``""``: none.
+        label: what it is called (``rack travel``, ``Pitman arm angle``).
+        range: (least, greatest) of the description's ``steering_range`` (SI;
+            ``None``: it gives none, as a rack's).
+    """
+
+    unit: str
+    label: str
+    range: tuple[float, float] | None
+
+
+def steering_of(path: str | Path) -> Steering:
+    """The steering coordinate of the axle file ``path``, built once per file version.
+
+    The first call builds the axle (:func:`pinsusp.axle.load_axle`, ~0.6 s; a file
+    that does not build raises here); later ones for the same file, unchanged
+    (path, size, modification time), reuse it: every tab's engine asks.
+
+    Raises:
+        PinsuspError: the axle cannot be built.
+    """
+    p = Path(path).resolve()
+    st = p.stat()
+    return _steering(str(p), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=16)
+def _steering(path: str, _size: int, _mtime_ns: int) -> Steering:
+    axle = load_axle(path)
+    given = axle.topology.steering_range
+    span = None if given is None else (float(given[0]), float(given[1]))
+    return Steering(axle.steering_unit, axle.steering_input, span)
 
 
 def _pointed(text: str, paths: dict[str, Path]) -> str:
@@ -128,7 +185,8 @@ class AxleEngine:
 
     Args:
         axle_path: the axle file.
-        corner_text: its (left) corner file's text, as loaded.
+        corner_text: its (left) corner file's text, as loaded (or of a hardpoint file
+            of the same kind opened in its place).
         corner_loaded: that file's document, as loaded.
     """
 
@@ -139,7 +197,17 @@ class AxleEngine:
     #: the steering slider's label; its unit is the slider's display unit
     rack_label = "rack (mm)"
     steps = STEPS
-    studies = False
+    kc_settings = KC_SETTINGS
+    #: what the sensitivity panel's numbers are (markdown)
+    sensitivity_text = (
+        "of the left corner alone (`pinsusp sensitivity CORNER --at design --travel "
+        "-0.05 0.05`; it takes no axle file), at the design height"
+    )
+    #: what the optimiser fits (markdown)
+    optimiser_text = (
+        "the left corner alone (`pinsusp optimise CORNER --start design --travel -0.05 0.05`): "
+        "the targets are on the left curves"
+    )
     assembles_text = "the axle assembles over the parallel-travel sweep (51 points)"
 
     def __init__(self, axle_path: str, corner_text: str, corner_loaded: dict) -> None:
@@ -147,18 +215,52 @@ class AxleEngine:
         self.spec = read_axle_file(self.path)
         self.text = self.path.read_text(encoding="utf-8")
         self.corner_text, self.corner_loaded = corner_text, corner_loaded
-        axle = load_axle(self.path)
-        self.angle = axle.steering_unit == "rad"  # the steering coordinate is an angle
+        self.corner_kind = corner_loaded.get("kind")
+        self.steering_info = steering_of(self.path)
+        self.angle = self.steering_info.unit == "rad"  # the steering coordinate is an angle
         if self.angle:
-            lo, hi = axle.topology.steering_range
+            lo, hi = self.steering_info.range
             self.ranges = {"travel": TRAVEL, "rack": (1e-3 * math.degrees(lo),
                                                       1e-3 * math.degrees(hi))}  # fmt: skip
-            self.rack_label = f"{axle.steering_input} (deg)"
+            self.rack_label = f"{self.steering_info.label} (deg)"
         self.folder = Path(tempfile.mkdtemp(prefix="pinsusp-workbench-axle-"))
 
     def close(self) -> None:
         """Remove the temporary folder."""
         shutil.rmtree(self.folder, ignore_errors=True)
+
+    def reopen(self, path: str) -> tuple:
+        """Open: (the design, its engine) of a hardpoint file or an axle file ``path``.
+
+        A hardpoint file becomes this axle's (left) corner; an axle file is that axle,
+        its corner file the design.  The page's charts and sliders stay, so the new
+        axle's steering slider must be this one's (unit and range).
+
+        Raises:
+            InputError: an axle with another steering slider.
+            PinsuspError: the file cannot be loaded, or the axle built.
+        """
+        from pinsusp.workbench.state import DesignState
+
+        if not is_axle_file(path):
+            state = DesignState.open(path)
+            return state, AxleEngine(str(self.path), state.text, state.loaded)
+        state = DesignState.open(str(read_axle_file(path).corner))
+        if steering_of(path) != self.steering_info:
+            raise InputError(f"{path}: its steering ({steering_of(path).label}) is not this "
+                             "axle's; open it in a workbench of its own")  # fmt: skip
+        return state, AxleEngine(path, state.text, state.loaded)
+
+    def sensitivity(self, doc: dict, where: str, point: str, progress=None):
+        """``pinsusp sensitivity`` of the left corner ``doc`` for ``point``'s x, y, z.
+
+        At the design pose, the curves over the axle's travel (:data:`KC_SETTINGS`).
+        """
+        from pinsusp.study.sensitivity import local_sensitivity
+
+        names = [f"{point}.{a}" for a in "xyz"]
+        return local_sensitivity(doc, where, names, at="design", settings=KC_SETTINGS,
+                                 progress=progress)  # fmt: skip
 
     def write(self, doc: dict) -> Path:
         """Write the edited corner and the axle file pointing at it; the axle file's path."""
@@ -287,8 +389,8 @@ class AxleEngine:
 
     @staticmethod
     def chart_data(key, current, ghost, targets, cursor_mm: float):
-        """:func:`axle_chart_data` (no targets on an axle)."""
-        return axle_chart_data(key, current, ghost, cursor_mm)
+        """:func:`axle_chart_data`."""
+        return axle_chart_data(key, current, ghost, cursor_mm, targets)
 
 
 def _floats(col) -> np.ndarray:
@@ -296,18 +398,25 @@ def _floats(col) -> np.ndarray:
 
 
 #: The series of an axle chart after the abscissa (uPlot's labels).
-AXLE_ROLES = ("ghost_left", "ghost_right", "left", "right", "cursor", "extent")
+AXLE_ROLES = (
+    "ghost_left", "ghost_right", "left", "right", "target", "target_value", "cursor", "extent",
+)  # fmt: skip
 
 
 def axle_series(sweep: str) -> tuple[dict, ...]:
     """The series options of an axle chart (the same for every update): x, then AXLE_ROLES."""
     base = {"points": {"show": False}, "auto": False}
     ghost = {"stroke": "#a0a0a0", "width": 1.5, "dash": (6, 4), **base}
+    target, value = (
+        {k: v for k, v in s.items() if k != "label"} for s in figures.chart_series(sweep)[3:5]
+    )  # the corner's target styles
     style = (
         ghost,
         ghost,
         {"stroke": _LEFT, "width": 2, **base},
         {"stroke": _RIGHT, "width": 2, "dash": (8, 3), **base},
+        target,
+        value,
         {"stroke": "rgba(0,0,0,0)", "width": 0, "auto": False,
          "points": {"show": True, "size": 9, "stroke": "#222222", "fill": "#ffffff",
                     "width": 2}},
@@ -317,18 +426,21 @@ def axle_series(sweep: str) -> tuple[dict, ...]:
     return ({"label": f"{sweep} (mm)"}, *roles)
 
 
-def axle_chart_data(key, current: dict | None, ghost: dict | None, cursor_mm: float):
-    """The data of an axle chart: x, then the series of :data:`AXLE_ROLES`; ``None``: none."""
+def axle_chart_data(key, current: dict | None, ghost: dict | None, cursor_mm: float,
+                    targets=()):  # fmt: skip
+    """The data of an axle chart: x, then the series of :data:`AXLE_ROLES`; ``None``: none.
+
+    ``targets`` (:class:`~pinsusp.study.optimise.Target` list) are drawn as on a
+    corner's chart (:func:`pinsusp.workbench.figures.chart_data`) on the left side's.
+    """
     if current is None or key not in current:
         return None
     x, yl, yr = (np.asarray(a, dtype=float) for a in current[key])
     gl, gr = yl, yr
     if ghost is not None and key in ghost and len(ghost[key][0]) == len(x):
         gl, gr = (np.asarray(a, dtype=float) for a in ghost[key][1:])
-    c = np.full(x.shape, np.nan)
-    k = int(np.argmin(np.abs(x - cursor_mm)))
-    c[k] = yl[k]
-    shown = np.concatenate([gl, gr, yl, yr])
+    _, _, _, t, v, c, _ = figures.chart_data(key, {key: (x, yl)}, None, targets, cursor_mm)
+    shown = np.concatenate([gl, gr, yl, yr, t, v])
     shown = shown[np.isfinite(shown)]
     lo, hi = (float(shown.min()), float(shown.max())) if shown.size else (0.0, 1.0)
-    return (x, gl, gr, yl, yr, c, np.linspace(lo, hi, len(x)))
+    return (x, gl, gr, yl, yr, t, v, c, np.linspace(lo, hi, len(x)))

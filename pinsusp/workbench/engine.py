@@ -16,9 +16,11 @@ from typing import ClassVar
 
 import numpy as np
 
+from pinsusp.errors import InputError
 from pinsusp.viz.scene import camera_view, part_poses, scene_parts
 from pinsusp.workbench import curves as eng
 from pinsusp.workbench import figures
+from pinsusp.workbench.state import DesignState
 
 __all__ = ["CORNER_PLOTS", "CornerEngine"]
 
@@ -37,8 +39,12 @@ class CornerEngine:
     steps = eng.SETTINGS.steps
     #: the steering slider's label (its value / 1e3 is what :meth:`pose` takes as ``rack``)
     rack_label = "rack (mm)"
-    #: the sensitivity panel, the optimiser and Open work on this design
-    studies = True
+    #: the sweeps of the sensitivity panel and the optimiser (``pinsusp kc``'s defaults)
+    kc_settings = eng.SETTINGS
+    #: what the sensitivity panel's numbers are (markdown)
+    sensitivity_text = "`pinsusp sensitivity`, at ride height"
+    #: what the optimiser fits (markdown)
+    optimiser_text = "the corner (`pinsusp optimise`)"
     assembles_text = "the design assembles over both sweeps (51 points each)"
 
     def close(self) -> None:
@@ -47,6 +53,25 @@ class CornerEngine:
     def evaluate(self, doc: dict, where: str, on_assembled=None) -> eng.Evaluation:
         """:func:`pinsusp.workbench.curves.evaluate`."""
         return eng.evaluate(doc, where, on_assembled=on_assembled)
+
+    def reopen(self, path: str) -> tuple[DesignState, CornerEngine]:
+        """The design of the hardpoint file ``path`` (Open), and this engine.
+
+        Raises:
+            InputError: ``path`` is an axle file (its panel is another: a workbench of its own).
+            UnknownModelError, ModelFileError: no such file, or an invalid one.
+        """
+        from pinsusp.workbench.axle import is_axle_file
+
+        if is_axle_file(path):
+            raise InputError(f"{path} is an axle file: open it in a workbench of its own "
+                             f"(pinsusp workbench {path})")  # fmt: skip
+        return DesignState.open(path), self
+
+    @staticmethod
+    def sensitivity(doc: dict, where: str, point: str, progress=None):
+        """:func:`pinsusp.workbench.curves.sensitivity`."""
+        return eng.sensitivity(doc, where, point, progress=progress)
 
     def pose(self, ev, travel: float, rack: float, *, design: bool) -> np.ndarray:
         """:func:`pinsusp.workbench.curves.pose`."""

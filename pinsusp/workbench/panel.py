@@ -39,6 +39,7 @@ class Panel:
     redo: object
     changes: object
     sensitivity: object
+    sensitivity_data: object
     targets: object
     vary: object
     optimise: object
@@ -115,6 +116,7 @@ def build_panel(gui, points: list[str], plots, *, series=chart_series, ranges=No
         changes = gui.add_markdown("none")
     with gui.add_folder("Sensitivity of the point"):
         sensitivity = gui.add_markdown("...")
+        sensitivity_data = gui.add_html("")  # the numbers unrounded, hidden (session.py)
     with gui.add_folder("Targets and optimiser", expand_by_default=False):
         targets = gui.add_text("targets", "", hint="e.g. bump_steer=0@-50:50 camber_gain=-20")
         vary = gui.add_text("vary", "tie_rod_inner.z=-30:30mm", hint="NAME.AXIS=LO:HIunit, ...")
@@ -123,14 +125,19 @@ def build_panel(gui, points: list[str], plots, *, series=chart_series, ranges=No
         progress = gui.add_progress_bar(0.0, animated=False)
         optimiser = gui.add_markdown("")
     with gui.add_folder("File", expand_by_default=False):
-        open_path = gui.add_text("hardpoint file", "")
+        open_path = gui.add_text(
+            "hardpoint file",
+            "",
+            hint="a path on the server: a hardpoint file (on an axle, or an axle file)",
+        )
         open_ = gui.add_button("Open")
         save = gui.add_button("Save")
         saved = gui.add_markdown("")
     return Panel(
         title=title, status=status, point=point, x=x, y=y, z=z, design_pose=design_pose,
         travel=travel, rack=rack, undo=undo, redo=redo, changes=changes,
-        sensitivity=sensitivity, targets=targets, vary=vary, optimise=optimise, cancel=cancel,
+        sensitivity=sensitivity, sensitivity_data=sensitivity_data, targets=targets,
+        vary=vary, optimise=optimise, cancel=cancel,
         progress=progress, optimiser=optimiser, open_path=open_path, open=open_, save=save,
         saved=saved, ride=ride, meta=meta, charts=charts,
     )  # fmt: skip

@@ -12,6 +12,8 @@ thread and can be cancelled.
 
 from __future__ import annotations
 
+import html
+import json
 import math
 import re
 import sys
@@ -32,7 +34,7 @@ from pinsusp.workbench.scene3d import CornerScene
 from pinsusp.workbench.state import DesignState
 from pinsusp.workbench.worker import LatestWorker
 
-__all__ = ["PLOTS", "Session"]
+__all__ = ["PLOTS", "SENSITIVITY_ID", "Session", "sensitivity_html"]
 
 #: The subplots: (sweep, metric).
 PLOTS = CORNER_PLOTS
@@ -48,10 +50,8 @@ _TYPED_TOL_MM = 0.004
 _MIN_UPDATE_INTERVAL_S = 0.05
 #: The sensitivity panel waits this long after a design for a newer one (s).
 _SENSITIVITY_DELAY_S = 0.25
-
-
-#: What the sensitivity panel, the optimiser and Open say on an axle.
-_NOT_HERE = "not on an axle yet: open its corner file in a workbench of its own"
+#: The hidden element holding the sensitivity panel's numbers unrounded (JSON).
+SENSITIVITY_ID = "pinsusp-workbench-sensitivity"
 
 
 class _SupersededError(Exception):
@@ -66,6 +66,23 @@ def _targets(text: str):
     from pinsusp.study.optimise import parse_target
 
     return [parse_target(t) for t in re.split(r"[;\s]+", text.strip()) if t]
+
+
+def sensitivity_html(point: str, xyz_mm, res) -> str:
+    """The hidden element with every derivative of ``res`` per mm (display units), unrounded.
+
+    ``data-sensitivity`` is ``{"point", "xyz_mm", "coordinates", "metrics": {metric:
+    {"unit", "per_mm": [d/dx, d/dy, d/dz]}}}`` (``xyz_mm``: the point in the design
+    differentiated; ``null`` for a value that is not finite).
+    """
+    disp, units = res.display()
+    metrics = {
+        m: {"unit": u, "per_mm": [float(v) if math.isfinite(v) else None for v in row]}
+        for m, u, row in zip(res.metrics, units, disp, strict=True)
+    }
+    data = json.dumps({"point": point, "xyz_mm": [float(v) for v in xyz_mm],
+                       "coordinates": list(res.coordinates), "metrics": metrics})  # fmt: skip
+    return f'<div id="{SENSITIVITY_ID}" hidden data-sensitivity="{html.escape(data)}"></div>'
 
 
 def _varies(text: str) -> list[tuple[str, str | None]]:
@@ -101,6 +118,7 @@ class Session:
         self._drag_origin: np.ndarray | None = None  # ISO of the world's origin in a drag
         self._cancel = threading.Event()
         self._optimiser: threading.Thread | None = None
+        self._replaced: list = []  # engines an Open replaced (a worker may still hold one)
         points = eng.editable_points(state.doc)
         self.scene = CornerScene(client.scene, self.select, self.dragged)
         en = self.engine
@@ -109,8 +127,6 @@ class Session:
                                  rack_label=en.rack_label)  # fmt: skip
         self.scene.selected = "tie_rod_inner" if "tie_rod_inner" in points else points[0]
         self.panel.point.value = self.scene.selected
-        if not en.studies:
-            self.panel.sensitivity.content = _NOT_HERE
         self._connect()
         self.worker = LatestWorker(self._update, on_error=self._failed, name="workbench-update",
                                    min_interval=_MIN_UPDATE_INTERVAL_S)  # fmt: skip
@@ -140,7 +156,8 @@ class Session:
         self._cancel.set()
         self.worker.close()
         self.sens_worker.close()
-        self.engine.close()
+        for engine in (*self._replaced, self.engine):
+            engine.close()
 
     def _failed(self, exc: BaseException) -> None:
         traceback.print_exception(exc, file=sys.stderr)
@@ -268,7 +285,7 @@ class Session:
                                        str(self.client.client_id))  # fmt: skip
         self.client.flush()
         self.timings.append(time.perf_counter() - self._requested_at)
-        if ev.ok and self.engine.studies:
+        if ev.ok:
             self.sens_worker.submit((doc, self.scene.selected))
 
     def _draw_scene(self, model, q: np.ndarray, *, editable: bool) -> None:
@@ -356,15 +373,16 @@ class Session:
                 raise _SupersededError
 
         try:
-            res = eng.sensitivity(doc, self.state.path, point, progress=progress)
+            res = self.engine.sensitivity(doc, self.state.path, point, progress=progress)
         except _SupersededError:
             return
         except PinsuspError as exc:
             self.panel.sensitivity.content = f"{point}: {' '.join(str(exc).split())}"
+            self.panel.sensitivity_data.content = ""
             return
         disp, units = res.display()
         lines = [
-            f"**{point}**, per mm of x, y, z (`pinsusp sensitivity`, at ride height)",
+            f"**{point}**, per mm of x, y, z ({self.engine.sensitivity_text})",
             "",
             "| metric (per mm) | x | y | z |",
             "|---|---:|---:|---:|",
@@ -373,7 +391,10 @@ class Session:
         for i in sorted(shown, key=lambda i: -np.abs(disp[i]).max()):
             cells = " | ".join(f"{v:+.2g}" for v in disp[i])
             lines.append(f"| {res.metrics[i]} ({units[i]}) | {cells} |")
-        self.panel.sensitivity.content = "\n".join(lines)
+        with self.client.atomic():
+            self.panel.sensitivity.content = "\n".join(lines)
+            xyz_mm = np.asarray(doc["hardpoints"][point], dtype=float) * 1e3
+            self.panel.sensitivity_data.content = sensitivity_html(point, xyz_mm, res)
 
     # ------------------------------------------------------------ optimiser
     def start_optimiser(self) -> None:
@@ -381,9 +402,6 @@ class Session:
         if self._optimiser is not None and self._optimiser.is_alive():
             return
         p = self.panel
-        if not self.engine.studies:
-            p.optimiser.content = f"**optimiser**: {_NOT_HERE}"
-            return
         try:
             targets = _targets(p.targets.value)
             varies = _varies(p.vary.value)
@@ -395,7 +413,7 @@ class Session:
         self._cancel.clear()
         p.optimise.disabled, p.cancel.disabled = True, False
         p.progress.value = 0.0
-        p.optimiser.content = "running ..."
+        p.optimiser.content = f"running on {self.engine.optimiser_text} ..."
         doc = self.state.doc
         self._optimiser = threading.Thread(
             target=self._optimise, args=(doc, varies, targets), daemon=True
@@ -414,7 +432,8 @@ class Session:
             p.optimiser.content = f"evaluation {n} (at most {max_evaluations}), cost {cost:.4g}"
 
         try:
-            res = optimise(doc, self.state.path, varies, targets, settings=eng.SETTINGS,
+            res = optimise(doc, self.state.path, varies, targets,
+                           settings=self.engine.kc_settings,
                            max_evaluations=max_evaluations, progress=progress)  # fmt: skip
         except _CancelledError:
             p.optimiser.content = "cancelled: the design is unchanged"
@@ -435,21 +454,30 @@ class Session:
 
     # ------------------------------------------------------------ files
     def open(self, path: str) -> None:
-        """Open a hardpoint file on the server (the tab's design starts again from it)."""
-        if not self.engine.studies:
-            self.panel.saved.content = f"**open**: {_NOT_HERE}"
-            return
+        """Open a file on the server (the tab's design starts again from it).
+
+        A hardpoint file of the design's kind; on an axle also an axle file whose
+        corner is of that kind with the same steering slider (the engine's
+        :meth:`reopen`).  Anything else is said in the File folder.
+        """
         try:
-            state = DesignState.open(path.strip())
+            state, engine = self.engine.reopen(path.strip())
         except PinsuspError as exc:
             self.panel.saved.content = f"**open**: {' '.join(str(exc).split())}"
             return
         if state.doc.get("kind") != self.state.doc.get("kind"):
+            if engine is not self.engine:
+                engine.close()
             self.panel.saved.content = "**open**: a file of another kind needs a new workbench"
             return
+        if engine is not self.engine:
+            self._replaced.append(self.engine)
+            self.engine = engine
+        state.targets = self.state.targets
         self.state = state
         self.shown, self.last = None, None  # the next update is of the new file's design
-        self.panel.saved.content = f"opened {state.path}"
+        corner = "" if state.path == path.strip() else f" (its corner {state.path})"
+        self.panel.saved.content = f"opened {path.strip()}{corner}"
         self.select(eng.editable_points(state.doc)[0])
 
     def save_text(self) -> str:
