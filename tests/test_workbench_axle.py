@@ -374,3 +374,12 @@ def test_every_tab_reuses_the_axles_steering(monkeypatch, tmp_path):
     assert len(built) == 2
     for e in engines:
         e.close()
+
+
+def test_a_corner_workbench_refuses_an_axle_file_in_open():
+    """Open of an axle file in a corner's workbench: an InputError naming the file, no design."""
+    from pinsusp.errors import InputError
+    from pinsusp.workbench.engine import CornerEngine
+
+    with pytest.raises(InputError, match=re.escape(f"{AXLE_FILE} is an axle file")):
+        CornerEngine().reopen(str(AXLE_FILE))
