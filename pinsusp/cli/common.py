@@ -15,7 +15,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from pinsusp.cli.paths import check_input_file
+from pinsusp.cli.paths import check_file_kind, check_input_file
 from pinsusp.errors import InputError
 from pinsusp.limits import KC_MAX_POINTS, KC_RACK_DEFAULT, KC_TRAVEL_DEFAULT, MAX_EVERY
 
@@ -70,12 +70,15 @@ class Parser(argparse.ArgumentParser):
         """Parse as argparse does, after splitting ``--opt=V1`` of multi-value options.
 
         The file a command reads (its positional ``model``) may not be a folder
-        (:func:`~pinsusp.cli.paths.check_input_file`).
+        (:func:`~pinsusp.cli.paths.check_input_file`), nor a file of a kind the command
+        does not take (:func:`~pinsusp.cli.paths.check_file_kind`: an axle file to ``kc``).
         """
         if args is None:
             args = sys.argv[1:]
         ns, rest = super().parse_known_args(self._split_multi_value(list(args)), namespace)
         check_input_file(getattr(ns, "model", None))
+        if " " in self.prog:  # a command's parser: its MODEL/FILE is of a kind it takes
+            check_file_kind(getattr(ns, "model", None), self.prog.split(" ", 1)[1])
         return ns, rest
 
     def _split_multi_value(self, args: list[str]) -> list[str]:

@@ -2,7 +2,27 @@
 
 from __future__ import annotations
 
-__all__ = ["check_distinct", "check_input_file", "output_path"]
+__all__ = [
+    "ACCEPTS",
+    "check_distinct",
+    "check_file_kind",
+    "check_input_file",
+    "file_kind",
+    "output_path",
+]
+
+#: The kinds of file (:func:`file_kind`) each command takes as its MODEL/FILE; a command not
+#: named takes a corner file (a hardpoint file, a Chrono file or a built-in name).
+ACCEPTS = {
+    "axle": ("axle",),
+    "vehicle": ("vehicle",),
+    "ride": ("corner", "vehicle"),
+    "modes": ("corner", "vehicle"),
+    "frf": ("corner", "vehicle"),
+    "workbench": ("corner", "axle"),
+}
+#: The command that takes each kind of file (for the message naming it).
+_COMMAND_OF = {"axle": "pinsusp axle", "vehicle": "pinsusp vehicle", "corner": "pinsusp kc"}
 
 
 def check_input_file(path: str | None) -> None:
@@ -22,6 +42,53 @@ def check_input_file(path: str | None) -> None:
 
     if path and Path(path).is_dir():
         raise InputError(input_file_problem(path, "file"))
+
+
+def file_kind(path: str) -> str | None:
+    """What a TOML file is by its content: ``"vehicle"``, ``"axle"``, ``"corner"``, or None.
+
+    A vehicle file has a ``wheelbase`` and ``[front]``/``[rear]`` tables naming an ``axle``
+    (as :func:`pinsusp.vehicle.file.is_vehicle_file`), an axle file a ``corner`` key (as the
+    workbench's ``is_axle_file``), anything else is a corner file.  A path that is no
+    readable ``.toml`` file is None: the command's reader says why.
+    """
+    import tomllib
+    from pathlib import Path
+
+    p = Path(path)
+    if p.suffix.lower() != ".toml" or not p.is_file():
+        return None
+    try:
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return None
+    ends = [doc.get(k) for k in ("front", "rear")]
+    if "wheelbase" in doc and all(isinstance(t, dict) and "axle" in t for t in ends):
+        return "vehicle"
+    return "axle" if "corner" in doc else "corner"
+
+
+def check_file_kind(path: str | None, command: str) -> None:
+    """Refuse a file of a kind ``command`` does not take (an axle file given to ``kc``, ...).
+
+    Raises:
+        InputError: one line naming the file, its kind and the command that takes it.
+    """
+    from pinsusp.errors import InputError
+
+    kind = file_kind(path) if path else None
+    accepts = ACCEPTS.get(command, ("corner",))
+    if kind is None or kind in accepts:
+        return
+
+    def a(k: str) -> str:
+        return f"{'an' if k == 'axle' else 'a'} {k} file"
+
+    takes = " or ".join(a(k) for k in accepts)
+    raise InputError(
+        f"{path}: is {a(kind)}; pinsusp {command} takes {takes} "
+        f"({_COMMAND_OF[kind]} takes this one)"
+    )
 
 
 def output_path(text: str) -> str:

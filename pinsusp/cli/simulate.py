@@ -44,6 +44,25 @@ def _percent(text: str) -> float:
 _REPORT_DT = 1e-3
 
 
+def _check_default_duration(duration: float) -> None:
+    """Refuse, before any work, a duration no default step can run (it is 1e-3 s or shorter).
+
+    Raises:
+        InputError: ``duration`` not positive, or more than MAX_STEPS steps of 1e-3 s.
+    """
+    from pinsusp.dynamics.integrators import validate_times
+    from pinsusp.errors import InputError
+
+    if not duration > 0:
+        validate_times(duration, _REPORT_DT)  # names the duration
+    if duration / _REPORT_DT > MAX_STEPS * (1 + 1e-9):
+        raise InputError(
+            f"duration={duration!r} s is {duration / _REPORT_DT:.3g} steps of the longest default "
+            f"step (1e-3 s; shorter on a bushed model), more than the limit of {MAX_STEPS:.0e}; "
+            "give a shorter --duration"
+        )
+
+
 def _check_rk4_step(args):
     """The model to simulate, its step set; a bushed model's RK4 step above its limit is refused.
 
@@ -57,19 +76,30 @@ def _check_rk4_step(args):
     from pinsusp.limits import STEP_POLE_PRODUCT, step_for_pole
     from pinsusp.model.suspension import load
 
-    validate_times(args.duration, _REPORT_DT if args.dt is None else args.dt)  # before any work
+    if args.dt is None:  # before any work: the default step is 1e-3 s or shorter
+        _check_default_duration(args.duration)
+    else:
+        validate_times(args.duration, args.dt)
     susp = load(args.model)
-    if (args.integrator, args.space, args.formulation) != ("rk4", "configuration", "pinocchio") or (
+    if (args.integrator, args.formulation) != ("rk4", "pinocchio") or (
         not susp.geometry.bushings
-    ):  # other integrators, spaces and formulations: simulate() refuses bushings itself
-        args.dt = _REPORT_DT if args.dt is None else args.dt
+    ):  # other integrators and formulations: simulate() refuses bushings itself
+        if args.dt is None:
+            args.dt = _REPORT_DT
+            validate_times(args.duration, args.dt)
         return susp
     from pinsusp.analysis.modes import linear_modes
 
     lm = linear_modes(susp)
     if args.dt is None:
         args.dt = step_for_pole(lm["omega_max"], STEP_POLE_PRODUCT, _REPORT_DT)
-        validate_times(args.duration, args.dt)
+        try:
+            validate_times(args.duration, args.dt)
+        except InputError as exc:  # name the step as the default it is
+            raise InputError(
+                f"{exc} (dt={args.dt:.3g} s: the default RK4 step of {susp.name}, 1e-3 / n s with "
+                "omega_max dt <= 0.5; give --dt or another --duration)"
+            ) from None
     if args.dt > lm["h_max_rk4"]:
         raise InputError(
             f"dt={args.dt:g} s is above the largest stable RK4 step {lm['h_max_rk4']:.3g} s of "
