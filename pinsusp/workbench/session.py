@@ -257,7 +257,7 @@ class Session:
         if last is not None and last.doc is doc:
             ev = last  # a pose, a selection, targets: the design is the one evaluated
         else:
-            ev = self.engine.evaluate(doc, self.state.path, on_assembled=self._early_scene)
+            ev = self.engine.evaluate(doc, self.state.path)
         self.last = ev
         self.error = ev.error
         if ev.ok:
@@ -292,18 +292,6 @@ class Session:
         self.scene.draw(self.engine.parts(model, q))
         names = eng.editable_points(self.state.doc)
         self.scene.show_handles(self.engine.frame_points(model, q, names), editable=editable)
-
-    def _early_scene(self, model) -> None:
-        """The 3D view of a design that assembles, at the design pose, sent before its sweeps.
-
-        The browser draws it while the sweeps run; if they fail, the update that follows
-        puts back the last design that assembles.
-        """
-        if not self.panel.design_pose.value:
-            return
-        with self.client.atomic():
-            self._draw_scene(model, pin.neutral(model.model), editable=True)
-        self.client.flush()
 
     def _draw_curves(self) -> None:
         """Send every chart's data (the design, the ghost, the targets, the cursor)."""
@@ -415,10 +403,9 @@ class Session:
         p.progress.value = 0.0
         p.optimiser.content = f"running on {self.engine.optimiser_text} ..."
         doc = self.state.doc
-        self._optimiser = threading.Thread(
-            target=self._optimise, args=(doc, varies, targets), daemon=True
-        )
-        self._optimiser.start()
+        run = threading.Thread(target=self._optimise, args=(doc, varies, targets), daemon=True)
+        self._optimiser = run
+        run.start()
 
     def _optimise(self, doc, varies, targets, max_evaluations: int = 200) -> None:
         from pinsusp.study.optimise import optimise
@@ -431,26 +418,29 @@ class Session:
             p.progress.value = min(100.0, 100.0 * n / max_evaluations)
             p.optimiser.content = f"evaluation {n} (at most {max_evaluations}), cost {cost:.4g}"
 
+        message = "**optimiser**: internal error (on the server's stderr)"
         try:
             res = optimise(doc, self.state.path, varies, targets,
                            settings=self.engine.kc_settings,
                            max_evaluations=max_evaluations, progress=progress)  # fmt: skip
         except _CancelledError:
-            p.optimiser.content = "cancelled: the design is unchanged"
+            message = "cancelled: the design is unchanged"
         except PinsuspError as exc:
-            p.optimiser.content = f"**optimiser**: {' '.join(str(exc).split())}"
+            message = f"**optimiser**: {' '.join(str(exc).split())}"
         else:
+            self.edit(res.document)  # the design is the result before the page says done
             moved = ", ".join(
                 f"{c} {d * 1e3:+.3f} mm" for c, d in zip(res.coordinates, res.offsets, strict=True)
             )
-            p.optimiser.content = (
+            message = (
                 f"done: cost {res.cost_before:.4g} -> {res.cost_after:.4g} in "
                 f"{res.evaluations} evaluations; {moved} (undo to go back)"
             )
             p.progress.value = 100.0
-            self.edit(res.document)
-        finally:
+        finally:  # the run is over before the page is told: a click then starts a new one
+            self._optimiser = None
             p.optimise.disabled, p.cancel.disabled = False, True
+            p.optimiser.content = message
 
     # ------------------------------------------------------------ files
     def open(self, path: str) -> None:
