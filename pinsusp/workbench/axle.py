@@ -124,7 +124,7 @@ class Steering:
 def steering_of(path: str | Path) -> Steering:
     """The steering coordinate of the axle file ``path``, built once per file version.
 
-    The first call builds the axle (:func:`pinsusp.axle.load_axle`, ~0.6 s; a file
+    The first call builds the axle (:func:`pinsusp.axle.load_axle`, docs/workbench.md; a file
     that does not build raises here); later ones for the same file, unchanged
     (path, size, modification time), reuse it: every tab's engine asks.
 
