@@ -198,6 +198,7 @@ USED = {
     "Spring.Location Arm",
     "Spring.Spring Coefficient",
     "Spring.Free Length",
+    "Spring.Preload",  # Chrono's force P - k (L - L0): folded into the free length
     "Shock.Location Chassis",
     "Shock.Location Upright",
     "Shock.Location Arm",
@@ -224,7 +225,8 @@ def test_every_unused_field_is_named_in_a_note(name):
     """Each field of the file that the model does not use appears in the notes, by its key.
 
     Also a field planted in the file (unknown to Chrono and to the converter) is named, and no
-    used field is: the "not used" note lists exactly the file's leaves outside :data:`USED`.
+    used field is (a planted ``Spring.Preload`` is used: Chrono applies it): the "not used"
+    note lists exactly the file's leaves outside :data:`USED`.
     """
     doc = _doc(name)
     doc["Spring"]["Preload"] = 100.0
@@ -235,7 +237,8 @@ def test_every_unused_field_is_named_in_a_note(name):
     named = [part.split(" (", 1)[0] for part in unused_note[0].split(": ", 1)[1].split("; ")]
     expected = [k for k in _leaves(doc) if k not in USED]
     assert named == expected, (named, expected)
-    assert "Spring.Preload" in named and "Vendor Extra.Colour" in named and "Axle.Inertia" in named
+    assert "Vendor Extra.Colour" in named and "Axle.Inertia" in named
+    assert "Spring.Preload" not in named  # applied: tests/test_chrono_files.py
 
 
 def test_the_strut_spring_is_in_tension_and_says_so(tmp_path):
@@ -341,7 +344,9 @@ def _run(capsys, *argv) -> tuple[int, str, str]:
         ('{"Template": "SemiTrailingArm"}', "Trailing Arm.Location Chassis Outer: missing"),
         ("drop:Tierod.Location Upright", "Tierod.Location Upright: missing"),
         ("drop:Spring.Spring Coefficient", "Spring.Spring Coefficient: missing"),
-        ("set:Spring.Curve Data=[[0, 0], [1, 1]]", "Curve Data: a nonlinear"),
+        ("set:Spring.Curve Data=[[0, 0], [1, -1]]", "Curve Data: the rate at the design"),
+        ("set:Spring.Curve Data=[[0, 0], [0, 1]]", "Curve Data: has two rows at the same"),
+        ("set:Spring.Curve Data=[[0, 0], [1]]", "Curve Data: row 2 is not 2 numbers"),
         ("set:Spindle.COM=[1, 2]", "Spindle.COM: must be a list of 3 numbers"),
     ],
 )

@@ -38,7 +38,7 @@ Mapping (Chrono -> pinsusp)
   -> ``upper_arm``, MPS ``Strut`` -> ``strut_tube`` (at SPRING_C - SPRING_U's
   midpoint, where Chrono puts it).  Inertias are about the COM; Chrono gives
   the arms' in each arm's own frame (x along Front - Back, z normal to the arm's
-  plane; unless ``"Vehicle-Frame Inertia": true``), the spindle's in the
+  plane; unless a DoubleWishbone file says ``"Vehicle-Frame Inertia": true``), the spindle's in the
   spindle frame (turned by camber and toe), the upright's and strut's in
   chassis axes.  They are rotated to ISO axes, I = R J R^T with R the body
   frame's axes as columns, and written with their products.
@@ -53,7 +53,9 @@ readers and their notes, :class:`Options`), ``multi_link`` (the MultiLink reader
 upper arm, lateral and trailing links on universal joints, tie rod on the
 chassis, spring and shock on the trailing link), ``semi_trailing_arm`` (the
 SemiTrailingArm reader: the arm on its chassis revolute, the spindle on the arm,
-spring and shock from the chassis to the arm), ``text`` (the TOML text), ``convert``
+spring and shock from the chassis to the arm), ``laws`` (Chrono's spring and shock
+force laws: linear, preload, tables, maps, as pinsusp's linear spring and damper), ``text``
+(the TOML text), ``convert``
 (:func:`convert_document`, :func:`convert_file`, :func:`hardpoint_document`).
 docs/chrono.md has the mapping table and the measured notes.
 """

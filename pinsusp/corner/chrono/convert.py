@@ -31,10 +31,20 @@ _UNUSED_WHY = {
     "Spindle.Radius": "Chrono's visual spindle cylinder, not the tyre (--tyre-radius)",
     "Spindle.Width": "Chrono's visual spindle cylinder",
     "Type": "always Suspension",
-    "Spring.Preload": "NOT APPLIED: pinsusp's spring has no preload (set free_length for it)",
-    "Spring.Minimum Length": "Chrono's bump stop: not modelled",
-    "Spring.Maximum Length": "Chrono's rebound stop: not modelled",
-    "Shock.Free Length": "a linear damper's rest length has no effect",
+    "Spring.Minimum Length": "NOT APPLIED: Chrono's bump stop (its fixed ADAMS/Car curve "
+    "below this length)",
+    "Spring.Maximum Length": "NOT APPLIED: Chrono's rebound stop (its fixed ADAMS/Car curve "
+    "beyond this length)",
+    "Shock.Free Length": "a damper's rest length has no effect",
+    "Shock.Spring Coefficient": "NOT APPLIED: Chrono's newest reader would make the shock a "
+    "second spring (with Shock.Free Length), its older ones ignore it: pinsusp has one spring",
+    "Shock.Preload": "NOT APPLIED: only a spring carries a preload",
+    "Shock.Minimum Length": "NOT APPLIED: stops on the shock",
+    "Shock.Maximum Length": "NOT APPLIED: stops on the shock",
+    "Vehicle-Frame Inertia": "Chrono reads it for DoubleWishbone only: this template's "
+    "inertias are in the body frames whatever it says",
+    "Camber Angle": "Chrono reads 'Camber Angle (deg)': ignored by Chrono too (0 used)",
+    "Toe Angle": "Chrono reads 'Toe Angle (deg)': ignored by Chrono too (0 used)",
     "Tierod.Inertia": "read only with Tierod.Mass",
 }
 

@@ -35,7 +35,7 @@ from pinsusp.corner.chrono.parts import (
 from pinsusp.corner.chrono.templates import (
     Corner,
     Options,
-    linear_coefficient,
+    spring_and_shock,
     spring_note,
     tie_rod,
     wheel,
@@ -77,7 +77,7 @@ def _universal(f: Fields, part: str) -> tuple[np.ndarray, np.ndarray, str]:
 
 def read_multi_link(f: Fields, opts: Options) -> Corner:
     """The ``MultiLink`` template (see the module docstring)."""
-    vehicle_frame = f.flag("Vehicle-Frame Inertia")
+    vehicle_frame = False  # Chrono's MultiLink reader does not read Vehicle-Frame Inertia
     uf = f.vector("Upper Arm.Location Chassis Front")
     ub = f.vector("Upper Arm.Location Chassis Back")
     uu = f.vector("Upper Arm.Location Upright")
@@ -113,11 +113,10 @@ def read_multi_link(f: Fields, opts: Options) -> Corner:
     tcc, tcu = pts["Tierod"]
     hardpoints |= {"tie_rod_inner": tcc, "tie_rod_outer": tcu, "spring_top": sc,
                    "spring_lower": sl}  # fmt: skip
-    rod, rod_note = tie_rod(f, opts, tcc, tcu, vehicle_frame, ("chassis", "upright"))
+    rod, rod_note = tie_rod(f, opts, tcc, tcu, ("chassis", "upright"))
     wheel_body, wheel_notes = wheel(f, opts, "upright")
-    k = linear_coefficient(f, "Spring", "Spring Coefficient")
-    l0 = f.number("Spring.Free Length", positive=True)
-    c = linear_coefficient(f, "Shock", "Damping Coefficient")
+    law = spring_and_shock(f, math.dist(sc, sl), math.dist(hc, hl))
+    k, l0, c = law["k"], law["l0"], law["c"]
     notes += [
         f"trailing link: its spin about its own line is set by its universal joint and moves "
         f"spring_lower ({line_distance(sl, tc, tu):.3g} m off the link's line), so the "
@@ -128,8 +127,9 @@ def read_multi_link(f: Fields, opts: Options) -> Corner:
         "rack (mobility 1: the wheel travel)",
         f"spring: Chrono's SPRING_C - SPRING_L ({math.dist(sc, sl):.6g} m) is pinsusp's spring "
         f"leg spring_top - spring_lower (a slide, ball on the trailing link), dead_length 0; "
-        f"rate {k:g} N/m, free length {l0:g} m unchanged",
+        f"rate {k:.9g} N/m, free length {l0:.9g} m" + law["unchanged"],
         spring_note(k, l0, math.dist(sc, sl)),
+        *law["notes"],
         "shock: Chrono's SHOCK_C - SHOCK_L is pinsusp's [damper] top - bottom, a damper on "
         f"its own line (chassis to trailing link), {angle_between(hl - hc, sl - sc):.3g} rad "
         f"from the spring's (chassis ends {math.dist(hc, sc):.3g} m apart, link ends "
@@ -142,8 +142,7 @@ def read_multi_link(f: Fields, opts: Options) -> Corner:
         "arm's plane), the Lateral's and Trailing Link's in theirs (z along Location Upright -> "
         "Location Chassis, y normal to the plane of that line and the Trailing Link's upright "
         "point (Lateral) or SPRING_L (Trailing Link)), the Spindle's in the spindle frame: "
-        "rotated to ISO axes, I = R J R^T; the Upright's in chassis axes: unchanged"
-        + (" (Vehicle-Frame Inertia: true: all in ISO axes)" if vehicle_frame else ""),
+        "rotated to ISO axes, I = R J R^T; the Upright's in chassis axes: unchanged",
     ]
     bodies = {
         "upper_arm": read_part(f, "Upper Arm", arm_frame(uf, ub, uu), vehicle_frame),
@@ -159,7 +158,8 @@ def read_multi_link(f: Fields, opts: Options) -> Corner:
         kind=multi_link.TOPOLOGY.name,
         hardpoints=hardpoints,
         axes=axes,
-        spring={"stiffness": k, "free_length": l0, "dead_length": 0.0},
+        spring={"stiffness": k, "free_length": l0, "dead_length": 0.0}
+        | ({"damping": law["c_spring"]} if law["c_spring"] else {}),
         bodies=bodies,
         masses={"spring_leg_upper": opts.link_mass, "spring_leg_lower": opts.link_mass},
         notes=notes,

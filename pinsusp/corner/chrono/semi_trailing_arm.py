@@ -21,7 +21,13 @@ import numpy as np
 
 from pinsusp.corner.chrono.fields import Fields
 from pinsusp.corner.chrono.parts import angle_between, line_distance, read_part, unit
-from pinsusp.corner.chrono.templates import Corner, Options, linear_coefficient, spring_note, wheel
+from pinsusp.corner.chrono.templates import (
+    Corner,
+    Options,
+    spring_and_shock,
+    spring_note,
+    wheel,
+)
 from pinsusp.corner.topologies import semi_trailing_arm
 
 __all__ = ["arm_axes", "read_semi_trailing_arm"]
@@ -54,16 +60,15 @@ def _check_points(f: Fields, to, ti, ts, sc, sa, hc, ha) -> None:
 
 def read_semi_trailing_arm(f: Fields, opts: Options) -> Corner:
     """The ``SemiTrailingArm`` template (see the module docstring)."""
-    vehicle_frame = f.flag("Vehicle-Frame Inertia")
+    vehicle_frame = False  # Chrono's SemiTrailingArm reader does not read Vehicle-Frame Inertia
     to = f.vector("Trailing Arm.Location Chassis Outer")
     ti = f.vector("Trailing Arm.Location Chassis Inner")
     ts = f.vector("Trailing Arm.Location Spindle")
     sc, sa = f.vector("Spring.Location Chassis"), f.vector("Spring.Location Arm")
     hc, ha = f.vector("Shock.Location Chassis"), f.vector("Shock.Location Arm")
     _check_points(f, to, ti, ts, sc, sa, hc, ha)
-    k = linear_coefficient(f, "Spring", "Spring Coefficient")
-    l0 = f.number("Spring.Free Length", positive=True)
-    c = linear_coefficient(f, "Shock", "Damping Coefficient")
+    law = spring_and_shock(f, math.dist(sc, sa), math.dist(hc, ha))
+    k, l0, c = law["k"], law["l0"], law["c"]
     wheel_body, wheel_notes = wheel(f, opts, "arm")
     arm = read_part(f, "Trailing Arm", arm_axes(to, ti, ts), vehicle_frame)
     notes = [
@@ -75,8 +80,9 @@ def read_semi_trailing_arm(f: Fields, opts: Options) -> Corner:
         "has no rack (mobility 1: the wheel travel)",
         f"spring: Chrono's SPRING_C - SPRING_A ({math.dist(sc, sa):.6g} m) is pinsusp's spring "
         "leg spring_top - spring_lower (universal joint on the chassis, slide, ball on the arm), "
-        f"dead_length 0; rate {k:g} N/m, free length {l0:g} m unchanged",
+        f"dead_length 0; rate {k:.9g} N/m, free length {l0:.9g} m" + law["unchanged"],
         spring_note(k, l0, math.dist(sc, sa)),
+        *law["notes"],
         "shock: Chrono's SHOCK_C - SHOCK_A is pinsusp's [damper] top - bottom, a damper on "
         f"its own line (chassis to arm), {angle_between(ha - hc, sa - sc):.3g} rad from the "
         f"spring's (chassis ends {math.dist(hc, sc):.3g} m apart, arm ends "
@@ -87,14 +93,14 @@ def read_semi_trailing_arm(f: Fields, opts: Options) -> Corner:
         *wheel_notes,
         "inertias: the Trailing Arm's in its own frame (x along TA_O - TA_I, z along "
         "(TA_O - TA_S) x (TA_I - TA_S)), the Spindle's in the spindle frame: rotated to ISO "
-        "axes, I = R J R^T"
-        + (" (Vehicle-Frame Inertia: true: in ISO axes)" if vehicle_frame else ""),
+        "axes, I = R J R^T",
     ]
     return Corner(
         kind=semi_trailing_arm.TOPOLOGY.name,
         hardpoints={"inner_pivot": ti, "outer_pivot": to, "spring_top": sc, "spring_lower": sa},
         axes={},
-        spring={"stiffness": k, "free_length": l0, "dead_length": 0.0},
+        spring={"stiffness": k, "free_length": l0, "dead_length": 0.0}
+        | ({"damping": law["c_spring"]} if law["c_spring"] else {}),
         bodies={
             "arm": arm,
             "wheel": wheel_body,

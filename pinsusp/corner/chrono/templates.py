@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pinsusp.corner.chrono.fields import Fields
+from pinsusp.corner.chrono.laws import damper_law, spring_law
 from pinsusp.corner.chrono.parts import (
     Body,
     angle_between,
@@ -31,7 +32,7 @@ __all__ = [
     "TEMPLATES",
     "Corner",
     "Options",
-    "linear_coefficient",
+    "spring_and_shock",
     "spring_note",
 ]
 
@@ -100,12 +101,14 @@ class Corner:
     origin_why: str = "the lower arm's Front/Back midpoint, Chrono's revolute joint"
 
 
-def tie_rod(
-    f: Fields, opts: Options, tc, tu, vehicle_frame: bool, ends: tuple[str, str]
-) -> tuple[Body, str]:
-    """Chrono's tie rod as pinsusp's body and its note (``ends``: the parts it joins)."""
+def tie_rod(f: Fields, opts: Options, tc, tu, ends: tuple[str, str]) -> tuple[Body, str]:
+    """Chrono's tie rod as pinsusp's body and its note (``ends``: the parts it joins).
+
+    Chrono sets a tie-rod body's ``Inertia`` in the rod's own frame whatever the
+    ``Vehicle-Frame Inertia`` flag (``SetInertiaXX``; :func:`rod_frame`).
+    """
     if f.has("Tierod.Mass"):
-        body = read_part(f, "Tierod", rod_frame(tc, tu), vehicle_frame, com=(tc + tu) / 2)
+        body = read_part(f, "Tierod", rod_frame(tc, tu), False, com=(tc + tu) / 2)
         return body, (
             f"tie rod: Chrono's tie-rod body (Tierod.Mass {body.mass:g} kg, universal joint "
             "inside, ball outside) is pinsusp's tie rod, at its midpoint"
@@ -144,16 +147,23 @@ def wheel(f: Fields, opts: Options, carrier: str) -> tuple[Body, list[str]]:
     ]
 
 
-def _common(f: Fields, opts: Options, kind: str) -> tuple[Corner, bool]:
-    """What both templates share: angles, spindle and tyre, upright, lower arm, tie rod."""
-    vehicle_frame = f.flag("Vehicle-Frame Inertia")
+def _common(
+    f: Fields, opts: Options, kind: str, *, reads_vehicle_frame: bool
+) -> tuple[Corner, bool]:
+    """What both templates share: angles, spindle and tyre, upright, lower arm, tie rod.
+
+    ``reads_vehicle_frame``: whether the Chrono template's reader reads ``Vehicle-Frame
+    Inertia`` (only DoubleWishbone's does); otherwise its bodies always take their inertia
+    in the body frame and the flag is left unread (named in the "not used" note).
+    """
+    vehicle_frame = f.flag("Vehicle-Frame Inertia") if reads_vehicle_frame else False
     arm = "Control Arm" if f.has("Control Arm") else "Lower Control Arm"
     lf, lb = f.vector(f"{arm}.Location Chassis Front"), f.vector(f"{arm}.Location Chassis Back")
     lu = f.vector(f"{arm}.Location Upright")
     tc, tu = f.vector("Tierod.Location Chassis"), f.vector("Tierod.Location Upright")
     check_arm(f, arm, lf, lb, lu)
     f.apart(("Tierod.Location Chassis", tc), ("Tierod.Location Upright", tu))
-    rod, rod_note = tie_rod(f, opts, tc, tu, vehicle_frame, ("rack", "knuckle"))
+    rod, rod_note = tie_rod(f, opts, tc, tu, ("rack", "knuckle"))
     wheel_body, wheel_notes = wheel(f, opts, "knuckle")
     notes = [
         rod_note,
@@ -191,15 +201,26 @@ def _common(f: Fields, opts: Options, kind: str) -> tuple[Corner, bool]:
     return corner, vehicle_frame
 
 
-def linear_coefficient(f: Fields, part: str, coefficient: str) -> float:
-    """A linear coefficient; a nonlinear (``Curve Data``) element is refused."""
-    if not f.has(f"{part}.{coefficient}") and f.has(f"{part}.Curve Data"):
-        raise f.fail(
-            f"{part}.Curve Data",
-            "a nonlinear (tabulated) element is not supported: pinsusp's spring and "
-            f"damper are linear (give {part}.{coefficient})",
-        )
-    return f.number(f"{part}.{coefficient}", positive=coefficient == "Spring Coefficient")
+def spring_and_shock(f: Fields, spring_length: float, shock_length: float) -> dict:
+    """Chrono's ``Spring`` and ``Shock`` laws as pinsusp's linear ones (:mod:`.laws`).
+
+    Returns:
+        ``k`` (N/m), ``l0`` (m, the preload folded in), ``c`` (the shock's N s/m),
+        ``c_spring`` (N s/m: a ``Spring`` with a damping law is a spring-damper in
+        Chrono; 0 without), ``notes`` and ``unchanged`` (" unchanged" when the file's rate
+        and free length are taken as they are, else "").
+    """
+    k, l0, notes = spring_law(f, "Spring", spring_length)
+    c, shock_notes = damper_law(f, "Shock", shock_length)
+    spring_damping = damper_law(f, "Spring", spring_length, required=False)
+    c_spring = 0.0
+    if spring_damping is not None:
+        c_spring, more = spring_damping
+        notes += [*more, f"spring: Chrono's Spring has a damping law too (a spring-damper): "
+                  f"{c_spring:.6g} N s/m on the spring's line, besides the Shock's"]  # fmt: skip
+    as_given = not notes and f.has("Spring.Spring Coefficient")
+    return {"k": k, "l0": l0, "c": c, "c_spring": c_spring, "notes": notes + shock_notes,
+            "unchanged": " unchanged" if as_given else ""}  # fmt: skip
 
 
 def spring_note(k: float, l0: float, length: float) -> str:
@@ -215,7 +236,9 @@ def spring_note(k: float, l0: float, length: float) -> str:
 
 
 def _macpherson(f: Fields, opts: Options) -> Corner:
-    corner, vehicle_frame = _common(f, opts, TEMPLATES["MacPhersonStrut"])
+    corner, vehicle_frame = _common(
+        f, opts, TEMPLATES["MacPhersonStrut"], reads_vehicle_frame=False
+    )
     sc, su = f.vector("Spring.Location Chassis"), f.vector("Spring.Location Upright")
     hc, hu = f.vector("Shock.Location Chassis"), f.vector("Shock.Location Upright")
     lu = corner.hardpoints["lower_ball_joint"]
@@ -223,10 +246,9 @@ def _macpherson(f: Fields, opts: Options) -> Corner:
             ("Control Arm.Location Upright", lu))  # fmt: skip
     f.apart(("Shock.Location Chassis", hc), ("Shock.Location Upright", hu))
     corner.hardpoints["strut_top"] = sc
-    k = linear_coefficient(f, "Spring", "Spring Coefficient")
-    l0 = f.number("Spring.Free Length", positive=True)
-    c = linear_coefficient(f, "Shock", "Damping Coefficient")
     length = math.dist(sc, su)
+    law = spring_and_shock(f, length, math.dist(hc, hu))
+    k, l0, c = law["k"], law["l0"], law["c"] + law["c_spring"]
     dead = math.dist(sc, lu) - length
     corner.spring = {"stiffness": k, "damping": c, "free_length": l0, "dead_length": dead}
     strut = read_part(f, "Strut", np.eye(3), vehicle_frame, com=(sc + su) / 2)
@@ -245,8 +267,9 @@ def _macpherson(f: Fields, opts: Options) -> Corner:
         f"steered, adding its spin inertia {spin_inertia:.3g} kg m^2 about the strut axis",
         f"spring: SPRING_C - SPRING_U ({length:.6g} m) is pinsusp's "
         f"|strut_top - lower_ball_joint| ({math.dist(sc, lu):.6g} m) minus dead_length "
-        f"{dead:.6g} m; rate {k:g} N/m, free length {l0:g} m unchanged",
+        f"{dead:.6g} m; rate {k:.9g} N/m, free length {l0:.9g} m" + law["unchanged"],
         spring_note(k, l0, length),
+        *law["notes"],
         _shock_note_mps(sc, su, hc, hu, c),
     ]
     return corner
@@ -263,7 +286,7 @@ def _shock_note_mps(sc, su, hc, hu, c: float) -> str:
 
 
 def _double_wishbone(f: Fields, opts: Options) -> Corner:
-    corner, vehicle_frame = _common(f, opts, TEMPLATES["DoubleWishbone"])
+    corner, vehicle_frame = _common(f, opts, TEMPLATES["DoubleWishbone"], reads_vehicle_frame=True)
     uf = f.vector("Upper Control Arm.Location Chassis Front")
     ub = f.vector("Upper Control Arm.Location Chassis Back")
     uu = f.vector("Upper Control Arm.Location Upright")
@@ -278,23 +301,25 @@ def _double_wishbone(f: Fields, opts: Options) -> Corner:
     corner.axes["upper_arm_hinge"] = unit(uf - ub)
     frame = arm_frame(uf, ub, uu)
     corner.bodies["upper_arm"] = read_part(f, "Upper Control Arm", frame, vehicle_frame)
-    k = linear_coefficient(f, "Spring", "Spring Coefficient")
-    l0 = f.number("Spring.Free Length", positive=True)
-    c = linear_coefficient(f, "Shock", "Damping Coefficient")
+    law = spring_and_shock(f, math.dist(sc, sa), math.dist(hc, ha))
+    k, l0, c = law["k"], law["l0"], law["c"]
     # the spring leg's length must move with the lower arm (else its slide is a dead centre)
     hinge, pivot = corner.axes["lower_arm_hinge"], corner.hardpoints["lower_arm_pivot"]
     if not abs(float(np.cross(hinge, sa - pivot) @ unit(sa - sc))) > 1e-9:
         raise f.fail("Spring.Location Arm", "the spring's length does not change as the lower "
                      "arm turns (its line is perpendicular to the arm point's path)")  # fmt: skip
     corner.spring = {"stiffness": k, "free_length": l0, "dead_length": 0.0}
+    if law["c_spring"]:
+        corner.spring["damping"] = law["c_spring"]
     corner.damper = {"top": hc, "bottom": ha, "damping": c}  # chassis -> lower arm
     corner.bodies["spring_leg_upper"] = corner.bodies["spring_leg_lower"] = None
     corner.masses.update(spring_leg_upper=opts.link_mass, spring_leg_lower=opts.link_mass)
     corner.notes[:0] = [
         f"spring: Chrono's SPRING_C - SPRING_A ({math.dist(sc, sa):.6g} m) is pinsusp's spring "
-        f"leg spring_top - spring_lower, dead_length 0; rate {k:g} N/m, free length {l0:g} m "
-        "unchanged",
+        f"leg spring_top - spring_lower, dead_length 0; rate {k:.9g} N/m, free length "
+        f"{l0:.9g} m" + law["unchanged"],
         spring_note(k, l0, math.dist(sc, sa)),
+        *law["notes"],
         "shock: Chrono's SHOCK_C - SHOCK_A is pinsusp's [damper] top - bottom, a damper on "
         f"its own line (chassis to lower arm), {angle_between(ha - hc, sa - sc):.3g} rad from "
         f"the spring's (chassis ends {math.dist(hc, sc):.3g} m apart, arm ends "
