@@ -33,11 +33,13 @@ the freed joint's type says what the bushing is:
 A ball joint cut from the tree (a ball at a link's or an arm's outer end, the
 outer tie-rod joint) cannot take one: the chain model frees a joint towards the
 chassis only, and Pinocchio 4.1 holds a cut as CONTACT_3D (rigid).  Nor can the
-inner tie-rod joint where it sits on the massless rack (or Pitman arm): the rack
+inner tie-rod joint where it sits on a massless rack (or Pitman arm): the rack
 would keep a motion without inertia wherever it is not held (the bushed dynamics
 leave it free; with ``bushings.rack`` it would be a massless node between two
-springs); a description declares no mount there, and a file's
-``bushings.tie_rod_inner`` is a one-line error saying so.
+springs).  A description that declares the mount there (the MacPherson strut's)
+takes ``bushings.tie_rod_inner`` when the file gives the rack a mass
+(``[bodies.rack]``; refused in one line otherwise, by
+:mod:`pinsusp.corner.hardpoint_file`); elsewhere it is a one-line error saying so.
 
 Each hinge, ball or universal bushing has
 
@@ -241,13 +243,18 @@ def _one(rd, topo, joint, name: str, iso: dict, origin, axes0: dict):
 def _no_massless_node(rd, topo, joints: dict, out: list) -> None:
     """Refuse two bushings in series around a massless part (would be a motion without inertia).
 
-    E.g. the rack between its mounting (``bushings.rack``) and ``bushings.tie_rod_inner``.
+    E.g. the rack between its mounting (``bushings.rack``) and ``bushings.tie_rod_inner``,
+    unless the file gives the rack a mass (``bodies.rack.mass`` > 0: an optional body,
+    :func:`pinsusp.corner.hardpoint_file.optional_bodies`).
     """
     bushed = {b.mount for b in out}
     for b in out:
         parent = joints[b.mount].parts[0]
         if parent == topo.parts[0].name or topo.part(parent).bodies:
             continue
+        given = rd._get(rd.doc, f"bodies.{parent}.mass")
+        if isinstance(given, (int, float)) and not isinstance(given, bool) and given > 0:
+            continue  # a part with a mass of its own (hardpoint_file validates it)
         into = next((j for j in topo.joints if j.parts[1] == parent), None)
         if into is not None and into.mount in bushed:
             other = next(x.name for x in out if x.mount == into.mount)
@@ -255,8 +262,10 @@ def _no_massless_node(rd, topo, joints: dict, out: list) -> None:
                 f"bushings.{b.name}",
                 f"cannot be given with bushings.{other}: the {parent} between them has no "
                 "mass, so it would keep a motion without inertia (a singular mass matrix); "
-                "give one of the two",
-            )
+                "give one of the two"
+                + (f", or bodies.{parent}.mass > 0 kg" if any(
+                    j.type == "slider" and j.parts[1] == parent for j in topo.joints) else ""),
+            )  # fmt: skip
 
 
 def read_bushings(rd, kind: str, iso: dict, origin: np.ndarray, axes0: dict) -> tuple:

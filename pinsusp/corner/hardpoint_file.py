@@ -158,6 +158,12 @@ steering-wheel angle per road-wheel angle).
   point mass) and ``products`` ([Ixy, Ixz, Iyz], the tensor's off-diagonal
   entries as in URDF, default 0).
 
+``[bodies.rack]`` (optional, a kind with a rack): the same keys for the steering rack, for a
+corner the share of the rack's mass it carries (kg; ``com`` default ``tie_rod_inner``).
+Without it the rack is massless, as the report's.  With it the MacPherson strut may bush the
+inner tie-rod joint on the rack (``[bushings.tie_rod_inner]``), which a massless rack refuses
+(docs/model.md, "The rack's mass").
+
 The knuckle body carries the knuckle and steering arm; the wheel is rigidly
 fixed to it (no spin coordinate).  The MPS strut tube pivots about
 ``strut_top``; the DWB spring leg is a 2-DOF joint at ``spring_top`` (no spin
@@ -173,7 +179,8 @@ Validation
 Every problem is a :class:`~pinsusp.errors.ModelFileError` with a one-line
 message naming the file and the key: unreadable or malformed files, missing and
 unknown keys, wrong types, non-finite numbers, non-positive stiffnesses or
-lengths, negative or zero masses (massless links are not supported yet),
+lengths, negative masses (mass 0: :mod:`pinsusp.model.massless`), a bushing whose joint hangs
+from a massless part (the tie-rod inner joint on a rack without ``[bodies.rack]``),
 non-physical inertias (beyond rounding: :data:`~pinsusp.corner.hardpoint_reader.INERTIA_RTOL`),
 coincident hardpoints (closer
 than 0.1 mm), a right-hand corner, a dead length longer than the strut, and a
@@ -217,6 +224,7 @@ __all__ = [
     "KINDS",
     "FileInfo",
     "geometry_from_document",
+    "optional_bodies",
     "read_hardpoint_file",
     "report_params",
 ]
@@ -418,17 +426,42 @@ def _singular_universal(topo, joint) -> tuple[str, str]:
     )
 
 
+def optional_bodies(kind: str) -> dict[str, str]:
+    """The bodies a file may give but need not (absent: massless) -> their default COM point.
+
+    The part a ``slider`` joint drives (the rack), when the description gives it no body:
+    a file's ``[bodies.<part>]`` is its mass (a corner's share of the rack).  Its default
+    centre of mass is the slider's point (internal name; the rack's ``tie_rod_inner``).
+    """
+    topo = topology(kind)
+    sym = {h.name: h.symbol for h in topo.hardpoints if h.symbol is not None}
+    return {j.parts[1]: sym[j.point] for j in topo.joints
+            if j.type == "slider" and not topo.part(j.parts[1]).bodies}  # fmt: skip
+
+
 def _read_bodies(rd: Reader, kind: str, hp: dict, l7: float, origin: np.ndarray) -> dict:
-    """``[bodies.<name>]``: mass, centre of mass (default docs/model.md's rule), inertia ({0})."""
-    names = topology(kind).body_names
-    rd.check_keys("bodies", rd.table("bodies"), names)
+    """``[bodies.<name>]``: mass, centre of mass (default docs/model.md's rule), inertia ({0}).
+
+    The description's ``body_names`` are required; an :func:`optional_bodies` one (the
+    rack's) is read when the file gives it (mass >= 0 kg, default centre of mass at its
+    joint's point) and is absent from the geometry otherwise (a massless part).
+    """
+    required = topology(kind).body_names
+    optional = optional_bodies(kind)
+    table = rd.table("bodies")
+    rd.check_keys("bodies", table, (*required, *optional))
     bodies: dict[str, geo.Body] = {}
-    for b in names:
+    for b in (*required, *(o for o in optional if o in table)):
         key = f"bodies.{b}"
         rd.check_keys(key, rd.table(key), ("mass", "com", "inertia", "products"))
         mass = rd.number(f"{key}.mass", minimum=0.0)  # 0: pinsusp.model.massless
         com_iso = rd.vector(f"{key}.com", required=False)
-        com = asm.default_com(kind, b, hp, l7, mass) if com_iso is None else to0(com_iso - origin)
+        if com_iso is not None:
+            com = to0(com_iso - origin)
+        elif b in optional:
+            com = np.array(hp[optional[b]], dtype=float)
+        else:
+            com = asm.default_com(kind, b, hp, l7, mass)
         diag = rd.vector(f"{key}.inertia", required=False)
         diag = np.zeros(3) if diag is None else diag
         if np.any(diag < 0.0):
@@ -438,6 +471,30 @@ def _read_bodies(rd: Reader, kind: str, hp: dict, l7: float, origin: np.ndarray)
         check_inertia(rd, f"{key}.inertia", diag, prod)
         bodies[b] = geo.Body(float(mass), asm.vec3(com), inertia_to0(diag, prod))
     return bodies
+
+
+def _check_bushed_parents(rd: Reader, kind: str, bushings, bodies: dict) -> None:
+    """Refuse a bushing on a joint whose parent part has no mass (the rack's tie-rod joint).
+
+    The part would sit between the bushing and its own joint with no inertia: a motion
+    wherever it is not held (a singular mass matrix; docs/model.md, "The rack's mass").
+    """
+    topo = topology(kind)
+    for b in bushings:
+        parent = next(j.parts[0] for j in topo.joints if j.mount == b.mount)
+        if parent == topo.parts[0].name:
+            continue
+        names = topo.part(parent).bodies or (parent,)  # an optional body has the part's name
+        if sum(bodies[n].mass for n in names if n in bodies) > 0.0:
+            continue
+        optional = parent in optional_bodies(kind) or bool(topo.part(parent).bodies)
+        give = f"give bodies.{names[0]}.mass > 0 kg" if optional else f"the {parent} has no body"
+        raise rd.fail(
+            f"bushings.{b.name}",
+            f"needs a {parent} with mass: the massless {parent} between this bushing and its "
+            f"joint would keep a motion without inertia (a singular mass matrix); {give} "
+            "or remove the bushing",
+        )
 
 
 def geometry_from_document(doc: dict, *, where: str = "<document>", stem: str = "model"):
@@ -497,6 +554,10 @@ def geometry_from_document(doc: dict, *, where: str = "<document>", stem: str = 
         g=fe["g"],
     )
     bushings = read_bushings(rd, kind, bush_iso, origin, linkage.axes)
+    _check_bushed_parents(rd, kind, bushings, bodies)
+    if report_model is not None and any(b in bodies for b in optional_bodies(kind)):
+        raise rd.fail("report_model", "a file with [bodies.rack] is not the report's model (the "
+                      "report's rack is massless); remove report_model")  # fmt: skip
     lines = read_line_elements(rd, kind, origin)
     spring_line = read_spring_line(rd, kind, origin)
     if spring_line is not None and not l7 < spring_line.design_length:

@@ -273,7 +273,8 @@ def _tree_joint(
     t: _Tree, g, hp, shapes: DesignShapes, joint: Joint, parent: str, part: Part, x: str
 ):
     """The URDF joints of one tree joint, its child part's link and the bushed mount."""
-    body = g.bodies[part.bodies[0]] if part.bodies else None
+    # a part without a body may be given one of its own name (the rack's optional mass)
+    body = g.bodies[part.bodies[0]] if part.bodies else g.bodies.get(part.name)
     visuals = shapes.visuals(part.visuals)
     axes = [g.axes[k] for k in joint.axes]
     kind, limits = _URDF_JOINTS[joint.type]

@@ -14,6 +14,11 @@ where F vanishes with dF/ds < 0 (a stable rest).
 each s (Newton on the same gradient and stiffness as the rig's).  Its zeros of F are
 where a stable rest can be looked for (:meth:`RackScan.stable_starts`), and
 :func:`no_equilibrium_message` says in one line why there is none.
+
+A rack with a mass (``[bodies.rack]``, docs/model.md "The rack's mass") needs nothing
+here: V is the model's, so the rack's own weight along an inclined rack axis is in F(s)
+(it moves the rest by m g a_z / dF/ds), and its inertia is in the rig's mass matrix (the
+ride's dynamics and modes), not in the statics this module scans.
 """
 
 from __future__ import annotations

@@ -220,6 +220,10 @@ def spring_leg_fields(top: str, bottom: str) -> dict[str, object]:
 def rack(*, role: str = "the steering rack", mount: str = "rack") -> Block:
     """The steering rack: a slider on the chassis at ``tie_rod_inner`` (``p5``), driven.
 
+    The part lists no body: a file may give it one of its own name (``[bodies.rack]``, the
+    share of the rack's mass this corner carries); without it the rack is massless, as before
+    (:func:`pinsusp.corner.hardpoint_file.optional_bodies`).
+
     Args:
         role: the part's role line.
         mount: the bushing mount of the slider (``""``: never bushed).
@@ -257,10 +261,13 @@ def tie_rod(
         inner_role: the ``tie_rod_inner`` hardpoint's role line.
         outer_role: the ``tie_rod_outer`` hardpoint's role line.
         mount: the bushing mount of the inner universal joint (a bushing between the
-            tie rod and its parent at ``tie_rod_inner``; ``""``: never bushed); default:
-            ``tie_rod_inner`` on the chassis, never on the rack (the rack has no mass:
-            a bushing between it and the tie rod would leave it a motion without
-            inertia wherever it is not held, as in the bushed dynamics).
+            tie rod and its parent at ``tie_rod_inner``; ``""``: never bushed); default
+            ``tie_rod_inner`` on the chassis, ``""`` on the rack.  A description may give
+            ``tie_rod_inner`` on the rack too (the MacPherson strut's); a file then bushes
+            it only when it gives the rack a mass (``[bodies.rack]``): a massless rack
+            between the tie rod's bushing and its slider would keep a motion without
+            inertia wherever it is not held (a singular mass matrix), so it is refused in
+            one line (:mod:`pinsusp.corner.hardpoint_file`).
     """
     if mount is None:
         mount = "tie_rod_inner" if parent == "chassis" else ""
@@ -286,10 +293,19 @@ def tie_rod(
 
 
 def rack_and_tie_rod(
-    carrier: str, *, rack_role: str = "the steering rack", mount: str = "rack", **tie: object
+    carrier: str,
+    *,
+    rack_role: str = "the steering rack",
+    mount: str = "rack",
+    inner_mount: str = "",
+    **tie: object,
 ) -> Block:
-    """:func:`rack` then :func:`tie_rod` on it (``tie``: :func:`tie_rod`'s keywords)."""
-    r, t = rack(role=rack_role, mount=mount), tie_rod(carrier, **tie)
+    """:func:`rack` then :func:`tie_rod` on it (``tie``: :func:`tie_rod`'s keywords).
+
+    ``mount`` is the rack slider's bushing mount, ``inner_mount`` the tie rod's inner joint's
+    (``tie_rod_inner``: bushable when a file gives the rack a mass; ``""``: never bushed).
+    """
+    r, t = rack(role=rack_role, mount=mount), tie_rod(carrier, mount=inner_mount, **tie)
     return Block(r.parts + t.parts, r.joints + t.joints, r.hardpoints + t.hardpoints)
 
 

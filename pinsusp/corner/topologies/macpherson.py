@@ -14,7 +14,7 @@ from pinsusp.corner.topologies.description import Axis, Hardpoint, Joint, Part, 
 __all__ = ["TOPOLOGY"]
 
 _LOWER = blocks.arm_hinge("lower_arm", "o1", "lower_arm_theta", mount="lower_arm")
-_STEER = blocks.rack_and_tie_rod("knuckle")
+_STEER = blocks.rack_and_tie_rod("knuckle", inner_mount="tie_rod_inner")
 
 TOPOLOGY = Topology(
     name="macpherson",
@@ -82,6 +82,7 @@ TOPOLOGY = Topology(
         ("lower_arm_rear", "lower_arm"),
         ("strut_top", "strut_top"),
         ("rack", "rack"),
+        ("tie_rod_inner", "tie_rod_inner"),  # on the rack: only with [bodies.rack]
     ),
     kingpin_top="o2",
     slide_name="strut",
