@@ -18,6 +18,7 @@ docstring says why the arithmetic leaves of order 1e-11 below it).
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -249,3 +250,21 @@ def test_which_law_chrono_takes_when_two_are_given(tmp_path):
     (line,) = pinsusp.load(path).geometry.extras["line_elements"]
     assert line.damping == doc["Shock"]["Damping Coefficient"]
     assert any("DEGRESSIVE" in n for n in conv.notes)
+
+
+def test_a_right_side_file_is_one_line_exit_2(capsys, tmp_path):
+    """A file with the points mirrored to y < 0 (a right side) is refused, naming Spindle.COM.
+
+    Chrono's files give the left side and Chrono mirrors them (y -> -y) for the right.
+    """
+    doc = _doc("Sedan_DoubleWishbone.json")
+    for part in doc.values():
+        if isinstance(part, dict):
+            for key, v in part.items():
+                if key == "COM" or key.startswith("Location"):
+                    part[key] = [v[0], -v[1], v[2]]
+    src = tmp_path / "right.json"
+    src.write_text(json.dumps(doc))
+    code = main(["convert", str(src), "--out", str(tmp_path / "right.toml")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and "Spindle.COM: y = -0.7979" in err, err

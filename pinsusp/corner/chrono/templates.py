@@ -126,6 +126,12 @@ def wheel(f: Fields, opts: Options, carrier: str) -> tuple[Body, list[str]]:
     camber_deg = f.number("Camber Angle (deg)", default=0.0)
     toe_deg = f.number("Toe Angle (deg)", default=0.0)
     centre = f.vector("Spindle.COM")
+    if not centre[1] > 0:
+        raise f.fail(
+            "Spindle.COM",
+            f"y = {centre[1]:g} m is not positive: a Chrono suspension file gives the left "
+            "side (y > 0; Chrono mirrors it for the right)",
+        )
     spin = spindle_frame(math.radians(camber_deg), math.radians(toe_deg))
     body = read_part(f, "Spindle", spin, False, com=centre)
     j_tyre = np.diag(FIALA_INERTIA) * (opts.tyre_mass / FIALA_MASS)
