@@ -233,7 +233,10 @@ def _map_damping(f: Fields, part: str, length: float) -> tuple[float, list[str]]
     table = _table(f, key, columns=len(defs) + 1)
     at = [_interp(defs, row[1:], length)[0] for row in table]
     curve = np.column_stack([table[:, 0], at])
-    c, notes = _curve_damping(f, key, curve, f" at the design length {length:.6g} m")
+    where = f" at the design length {length:.6g} m"
+    if not defs[0] <= length <= defs[-1]:
+        where += f" (beyond its Deformation {defs[0]:g}..{defs[-1]:g} m: the end columns' slope)"
+    c, notes = _curve_damping(f, key, curve, where)
     static, _, _ = _interp(curve[:, 0], curve[:, 1], 0.0)
     if not math.isclose(static, 0.0, abs_tol=1e-9):
         notes.append(f"damper: {key} has a force {static:.6g} N at v = 0 (a spring part), "
