@@ -168,6 +168,29 @@ def test_bushed_rack_fall_in_cpp_equals_python(monkeypatch):
     assert np.max(np.abs(fast.states - slow.states)) < 1e-10
 
 
+def test_bushed_rack_ride_in_cpp_equals_python(monkeypatch):
+    """``ride --rack free``, bushed-rack MPS (20 mm step, 0.02 s, h = 2.5e-4 s): C++ == Python.
+
+    The free rack's inertia and both its bushings are in the run.  Tolerance 1e-10 as the
+    free fall's above (80 steps; measured 2.9e-13 over 200 steps, and 1.0e-13 with the rack
+    held); both loops report the run's own energy balance below 1e-6 of its scale.
+    Skipped without the extension.
+    """
+    from pinsusp import native
+
+    if not native.available():
+        pytest.skip("the C++ extension is not built")
+    rig = build_rig(_bushed(), RigParameters(rack="free"))
+    road = make_road("step", height=0.02)
+    runs = {}
+    for loop in ("1", "0"):
+        monkeypatch.setenv("PINSUSP_NATIVE", loop)
+        runs[loop] = ride(rig, road, duration=0.02, dt=2.5e-4)
+        assert runs[loop].metrics["energy_balance"]["relative"] < 1e-6
+    a, b = runs["1"].trajectory.states, runs["0"].trajectory.states
+    assert a.shape == b.shape and np.max(np.abs(a - b)) < 1e-10
+
+
 def test_free_rack_ride_carries_the_rack_inertia():
     """``ride --rack free``: the rig's mass matrix gains the rack's; the ride balances energy.
 
