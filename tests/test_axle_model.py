@@ -236,17 +236,6 @@ def test_bad_axle_file_is_one_line(tmp_path, text, expected):
     assert "\n" not in msg and expected in msg and str(path) in msg
 
 
-def test_corners_an_axle_cannot_carry_yet_are_one_line(tmp_path):
-    """A bushed corner: one ModelFileError line (spring lines work: test_axle_spring_line.py)."""
-    for corner, words in ((MODELS / "macpherson_bushed.toml", "bushed corners"),):
-        path = tmp_path / "axle.toml"
-        path.write_text(f"corner = '{corner}'\ntrack = 1.5\n")
-        with pytest.raises(ModelFileError) as info:
-            load_axle(path)
-        msg = str(info.value)
-        assert "\n" not in msg and words in msg and str(path) in msg
-
-
 @pytest.mark.parametrize("kind", AXLES)
 def test_opposite_travel_roll_centre_is_mirrored(kind):
     """In opposite travel the poses at (y, -y) and (-y, y) are mirror images of each other.

@@ -29,9 +29,9 @@ def test_the_examples_are_shipped():
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_axle_opposite_travel_is_mirrored(name):
-    """The file loads (mobility 3 with a rack, 2 without) and opposite travel mirrors."""
+    """The file loads (mobility: driven + held chains) and opposite travel mirrors."""
     axle = load_axle(MODELS / name)
-    assert axle.mobility == axle.driven
+    assert axle.mobility == axle.driven + len(axle.held)
     poses = run_test(axle, "opposite", travel=(-0.03, 0.03), steps=3).poses
     mid, lo, hi = poses[1], poses[0], poses[2]
     for key in ("camber", "toe"):

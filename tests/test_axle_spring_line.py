@@ -2,7 +2,7 @@
 
 The corner ``models/double_wishbone_spring_line.toml`` carries its spring from a chassis
 point to a lower-arm point, not on the spring leg; each side of the axle carries it between
-the frames ``<side>_spring_line_top/_bottom`` (the file's points, mirrored on the right).
+the frames ``<side>_spring_end_top/_bottom`` (the file's points, mirrored on the right).
 Properties with a known answer: the axle's left side, bar removed and rack held, *is* the
 corner, so its statics (tyre and spring forces, ride height) and its K&C columns in parallel
 travel (spring length, motion ratio, the rig's wheel rate, ...) equal the corner's; the

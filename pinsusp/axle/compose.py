@@ -23,7 +23,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from pinsusp.corner.geometry import Body, SuspensionGeometry
+from pinsusp.corner.geometry import Body, Bushing, SuspensionGeometry
+from pinsusp.corner.topologies import topology
 from pinsusp.corner.topologies.description import (
     Axis,
     Frame,
@@ -126,7 +127,7 @@ class _Prefix:
             toward=self.n(j.toward),
             coordinates=tuple(self.n(c) for c in j.coordinates),
             axes=tuple(self.n(a) for a in j.axes),
-            mount="",
+            mount=self.n(j.mount) if j.mount else "",  # a bushed corner's chains, per side
         )
         if getattr(j, "second", None) is not None:
             changes["second"] = self.axis(j.second)
@@ -321,6 +322,8 @@ def combine_geometry(
         wheel_axis=left.wheel_axis,
         wheel_width=left.wheel_width,
         wheel_radius=left.wheel_radius,
+        bushings=_bushings(left, "left", lambda p: p, lambda v: v)
+        + _bushings(right, "right", mirror_point, mirror_vector),
         extras={
             "centreline_x0": centre,
             # per side, each corner line element's two points in the axle's {0}, mapped as
@@ -343,6 +346,25 @@ def _line_points(g: SuspensionGeometry, to_axle) -> tuple:
     """The two points of each of ``g``'s line elements, through ``to_axle`` (axle {0}, m)."""
     lines = g.extras.get("line_elements", ())
     return tuple(tuple(np.array(to_axle(p), dtype=float) for p in ln.points) for ln in lines)
+
+
+def _bushings(g: SuspensionGeometry, side: str, point, vector) -> tuple[Bushing, ...]:
+    """A side's bushings under its mount names, points and axes mapped as its hardpoints.
+
+    A rack mounting (the slider's bushing) is left out: the axle's one rack is held at s.
+    """
+    sliders = {j.mount for j in topology(g.kind).joints if j.type == "slider" and j.mount}
+    return tuple(
+        replace(
+            b,
+            name=f"{side}_{b.name}",
+            mount=f"{side}_{b.mount}",
+            point=tuple(float(x) for x in point(b.point)),
+            axes=tuple(tuple(float(x) for x in vector(a)) for a in b.axes),
+        )
+        for b in g.bushings
+        if b.mount not in sliders
+    )
 
 
 def _spring_line_points(g: SuspensionGeometry, to_axle) -> tuple | None:

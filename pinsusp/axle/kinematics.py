@@ -336,18 +336,29 @@ def sweep(axle: Axle, data, targets, q0=None, *, tol: float = 1e-12) -> list[Pos
     """Solve every (s, y_left, y_right) target in turn and evaluate each :class:`Pose`.
 
     In the C++ kernel when :func:`pinsusp.native.enabled` (:mod:`pinsusp.axle.native_sweep`:
-    the same continuation, metrics and errors), else in Python (``PINSUSP_NATIVE=0``).
+    the same continuation, metrics and errors), else in Python (``PINSUSP_NATIVE=0``).  With
+    bushed corners each rigid pose is then settled to its static equilibrium, in Python
+    (:func:`pinsusp.axle.compliant.settle`).
     """
     targets = [tuple(t) for t in targets]
+    if q0 is not None and axle.bushings is not None:  # continue from the rigid pose of q0
+        q0 = np.array(q0, dtype=float)
+        q0[list(axle.bushed)] = 0.0
     fast = native_sweep.sweep(axle, targets, q0, tol=tol, check=check_target)
     if fast is not None:
-        return [
+        out = [
             Pose(tuple(float(x) for x in t), q, sides, RollCentre(*rc), e)
             for t, (q, sides, rc, e) in zip(targets, fast, strict=True)
         ]
-    out = []
-    for t, (q, factors) in zip(
-        targets, _follow(axle, data, targets, q0, tol, 0.01, 8), strict=True
-    ):
-        out.append(pose(axle, data, q, factors, t))
-    return out
+    else:
+        out = [
+            pose(axle, data, q, factors, t)
+            for t, (q, factors) in zip(
+                targets, _follow(axle, data, targets, q0, tol, 0.01, 8), strict=True
+            )
+        ]
+    if axle.bushings is None:
+        return out
+    from pinsusp.axle.compliant import settle  # the statics import this module's users
+
+    return settle(axle, data, out, pose)

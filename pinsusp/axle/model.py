@@ -31,6 +31,7 @@ from pinsusp.axle.compose import (
     mirror_vector,
     slider_joint,
 )
+from pinsusp.axle.corner_bushings import corner_bushings
 from pinsusp.axle.file import AxleFile, read_axle_file
 from pinsusp.axle.pitman_idler import add_pitman_idler
 from pinsusp.corner.geometry import SuspensionGeometry, spring_mount_length
@@ -39,6 +40,7 @@ from pinsusp.corner.topologies import topology
 from pinsusp.corner.topologies.description import Topology
 from pinsusp.errors import ModelFileError
 from pinsusp.model import massless
+from pinsusp.model.bushings import BushingForces
 from pinsusp.model.closed_loop import ClosedLoopModel, closed_loop_fields
 from pinsusp.model.suspension import Suspension, load_hardpoint_file
 from pinsusp.model.tree import spanning_tree
@@ -64,10 +66,10 @@ class Side:
         spin_axis: the unit wheel spin axis (outboard) in the wheel-centre frame's axes.
         radius: wheel radius (m).
         outboard: +1 (left: +y outboard) or -1 (right).
-        spring: the (top, bottom) frame ids between which the side's coil spring acts: the
-            description's spring points (on the strut's or leg's slide), or the frames
-            ``<side>_spring_line_top/_bottom`` of a spring on its own line (the corner
-            file's ``[spring] top/bottom`` on their parts); None: no spring points.
+        spring: the (top, bottom) frame ids ``<side>_spring_end_top/_bottom`` between which the
+            side's coil spring acts: the description's spring points on the slide joint's
+            two parts, or a spring on its own line's ends (the corner file's ``[spring]
+            top/bottom`` on their parts); None: no spring points.
     """
 
     name: str
@@ -100,6 +102,9 @@ class Axle(ClosedLoopModel):
         rack_index: q index of the rack travel s, or ``None``: no rack.
         rack_direction: the rack's unit sliding direction (world), or ``None``.
         bar: the anti-roll bar (:mod:`pinsusp.axle.bar`), or ``None``: no bar.
+        bushings: the corners' bushings as one force element on the axle's q
+            (:mod:`pinsusp.axle.corner_bushings`), or ``None``: ideal-joint corners.
+        bushed: the q indices of the corners' bushing chains (empty without bushings).
     """
 
     file: AxleFile
@@ -110,11 +115,18 @@ class Axle(ClosedLoopModel):
     rack_index: int | None
     rack_direction: np.ndarray | None
     bar: arb.AntiRollBar | None = None
+    bushings: BushingForces | None = None
+    bushed: tuple[int, ...] = ()
 
     @property
     def held(self) -> tuple[int, ...]:
-        """Velocity indices the kinematics hold at 0: the bar's mount chains (or none)."""
-        return () if self.bar is None or self.bar.mounts is None else self.bar.mounts.held
+        """Velocity indices the rigid kinematics hold at 0: bar mount and bushing chains.
+
+        The bar's mount chains, then the corners' bushing chains (:attr:`bushed`; the
+        bushed sweeps then settle them at the static equilibrium).
+        """
+        bar = () if self.bar is None or self.bar.mounts is None else self.bar.mounts.held
+        return (*bar, *self.bushed)
 
     @property
     def steering_unit(self) -> str:
@@ -226,33 +238,38 @@ def _add_right_wheel(tree, g: SuspensionGeometry, gr: SuspensionGeometry, carrie
     tree.fixed_point(carrier, "right_wheel_centre", wc)
 
 
-def _add_spring_lines(tree, geom: SuspensionGeometry, topo: Topology) -> None:
-    """Frames ``<side>_spring_line_top/_bottom`` on the parts of a spring on its own line.
+def _add_spring_frames(tree, geom: SuspensionGeometry, topo: Topology, topos) -> None:
+    """Frames ``<side>_spring_end_top/_bottom`` at the ends of each side's coil spring.
 
-    Each end is fixed in its part (the side's copy, or the shared chassis or rack) at its
-    point in the axle's {0}, mapped from the corner file's as the hardpoints are
-    (:func:`~pinsusp.axle.compose.combine_geometry`'s ``spring_line_points``).
+    A spring on its own line: at the file's points on its parts (mapped from the corner
+    file's as the hardpoints are: :func:`~pinsusp.axle.compose.combine_geometry`'s
+    ``spring_line_points``); a spring on the slide: at the description's spring points, the
+    top on the slide joint's first part and the bottom on its second (the strut tube and the
+    knuckle, the leg's halves), so that their distance is the slide's length also when a
+    bushed top mount moves the tube.  Each end on the side's copy of its part, or the shared
+    chassis ({0}) or rack.
     """
     parts, root = {p.name for p in topo.parts}, spanning_tree(topo).root
-    for side in SIDES:
+    for side, corner_topo in zip(SIDES, topos, strict=True):
         given = geom.extras["spring_line_points"][side]
         if given is None:
-            continue
+            top, bottom = corner_topo.spring_points
+            slide = next((j for j in corner_topo.joints
+                          if corner_topo.spring_joint in j.coordinates), None)  # fmt: skip
+            if not top or slide is None:
+                continue
+            given = (slide.parts, tuple(geom.hardpoints[f"{side}_{p}"] for p in (top, bottom)))
         for end, part, point in zip(("top", "bottom"), *given, strict=True):
             link = f"{side}_{part}" if f"{side}_{part}" in parts else part
             link = "frame0" if link == root else link  # the root's points hang on {0}
-            tree.fixed_point(link, f"{side}_spring_line_{end}", point)
+            tree.fixed_point(link, f"{side}_spring_end_{end}", point)
 
 
-def _spring_frames(name: str, corner: Suspension, model) -> tuple[int, int] | None:
-    """The side's :attr:`Side.spring` frames (top, bottom), or None."""
-    if corner.geometry.extras.get("spring_line") is not None:
-        ends = (f"{name}_spring_line_top", f"{name}_spring_line_bottom")
-    else:
-        top, bottom = topology(corner.kind).spring_points
-        if not top:
-            return None
-        ends = (f"{name}_{top}", f"{name}_{bottom}")
+def _spring_frames(name: str, model) -> tuple[int, int] | None:
+    """The side's :attr:`Side.spring` frames (top, bottom), or None (no spring points)."""
+    ends = (f"{name}_spring_end_top", f"{name}_spring_end_bottom")
+    if not all(model.existFrame(e) for e in ends):
+        return None
     return tuple(model.getFrameId(e) for e in ends)
 
 
@@ -275,7 +292,7 @@ def _side(name, corner, model, carrier, p8_height, r0) -> Side:
         spin_axis=data.oMf[wc].rotation.T @ (r0 @ a),
         radius=float(g.wheel_radius),
         outboard=1.0 if name == "left" else -1.0,
-        spring=_spring_frames(name, corner, model),
+        spring=_spring_frames(name, model),
     )
 
 
@@ -290,12 +307,6 @@ def load_axle(path: str | Path) -> Axle:
     spec = read_axle_file(path)
     left = load_hardpoint_file(spec.corner)
     right = left if spec.right is None else load_hardpoint_file(spec.right)
-    for c in (left, right):
-        if c.geometry.bushings:
-            raise ModelFileError(
-                f"{spec.path}: corner {c.source}: bushed corners are not supported in an axle "
-                "yet; use an ideal-joint corner file"
-            )
     gl, gr = left.geometry, right.geometry
     topos = (topology(gl.kind), topology(gr.kind))
     if spec.linkage is None and any(
@@ -328,7 +339,7 @@ def load_axle(path: str | Path) -> Axle:
     tree = urdf_tree(geom, topo)
     if spec.bar is not None and spec.bar.bushed:  # the mounts' compliant chains (bar_mounts)
         add_mount_chains(tree, geom, spec.bar)
-    _add_spring_lines(tree, geom, topo)
+    _add_spring_frames(tree, geom, topo, topos)
     carrier_r = f"right_{topos[1].wheel_carrier}"
     _add_right_wheel(tree, geom, gr, carrier_r)
     xml = tree.xml(spec.name, f"pinsusp axle {spec.name}: generated from {spec.path}; do not edit")
@@ -347,6 +358,9 @@ def load_axle(path: str | Path) -> Axle:
         _side(s, corner, model, f"{s}_{t.wheel_carrier}", h, r0)
         for s, corner, t, h in zip(SIDES, (left, right), topos, heights, strict=True)
     )
+    bushings, bushed = corner_bushings(
+        tuple(zip(SIDES, (left, right), strict=True)), fields["joint_q"], model.nv
+    )
     axle = Axle(
         name=spec.name,
         **fields,
@@ -358,5 +372,7 @@ def load_axle(path: str | Path) -> Axle:
         rack_index=None if joint is None else joint_q[joint.coordinates[0]],
         rack_direction=None if rack is None else r0 @ rack,
         bar=bar,
+        bushings=bushings,
+        bushed=bushed,
     )
     return axle

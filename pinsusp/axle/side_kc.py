@@ -186,6 +186,12 @@ def _constants(axle: Axle, i: int) -> SideConstants:
         spring=spring, l7=float(side.corner.geometry.forces.l7), reference={}, absent={},
     )  # fmt: skip
     zero = np.zeros((1, 6, 2)), np.zeros(1), np.zeros((1, 2))
+    if axle.bushings is not None:  # changes from the settled design pose, as the corner's
+        pin.framesForwardKinematics(model, data, _settled_design(axle))
+        m0 = data.oMf[side.wheel_centre]
+        rot0, t0 = m0.rotation.copy(), m0.translation.copy()
+        if mirror:
+            rot0, t0 = _M @ rot0 @ _M, np.array([t0[0], 2.0 * c - t0[1], t0[2]])
     ref = corner_metrics(out, rot0[None], t0[None], *zero)
     out.reference["y"] = float(data.oMf[side.p8].translation[2] - side.p8_height)
     for key in ("wheel_centre_x", "wheel_centre_y", "wheel_centre_z", "contact_y"):
@@ -197,6 +203,24 @@ def _constants(axle: Axle, i: int) -> SideConstants:
             dict.fromkeys(("spring_length", "motion_ratio", "spring_rate_at_wheel"), why)
         )
     return out
+
+
+def _settled_design(axle: Axle) -> np.ndarray:
+    """A bushed axle's design pose: the equilibrium with the pads at the neutral travels.
+
+    The rack at its neutral s: the corner's compliant K&C reference
+    (:func:`pinsusp.analysis.kc_compliant.run_kc_compliant` with ``start="design"``).
+    """
+    from pinsusp.axle.statics import AxleStatics, equilibrium  # the statics import this module
+
+    model = axle.model
+    q0 = pin.neutral(model)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q0)
+    ys = [float(data.oMf[s.p8].translation[2] - s.p8_height) for s in axle.sides]
+    s0 = 0.0 if axle.rack_index is None else float(q0[axle.rack_index])
+    prob = AxleStatics(axle, ground=ys, rack=s0, hold=(True, True))
+    return equilibrium(prob, q0, what="bushed axle design pose").q
 
 
 def metrics(axle: Axle, i: int, pose: np.ndarray, twist: np.ndarray, extra_pose, extra_twist):

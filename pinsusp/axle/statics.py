@@ -20,12 +20,14 @@ and :meth:`AxleStatics.potential`); every derivative is analytic, the contracted
 Hessians :func:`~pinsusp.model.statics.point_hessian_dot`.
 
 Each side's spring is the corner's: a :class:`~pinsusp.model.elements.FrameSpringDamper`
-between the side's spring frames (:attr:`pinsusp.axle.model.Side.spring`: the description's
-``spring_points``, o2-p1 on a strut, o3-p7 on a spring leg, or the ends of a spring on its
-own line, ``<side>_spring_line_top/_bottom``), rate ks, rest length l0 + l7 (spring length L = |top -
-bottom| - l7, free length l0, no preload beyond that: the corner file's values).  The
-corner files have no bump or rebound stops (they are a ride-rig option) and a damper on
-its own line exerts no static force: neither is an element here.
+between the side's spring frames (:attr:`pinsusp.axle.model.Side.spring`,
+``<side>_spring_end_top/_bottom``: the description's ``spring_points``, o2-p1 on a strut,
+o3-p7 on a spring leg, on the slide joint's two parts, or the ends of a spring on its own
+line), rate ks, rest length l0 + l7 (spring length L = |top - bottom| - l7, free length l0,
+no preload beyond that: the corner file's values).  The corner files have no bump or
+rebound stops (they are a ride-rig option) and a damper on its own line exerts no static
+force: neither is an element here.  Bushed corners add their bushings
+(:mod:`pinsusp.axle.corner_bushings`, group ``bushings``).
 
 **Adding a force element** (the anti-roll bar): an element is any object with
 
@@ -51,6 +53,7 @@ import pinocchio as pin
 
 from pinsusp.axle.bar import bar_elements
 from pinsusp.axle.bar_mounts import mount_elements
+from pinsusp.axle.corner_bushings import CornerBushingElement
 from pinsusp.axle.model import Axle
 from pinsusp.errors import InputError
 from pinsusp.model.elements import FrameSpringDamper
@@ -159,7 +162,8 @@ def axle_elements(axle: Axle) -> list:
     docstring).
     """
     base = [Gravity(), *spring_elements(axle)]
-    return [*base, *bar_elements(axle), *mount_elements(axle)]
+    bushed = [] if axle.bushings is None else [CornerBushingElement(axle.bushings)]
+    return [*base, *bar_elements(axle), *mount_elements(axle), *bushed]
 
 
 @dataclass(frozen=True)
@@ -219,7 +223,7 @@ class AxleStatics(StaticProblem):
         self.heave = total_force is not None
         self.total_force = 0.0 if total_force is None else float(total_force)
         self.nv = model.nv + (1 if self.heave else 0)
-        self.bush = None  # ideal joints (StaticProblem.solve asks)
+        self.bush = axle.bushings  # the corners' (None: ideal joints; solve checks crushing)
         self.rack_index = axle.rack_index
         self.rack_row = axle.rack_index is not None
         self.rack = float(rack)

@@ -95,10 +95,16 @@ def _cmd_axle(args) -> int:
             args.rack or 0.0, args.side or "left",
         )  # fmt: skip
     out = rep.payload(run)
+    note = ""
+    if axle.bushings is not None:  # said in the conventions: the sweeps' static solves
+        from pinsusp.axle.compliant import NOTE, with_note
+
+        out["conventions"] = with_note(out.get("conventions"))
+        note = f"\n  {NOTE}"
     written = _write(args, axle, run, rep, out)
     if written:
         out["written"] = written
-    emit(args, out, lambda: rep.summary_text(run) + "".join(_wrote(written)))
+    emit(args, out, lambda: rep.summary_text(run) + note + "".join(_wrote(written)))
     return 0
 
 
