@@ -12,7 +12,8 @@ Two models, damped, from a start off equilibrium, at rest:
   order), through :class:`pinsusp.dynamics.partition.PartitionedSystem` with the
   ride's forces and energy (:class:`pinsusp.vehicle.ride.FourPostFormulation`).
 
-The actuator space needs m driven coordinates; (s, y) are 2, so it refuses both (one line).
+The actuator space in (s, y) plus the coordinates the mobility adds runs both models too
+(tests/test_actuator_driven_rows.py).
 Properties, per model: the partitioned run equals the configuration space's (the ride's
 ``constraintDynamics`` + projection) and both converge to one trajectory at RK4's order;
 its states stay on the closures to the Newton tolerance; the energy balance
@@ -32,7 +33,7 @@ import pytest
 
 import pinsusp
 from pinsusp import native
-from pinsusp.dynamics.actuator import PinocchioActuator
+from pinsusp.dynamics.actuator import PinocchioActuator, driven_rows
 from pinsusp.dynamics.bushed import BushedConfiguration
 from pinsusp.dynamics.integrators import run
 from pinsusp.dynamics.partition import (
@@ -90,9 +91,9 @@ class _Rig:
     def part(self, h=None, *, python: bool = False, switch_ratio: float = 0.5):
         ride = self._ride(h)
 
-        def forces(q, v, damper):
+        def forces(q, v, damper, t):
             ride.damper = damper
-            tau, power, _, _ = ride.forces(0.0, q, v)
+            tau, power, _, _ = ride.forces(t, q, v)
             ride.damper = True
             return tau, power
 
@@ -128,11 +129,11 @@ def _q(model, space, h):
     return tr.states[:, form._iq] if space == "partitioned" else tr.states[:, : model.nq]
 
 
-def test_mobility_and_the_actuator_space_refusal(model):
+def test_mobility_and_the_actuator_space_rows(model):
     """The mobility nv - nc is 10 (bushed) / 7 (rig); the partition holds m distinct joints.
 
-    The actuator space's driven coordinates (s, y) fix no such model: one InputError naming
-    the mobility (bushed; the rig is no corner and has no (s, y) at all).
+    The actuator space's driven coordinates (s, y) alone fix no such model: given only them
+    it refuses in one InputError naming the mobility (bushed).
     """
     form = model.runs["partitioned", RUNS[model.name][1][0]][1]
     m = {"bushed": 10, "rig": 7}[model.name]
@@ -140,8 +141,9 @@ def test_mobility_and_the_actuator_space_refusal(model):
     pair = form.partition(form.initial_state())
     assert len(set(pair)) == m and all(0 <= k < form.nv for k in pair)
     if model.name == "bushed":
-        with pytest.raises(InputError, match="has mobility 10 but 2 driven coordinates"):
-            PinocchioActuator(model.susp, q0=model.q0)
+        rows = [r for r in driven_rows(model.susp) if r.name in ("s", "y")]
+        with pytest.raises(InputError, match=r"has mobility 10 but 2 driven coordinates \(s, y\)"):
+            PinocchioActuator(model.susp, q0=model.q0, rows=rows)
 
 
 def test_partitioned_equals_the_configuration_space(model):

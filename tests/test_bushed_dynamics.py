@@ -115,12 +115,17 @@ def test_adaptive_radau_and_rk4_agree(susp):
         assert np.max(np.abs(other.y - rk.y)) < tol
 
 
-def test_bushed_model_runs_only_in_pinocchio_configuration_space(susp):
-    """The actuator, partitioned and Lagrangian formulations need mobility 2: InputError."""
-    for space, form in (("actuator", "pinocchio"), ("partitioned", "pinocchio"),
-                        ("configuration", "lagrange")):  # fmt: skip
-        with pytest.raises(InputError, match="bushings"):
-            simulate(susp, duration=1e-3, dt=1e-4, space=space, formulation=form)
+def test_bushed_model_runs_only_on_the_pinocchio_model(susp):
+    """The Lagrangian formulation needs mobility 2: InputError; every Pinocchio space runs.
+
+    The actuator space in (s, the bushing coordinates, y) and the partitioned space start
+    from the configuration space's held start (tests/test_actuator_driven_rows.py).
+    """
+    with pytest.raises(InputError, match="bushings"):
+        simulate(susp, duration=1e-3, dt=1e-4, space="configuration", formulation="lagrange")
+    y = [simulate(susp, duration=1e-3, dt=1e-4, space=space).trajectory.y[-1]
+         for space in ("configuration", "actuator", "partitioned")]  # fmt: skip
+    assert max(y) - min(y) < 1e-9, y
 
 
 def _stiff_without_rack_mount(kind: str, scale: float):

@@ -126,8 +126,16 @@ def run_four_post(args) -> int:
         vm = build_vehicle_model(vehicle, tyre_damping_given=args.tyre_damping)
         warn({}, vm.setup.warnings)
         lin = linearise(vm)
-        res = four_post_ride(vm, lin, road, duration=args.duration, dt=args.dt,
-                             damper=args.damper, every=args.every)  # fmt: skip
+        space = getattr(args, "space", "configuration")
+        if space == "configuration":
+            res = four_post_ride(vm, lin, road, duration=args.duration, dt=args.dt,
+                                 damper=args.damper, every=args.every)  # fmt: skip
+        else:  # the reduced spaces (pinsusp.vehicle.reduced)
+            from pinsusp.vehicle.reduced import reduced_four_post_ride
+
+            res = reduced_four_post_ride(vm, lin, road, space=space, duration=args.duration,
+                                         dt=args.dt, damper=args.damper,
+                                         every=args.every)  # fmt: skip
     outputs = _Outputs()
     try:
         outputs.write(args, vm, res)
@@ -149,6 +157,7 @@ def run_four_post(args) -> int:
             "tyre": "unilateral",
             "damper": args.damper,
             "loop": res.loop,
+            "space": space,
             "tyre_damping_n_s_per_m": {t.name: t.damping for t in vm.tyres},
         },
         "equilibrium": equilibrium_payload(vm, lin),
@@ -167,8 +176,8 @@ def run_four_post(args) -> int:
         loop = "C++" if res.loop == "native" else "Python"
         lines = [
             f"{vehicle.name}: four-post ride, {res.duration:g} s at dt = {res.dt:g} s ({loop} "
-            f"RK4, one-sided tyres), {cpu:.2f} s CPU ({payload['cpu_s']['real_time_factor']:.2f}"
-            f" x real time)",
+            f"RK4, {space} space, one-sided tyres), {cpu:.2f} s CPU "
+            f"({payload['cpu_s']['real_time_factor']:.2f} x real time)",
             f"  {vm.setup.text}",
             f"  {'wheel':<12} {'Fz min N':>10} {'Fz max N':>10} {'airborne':>9} "
             f"{'travel min mm':>14} {'max mm':>8}",

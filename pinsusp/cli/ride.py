@@ -239,6 +239,10 @@ def _cmd_ride(args) -> int:
         raise InputError(
             f"--rig four-post needs a vehicle file (docs/vehicle.md), not {args.model!r}"
         )
+    if getattr(args, "space", "configuration") != "configuration":
+        raise InputError(
+            f"--space {args.space} applies to --rig four-post, not a corner's post rig"
+        )
 
     # Ctrl-C (or SIGTERM) before the first step: an interruption at t = 0; the run has its own,
     # and ride() says when a Ctrl-C after the run came (nothing written); one while the files
@@ -372,6 +376,13 @@ def register(sub) -> None:
         f"duration x {MIN_DT_FRACTION:g})",
     )
     sp.add_argument("--every", type=stride, default=1, metavar="N", help="record every N-th step")
+    sp.add_argument(
+        "--space",
+        default="configuration",
+        choices=("configuration", "partitioned", "actuator"),
+        help="--rig four-post: integrate q, v (default), 7 joint coordinates (partitioned) or "
+        "the body's joints and wheel heights (actuator); Python loop, split at tyre landings",
+    )
     sp.add_argument(
         "--damper",
         action=argparse.BooleanOptionalAction,

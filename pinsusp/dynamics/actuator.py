@@ -41,6 +41,7 @@ from pinsusp.formulation import FormulationBase
 from pinsusp.model import coordinates
 from pinsusp.model.closure import LapackLU, newton
 from pinsusp.model.forces import energy, force_function, force_model
+from pinsusp.model.held import bushing_coordinates
 from pinsusp.model.kinematics import actuators, closure_error, closure_system
 from pinsusp.model.kinematics import solve as solve_kinematics
 from pinsusp.model.suspension import Suspension, create_data
@@ -51,9 +52,13 @@ __all__ = [
     "ActuatorCoordinates",
     "ActuatorSpace",
     "ActuatorTerms",
+    "DrivenCoordinates",
+    "DrivenRow",
     "PinocchioActuator",
     "Reduction",
     "actuator_terms",
+    "driven_rows",
+    "driven_system",
 ]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -148,21 +153,25 @@ class Reduction:
         self.cut_frames = susp.cut_frames
         self.p8 = susp.frames.get("p8")
         self.m = self.nv - self.nc  # the driven coordinates (the mobility)
-        if forces is None:
-            self.spring_tyre = force_function(susp, data, damper=False)
-            self.full_forces = force_function(susp, data, damper=True) if damper else None
+        if forces is None:  # a corner's forces do not depend on time
+            spring_tyre = force_function(susp, data, damper=False)
+            full = force_function(susp, data, damper=True) if damper else None
+            self.spring_tyre = lambda q, v, t: spring_tyre(q, v)
+            self.full_forces = (lambda q, v, t: full(q, v)) if damper else None
         else:
-            self.spring_tyre = lambda q, v: forces(q, v, False)
-            self.full_forces = (lambda q, v: forces(q, v, True)) if damper else None
+            self.spring_tyre = lambda q, v, t: forces(q, v, False, t)
+            self.full_forces = (lambda q, v, t: forces(q, v, True, t)) if damper else None
         self.zero = np.zeros(self.nv)
 
-    def drift(self, q: np.ndarray, v: np.ndarray, *, p8_row: bool = True) -> np.ndarray:
+    def drift(self, q: np.ndarray, v: np.ndarray, *, p8_row: bool = True, rows=None) -> np.ndarray:
         """[a_eta; 0; a_y]: accelerations of the closure rows at zero joint acceleration.
 
         The driven rows are the rack's (a joint coordinate: drift zero), if any, then
         the wheel travel's (the last row: the vertical acceleration of p8).  With
         ``p8_row=False`` all m driven rows are joint coordinates (the coordinate
-        partitioning of :mod:`pinsusp.dynamics.partition`), whose drift is zero.
+        partitioning of :mod:`pinsusp.dynamics.partition`), whose drift is zero.  With
+        ``rows`` (:class:`DrivenRow`, m of them) row nc + k is row k's: zero for a joint
+        coordinate, the classical vertical acceleration of its point for a point's height.
 
         The eta rows are those of :func:`pinsusp.model.kinematics.closure_system` (the
         cut errors in each cut's side-1 frame, R1^T (p1 - p2)).  On the manifold
@@ -178,17 +187,23 @@ class Reduction:
             rot = pin.updateFramePlacement(model, pd, fa).rotation
             acc = classical(model, pd, fa, _LWA).linear - classical(model, pd, fb, _LWA).linear
             out[3 * k : 3 * k + 3] = rot.T @ acc
-        if p8_row:
+        if rows is not None:
+            for k, row in enumerate(rows):
+                if row.index < 0:
+                    out[self.nc + k] = row.classical_z(model, pd)
+        elif p8_row:
             out[self.nv - 1] = classical(model, pd, self.p8, _LWA).linear[2]
         return out
 
     def terms(
-        self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray, *, p8_row: bool = True
-    ) -> ActuatorTerms:
+        self, q: np.ndarray, a: np.ndarray, thetad: np.ndarray, *, p8_row: bool = True,
+        rows=None, t: float = 0.0,
+    ) -> ActuatorTerms:  # fmt: skip
         """Actuator-space terms at q (on the manifold) with closure matrix A = a.
 
-        ``p8_row=False``: the last m rows of A select joint coordinates (see
-        :meth:`drift`).
+        ``p8_row=False``: the last m rows of A select joint coordinates; ``rows``: they are
+        those driven coordinates (see :meth:`drift`).  ``t``: the time (s), for forces
+        that depend on it (a rig's road).
 
         M J is m inverse-dynamics calls (rnea(q, 0, J e_k) - g), so the full
         joint-space mass matrix is never formed; theta'' solves the m x m system
@@ -197,7 +212,7 @@ class Reduction:
         factors = LAPACK_LU.require(a, "closure matrix A is singular")
         jqt = driven_columns(factors, self.m)
         v = jqt @ thetad
-        jdot = -factors.solve(self.drift(q, v, p8_row=p8_row))
+        jdot = -factors.solve(self.drift(q, v, p8_row=p8_row, rows=rows))
         model, pd, zero = self.model, self.pd, self.zero
         rnea = pin.rnea
         grav = pin.computeGeneralizedGravity(model, pd, q).copy()
@@ -205,13 +220,13 @@ class Reduction:
         m_theta = np.triu(jqt.T @ mj)  # upper triangle, mirrored: symmetric to the bit
         m_theta += np.triu(m_theta, 1).T
         vel_term = jqt.T @ (rnea(model, pd, q, v, jdot) - grav)
-        tau_k, _ = self.spring_tyre(q, v)
+        tau_k, _ = self.spring_tyre(q, v, t)
         g_theta = jqt.T @ (grav - tau_k)
         if self.full_forces is None:
             tau_theta = np.zeros(self.m)
             power = 0.0
         else:
-            tau_all, power = self.full_forces(q, v)
+            tau_all, power = self.full_forces(q, v, t)
             tau_theta = jqt.T @ (tau_all - tau_k)
         theta_dd = solve_mass(m_theta, tau_theta - vel_term - g_theta)
         return ActuatorTerms(jqt, jdot, m_theta, vel_term, g_theta, tau_theta, theta_dd, v, power)
@@ -268,9 +283,13 @@ class ActuatorCoordinates:
         """Residual and matrix A of the closure system for the state's coordinates."""
         return closure_system(form.susp, form.data, q, *form.sy_of(x[: form.m]))
 
-    def terms(self, form, q: np.ndarray, a: np.ndarray, thetad: np.ndarray) -> ActuatorTerms:
+    #: The driven coordinates' rows for the kernel (empty: (s, y) of the closure system).
+    native_rows: tuple = ()
+
+    def terms(self, form, q: np.ndarray, a: np.ndarray, thetad: np.ndarray,
+              t: float = 0.0) -> ActuatorTerms:  # fmt: skip
         """The reduction for the state's coordinates."""
-        return form.red.terms(q, a, thetad)
+        return form.red.terms(q, a, thetad, t=t)
 
     def where(self, form, x: np.ndarray) -> str:
         """The state's coordinates, for messages."""
@@ -299,6 +318,157 @@ class ActuatorCoordinates:
         """(s, y) of recorded states with report coordinates rq (one row each)."""
         n = rq.shape[0]
         return tuple(np.array(c, dtype=float) for c in form.sy_of(states[:n, : form.m].T))
+
+
+@dataclass(frozen=True)
+class DrivenRow:
+    """One driven coordinate of the actuator space: a joint coordinate or a point's height.
+
+    theta_k = q[index] (m or rad) when ``index >= 0``; else the world z of ``point`` (m,
+    in the frame of joint ``joint``) less ``offset`` (a corner's wheel travel y: p8's
+    height above its reference).
+
+    Attributes:
+        name: for messages and outputs (``s``, ``y``, ``lower_arm_bush_x``, ...).
+        index: the q (and v) index, or -1 for a point's height.
+        joint: the point's joint.
+        point: the point in that joint's frame (m).
+        offset: subtracted from the point's world z (m).
+    """
+
+    name: str
+    index: int = -1
+    joint: int = 0
+    point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    offset: float = 0.0
+
+    def placement(self) -> pin.SE3:
+        """The point's frame on its joint (the joint's axes)."""
+        return pin.SE3(np.eye(3), np.array(self.point, dtype=float))
+
+    def classical_z(self, model, pd) -> float:
+        """The point's classical vertical acceleration after ``forwardKinematics(q, v, a)``."""
+        place = self.placement()
+        vel, acc = place.actInv(pd.v[self.joint]), place.actInv(pd.a[self.joint])
+        local = acc.linear + np.cross(vel.angular, vel.linear)
+        return float((pd.oMi[self.joint].rotation @ local)[2])
+
+    def native(self) -> tuple:
+        """(index, joint, point, offset): the kernel's ``DrivenRow``."""
+        return (int(self.index), int(self.joint), np.array(self.point, dtype=float),
+                float(self.offset))  # fmt: skip
+
+
+def driven_rows(susp: Suspension) -> tuple[DrivenRow, ...]:
+    """A corner's driven coordinates and the coordinates its mobility adds, as rows.
+
+    From the description: the rack travel s (its steering joint's coordinate, if the model
+    has it), then every bushing chain's coordinates (the compliant joints a bushed mount
+    adds, :func:`pinsusp.model.held.bushing_coordinates`, in q order), then the wheel
+    travel y (p8's height above its reference).  For an ideal corner these are (s, y) or
+    y, the rows of :func:`pinsusp.model.kinematics.closure_system`.
+    """
+    rows = []
+    if susp.rack_index is not None:
+        rows.append(DrivenRow("s", index=int(susp.rack_index)))
+    names, index = bushing_coordinates(susp)
+    rows += [DrivenRow(n, index=int(i)) for n, i in zip(names, index, strict=True)]
+    frame = susp.model.frames[susp.frames["p8"]]
+    rows.append(DrivenRow("y", joint=int(frame.parentJoint),
+                          point=tuple(float(c) for c in frame.placement.translation),
+                          offset=float(susp.chart.p8_reference[1])))  # fmt: skip
+    return tuple(rows)
+
+
+def driven_system(susp, data, q: np.ndarray, rows, theta: np.ndarray):
+    """Residual and matrix A of [eta; row_1(q) - theta_1; ...] for driven rows (nv x nv).
+
+    The eta rows are :func:`pinsusp.model.kinematics.closure_error`'s (sign flipped, A =
+    d r / dv); a joint coordinate's row is a unit row, a point height's the z row of the
+    point's Jacobian (LOCAL_WORLD_ALIGNED).
+    """
+    e, jac = closure_error(susp, data, q)  # also the joint Jacobians and placements at q
+    model, pd = susp.model, data.pin
+    nv, nc = model.nv, susp.n_constraints
+    a = np.zeros((nv, nv))
+    a[:nc] = jac
+    r = np.empty(nv)
+    r[:nc] = -e
+    for k, (row, target) in enumerate(zip(rows, theta, strict=True)):
+        i = nc + k
+        if row.index >= 0:
+            a[i, row.index] = 1.0
+            r[i] = q[row.index] - target
+        else:
+            a[i] = pin.getFrameJacobian(model, pd, row.joint, row.placement(), _LWA)[2]
+            r[i] = pd.oMi[row.joint].act(np.array(row.point))[2] - row.offset - target
+    return r, a
+
+
+class DrivenCoordinates(ActuatorCoordinates):
+    """theta = given driven rows (:class:`DrivenRow`): the actuator space for any mobility.
+
+    A corner whose mobility exceeds its (s, y) (a bushed corner: :func:`driven_rows` adds
+    its bushing chains' coordinates), or a closed-loop model that is not a corner (the
+    four-post rig: the body's joints and the wheels' heights).  Never re-chosen; the run
+    stops (``SingularityError``) when sigma_min(A) falls below the formulation's threshold,
+    and a start where the rows do not fix the mechanism is an ``InputError`` naming them.
+
+    Args:
+        rows: the m driven coordinates.
+    """
+
+    def __init__(self, rows) -> None:
+        self.rows = tuple(rows)
+        self.names = tuple(r.name for r in self.rows)
+        self.native_rows = tuple(r.native() for r in self.rows)
+
+    def values(self, form, q: np.ndarray) -> np.ndarray:
+        """The rows' values theta at q."""
+        pd = form.data.pin
+        pin.forwardKinematics(form.susp.model, pd, q)
+        return np.array([q[r.index] if r.index >= 0
+                         else pd.oMi[r.joint].act(np.array(r.point))[2] - r.offset
+                         for r in self.rows])  # fmt: skip
+
+    def theta0(self, form, s0: float, y0: float) -> np.ndarray:
+        """The rows' values at the start's configuration form.q0.
+
+        Raises:
+            InputError: not as many rows as the mobility.
+        """
+        if len(self.rows) != form.m:
+            raise InputError(
+                f"{form.susp.name} has mobility {form.m} but {len(self.rows)} driven "
+                f"coordinates ({', '.join(self.names)}): the actuator space needs as many"
+            )
+        return self.values(form, form.q0)
+
+    def system(self, form, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual and matrix A of [eta; rows - theta]."""
+        return driven_system(form.susp, form.data, q, self.rows, x[: form.m])
+
+    def terms(self, form, q, a, thetad, t: float = 0.0) -> ActuatorTerms:
+        """The reduction in the rows' coordinates."""
+        return form.red.terms(q, a, thetad, rows=self.rows, t=t)
+
+    def start(self, form) -> tuple[np.ndarray, np.ndarray, tuple]:
+        """(A, head, tail) at t = 0.
+
+        Raises:
+            InputError: the rows do not fix the mechanism at the start (sigma_min(A) below
+                the formulation's threshold), naming them.
+        """
+        _, a = driven_system(form.susp, form.data, form.q0, self.rows, form.theta0)
+        sigma = native.smallest_singular_value(a)
+        if not sigma >= form.min_singular_value:
+            raise InputError(
+                f"the driven coordinates ({', '.join(self.names)}) do not fix "
+                f"{form.susp.name} at its start: smallest singular value of "
+                f"[J_eta; {'; '.join(f'd{n}/dq' for n in self.names)}] {sigma:.3g} < "
+                f"{form.min_singular_value:g}"
+            )
+        return a, np.concatenate((form.theta0, np.zeros(form.m + 1))), ()
 
 
 class ActuatorSpace(native.NativeLoop, FormulationBase):
@@ -360,8 +530,10 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         self.fm = force_model(susp)
         nq, nv = susp.model.nq, susp.model.nv
         self._layout(nq, nv, susp.mobility)
-        #: the driven coordinates' names: ("s", "y") with a rack, ("y",) without
-        self.driven_names = ("s", "y") if susp.rack_index is not None else ("y",)
+        #: the driven coordinates' names: ("s", "y") with a rack, ("y",) without (or the rows')
+        self.driven_names = getattr(coords, "names", None) or (
+            ("s", "y") if susp.rack_index is not None else ("y",)
+        )
         if q0 is None:
             self.q0 = solve_kinematics(susp, self.data, s0, y0)
         else:
@@ -396,6 +568,7 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         return self._kernel.run_actuator(
             x0, n_steps, dt, every, self.tol, self.min_singular_value,
             self.coords.native_switch_ratio, first_step=first_step,
+            driven=list(self.coords.native_rows),
         )  # fmt: skip
 
     def batch_records(self, states: np.ndarray, times: np.ndarray | None = None):
@@ -437,10 +610,11 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         factors = LAPACK_LU.require(a, "closure matrix A is singular")
         return q, driven_columns(factors, self.m) @ x[self.m : 2 * self.m]
 
-    def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray, tail=()) -> np.ndarray:
-        """The state [head | anchor at (q, A) | tail] with the anchor's terms evaluated."""
+    def _anchor(self, q: np.ndarray, a: np.ndarray, head: np.ndarray, tail=(),
+                t: float = 0.0) -> np.ndarray:  # fmt: skip
+        """The state [head | anchor at (q, A) | tail] with the anchor's terms evaluated at t."""
         m = self.m
-        terms = self.coords.terms(self, q, a, head[m : 2 * m])
+        terms = self.coords.terms(self, q, a, head[m : 2 * m], t)
         return np.concatenate((head, q, head[: 2 * m], terms.J_qtheta.reshape(-1),
                                terms.Jdot_thetadot, terms.theta_dd, (terms.power,),
                                tail))  # fmt: skip
@@ -481,7 +655,7 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
             out[m : 2 * m + 1] = x[self._ider]  # the anchor's own state (first stage): reuse
             return out
         q, a = self.configuration(t, x)
-        terms = self.coords.terms(self, q, a, x[m : 2 * m])
+        terms = self.coords.terms(self, q, a, x[m : 2 * m], t)
         out[m : 2 * m] = terms.theta_dd
         out[2 * m] = terms.power
         return out
@@ -492,7 +666,7 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
             raise DivergenceError(f"run diverged at t = {t:.6g} s: the state is not finite", t=t)
         q, a = self.configuration(t, x)
         q, a, head, tail = self.coords.step_end(self, t, x, q, a)
-        return self._anchor(q, a, head, tail)
+        return self._anchor(q, a, head, tail, t)
 
     def checks(self, t: float, x: np.ndarray) -> np.ndarray:
         """[|eta| (m), |J v| (m/s), H (J), W (J), T (J)] at the state's configuration."""
@@ -526,6 +700,9 @@ class PinocchioActuator(ActuatorSpace):
             value of A = [J_eta; ds/dq; dy/dq] (no ds/dq row without a rack) falls below this.
         tol: kinematics residual tolerance (m).
         q0: the start instead of the one solved at (s0, y0) (:class:`ActuatorSpace`).
+        rows: the driven coordinates (:class:`DrivenRow`) instead of the description's;
+            by default (s, y) where they fix the corner, else :func:`driven_rows` (its
+            bushing chains' coordinates too: :class:`DrivenCoordinates`).
     """
 
     def __init__(
@@ -538,6 +715,10 @@ class PinocchioActuator(ActuatorSpace):
         min_singular_value: float = DEFAULT_MIN_SINGULAR_VALUE,
         tol: float = 1e-12,
         q0: np.ndarray | None = None,
+        rows=None,
     ) -> None:
-        super().__init__(susp, ActuatorCoordinates(), damper=damper, s0=s0, y0=y0,
+        if rows is None and susp.mobility != susp.driven:
+            rows = driven_rows(susp)
+        coords = ActuatorCoordinates() if rows is None else DrivenCoordinates(rows)
+        super().__init__(susp, coords, damper=damper, s0=s0, y0=y0,
                          min_singular_value=min_singular_value, tol=tol, q0=q0)  # fmt: skip

@@ -35,7 +35,13 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp import native
-from pinsusp.dynamics.actuator import LAPACK_LU, ActuatorSpace, Reduction, driven_columns
+from pinsusp.dynamics.actuator import (
+    LAPACK_LU,
+    ActuatorSpace,
+    DrivenCoordinates,
+    Reduction,
+    driven_columns,
+)
 from pinsusp.errors import InputError, SingularityError
 from pinsusp.model.kinematics import closure_error
 from pinsusp.model.suspension import Suspension
@@ -43,6 +49,7 @@ from pinsusp.model.suspension import Suspension
 __all__ = [
     "EXHAUSTIVE_LIMIT",
     "TIE",
+    "ActuatedSystem",
     "ClosedLoopSystem",
     "JointPairCoordinates",
     "PartitionedSystem",
@@ -190,9 +197,12 @@ class JointPairCoordinates:
         """Residual and matrix A of [eta; q_i - theta_1; q_j - theta_2; ...]."""
         return partition_system(form.susp, form.data, q, self.partition(x), x[: self.m])
 
-    def terms(self, form, q, a, thetad):
+    #: No driven rows for the kernel (the partition's joints are in the state's tail).
+    native_rows: tuple = ()
+
+    def terms(self, form, q, a, thetad, t: float = 0.0):
         """The reduction in joint coordinates (their drift rows are zero)."""
-        return form.red.terms(q, a, thetad, p8_row=False)
+        return form.red.terms(q, a, thetad, p8_row=False, t=t)
 
     def where(self, form, x: np.ndarray) -> str:
         """The state's coordinates, for messages."""
@@ -307,10 +317,12 @@ class ClosedLoopSystem:
         constraint_models: its loop cuts (``CONTACT_3D``, LOCAL).
         constraint_list: the same in a list.
         cut_frames: per cut, the frames (side 1, side 2) at the cut's two placements.
-        forces: (q, v, damper) -> (tau, P): every generalised force but gravity (N, N m)
-            and the power the dampers dissipate (W).
+        forces: (q, v, damper, t) -> (tau, P): every generalised force but gravity (N, N m)
+            and the power the dampers dissipate (W), at time t (s).
         potential: q -> V (J), gravity's and every conservative force's.
         kernel: the C++ kernel of the same model and forces, or None (the Python loop).
+        driven: its driven coordinates for the actuator space (:class:`ActuatedSystem`):
+            :class:`~pinsusp.dynamics.actuator.DrivenRow`, as many as the mobility.
     """
 
     name: str
@@ -322,6 +334,7 @@ class ClosedLoopSystem:
     potential: Callable
     kernel: object = None
     frames: dict = field(default_factory=dict)
+    driven: tuple = ()
 
     @property
     def n_constraints(self) -> int:
@@ -335,17 +348,19 @@ class ClosedLoopSystem:
 
 
 def closed_loop_system(model: pin.Model, cuts, forces: Callable, potential: Callable, *,
-                       name: str = "model", kernel=None) -> ClosedLoopSystem:  # fmt: skip
+                       name: str = "model", kernel=None,
+                       driven: tuple = ()) -> ClosedLoopSystem:  # fmt: skip
     """A :class:`ClosedLoopSystem` from a model and its cuts (the model is copied, not changed).
 
     Args:
         model: the open tree.
         cuts: per cut (joint a, SE3 a, joint b, SE3 b), as
             :attr:`pinsusp.vehicle.multibody.VehicleModel.cuts`.
-        forces: (q, v, damper) -> (tau, P), gravity excluded.
+        forces: (q, v, damper, t) -> (tau, P), gravity excluded.
         potential: q -> V (J), gravity included.
         name: for messages.
         kernel: the C++ kernel of the same model and forces, or None.
+        driven: the actuator space's driven coordinates (:class:`ClosedLoopSystem`).
     """
     model = pin.Model(model)
     cms, frames = pin.StdVec_RigidConstraintModel(), []
@@ -356,7 +371,30 @@ def closed_loop_system(model: pin.Model, cuts, forces: Callable, potential: Call
         frames.append(pair)
         cms.append(pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, int(ja), pa,
                                             int(jb), pb, pin.ReferenceFrame.LOCAL))  # fmt: skip
-    return ClosedLoopSystem(name, model, cms, list(cms), tuple(frames), forces, potential, kernel)
+    return ClosedLoopSystem(name, model, cms, list(cms), tuple(frames), forces, potential, kernel,
+                            driven=tuple(driven))  # fmt: skip
+
+
+def _bind_system(form, system: ClosedLoopSystem, q0, *, damper: bool, min_singular_value: float,
+                 tol: float) -> None:  # fmt: skip
+    """Set up ``form`` (coordinates already in form.coords) on a closed-loop system from q0."""
+    if not (math.isfinite(min_singular_value) and min_singular_value >= 0):
+        raise InputError(f"min_singular_value must be >= 0, got {min_singular_value!r}")
+    model = system.model
+    form.susp, form.damper = system, bool(damper)
+    form.report_names = tuple(model.names[1:])
+    form.min_singular_value, form.tol = min_singular_value, tol
+    cds = pin.StdVec_RigidConstraintData()
+    for cm in system.constraint_models:
+        cds.append(cm.createData())
+    form.data = SimpleNamespace(pin=model.createData(), constraint_datas=cds,
+                                constraint_data_list=list(cds))  # fmt: skip
+    form.red = Reduction(system, form.data, damper=form.damper, forces=system.forces)
+    form._layout(model.nq, model.nv, system.mobility)
+    form.q0 = np.array(q0, dtype=float)
+    if form.q0.shape != (model.nq,):
+        raise InputError(f"q0 has shape {form.q0.shape}, the model has nq = {model.nq}")
+    form._kernel = system.kernel
 
 
 class PartitionedSystem(PinocchioPartitioned):
@@ -379,26 +417,12 @@ class PartitionedSystem(PinocchioPartitioned):
     def __init__(self, system: ClosedLoopSystem, q0: np.ndarray, *, damper: bool = False,
                  switch_ratio: float = 0.5, min_singular_value: float = 1e-6,
                  tol: float = 1e-12) -> None:  # fmt: skip
-        if not (math.isfinite(min_singular_value) and min_singular_value >= 0):
-            raise InputError(f"min_singular_value must be >= 0, got {min_singular_value!r}")
         model = system.model
         self.coords = JointPairCoordinates(model.names[1:], switch_ratio, system.mobility)
         self.switch_ratio, self.joint_names = self.coords.switch_ratio, self.coords.joint_names
-        self.susp, self.damper = system, bool(damper)
-        self.report_names = tuple(model.names[1:])
-        self.min_singular_value, self.tol = min_singular_value, tol
-        cds = pin.StdVec_RigidConstraintData()
-        for cm in system.constraint_models:
-            cds.append(cm.createData())
-        self.data = SimpleNamespace(pin=model.createData(), constraint_datas=cds,
-                                    constraint_data_list=list(cds))  # fmt: skip
-        self.red = Reduction(system, self.data, damper=self.damper, forces=system.forces)
-        self._layout(model.nq, model.nv, system.mobility)
-        self.q0 = np.array(q0, dtype=float)
-        if self.q0.shape != (model.nq,):
-            raise InputError(f"q0 has shape {self.q0.shape}, the model has nq = {model.nq}")
+        _bind_system(self, system, q0, damper=damper, min_singular_value=min_singular_value,
+                     tol=tol)  # fmt: skip
         self.theta0 = np.zeros(self.m)
-        self._kernel = system.kernel
 
     def batch_records(self, states: np.ndarray, times: np.ndarray | None = None):
         """None: the checks and outputs per state (:meth:`checks`, :meth:`outputs`)."""
@@ -416,3 +440,37 @@ class PartitionedSystem(PinocchioPartitioned):
         """(0, 0, q): no (s, y) on such a model."""
         q, _ = self.configuration(t, x)
         return 0.0, 0.0, q
+
+
+class ActuatedSystem(PartitionedSystem):
+    """The actuator space of a :class:`ClosedLoopSystem` in its driven rows (``system.driven``).
+
+    :class:`PartitionedSystem`'s forces, energy and outputs with the coordinates fixed to
+    the system's driven coordinates (:class:`~pinsusp.dynamics.actuator.DrivenCoordinates`:
+    the four-post rig's body joints and wheel heights), never re-chosen; the run stops
+    (``SingularityError``) below ``min_singular_value`` and a start where they do not fix
+    the mechanism is an ``InputError`` naming them.
+
+    Args:
+        system: the model (with ``driven``).
+        q0: the start (on the loop closures), zero velocity.
+        damper: include the dampers.
+        min_singular_value, tol: as :class:`~pinsusp.dynamics.actuator.PinocchioActuator`.
+    """
+
+    space = "actuator"
+
+    def __init__(self, system: ClosedLoopSystem, q0: np.ndarray, *, damper: bool = False,
+                 min_singular_value: float = 5e-3, tol: float = 1e-12) -> None:  # fmt: skip
+        self.coords = DrivenCoordinates(system.driven)
+        self.driven_names = self.coords.names
+        _bind_system(self, system, q0, damper=damper, min_singular_value=min_singular_value,
+                     tol=tol)  # fmt: skip
+        self.theta0 = self.coords.theta0(self, 0.0, 0.0)
+
+    #: The coordinates never change.
+    coordinate_history = None
+
+    def partition(self, x: np.ndarray) -> tuple[int, ...]:
+        """Not a partition: the driven rows (:attr:`coords`)."""
+        raise InputError("the actuator space has driven rows, not a partition of the joints")

@@ -140,8 +140,8 @@ def make_formulation(
         stabilisation: ``"projection"``, ``"baumgarte"`` or ``"none"``
             (configuration space).
 
-    A bushed corner (:mod:`pinsusp.dynamics.bushed`) runs in the Pinocchio
-    configuration space only, from its held static equilibrium at (s0, y0).
+    A bushed corner (:mod:`pinsusp.dynamics.bushed`) runs on the Pinocchio model only (each
+    space), from its held static equilibrium at (s0, y0).
     """
     if space not in SPACES:
         raise InputError(f"unknown space {space!r}; valid: {', '.join(SPACES)}")
@@ -155,14 +155,17 @@ def make_formulation(
             f"the partitioned space is built on the Pinocchio model only, not {formulation!r}"
         )
     if susp.geometry.bushings:  # more than (s, y): start from the held static equilibrium
-        if (space, formulation) != ("configuration", "pinocchio"):
+        if formulation != "pinocchio":
             raise InputError(
-                f"{susp.name} has bushings: its free fall runs in the Pinocchio configuration "
-                f"space only, not {formulation}/{space}"
+                f"{susp.name} has bushings: its free fall runs on the Pinocchio model only, "
+                f"not {formulation}/{space}"
             )
         from pinsusp.dynamics.bushed import BushedConfiguration
 
-        return BushedConfiguration(susp, damper=damper, s0=s0, y0=y0, stabilisation=stabilisation)
+        if space == "configuration":
+            return BushedConfiguration(susp, damper=damper, s0=s0, y0=y0,
+                                       stabilisation=stabilisation)  # fmt: skip
+        return _bushed_reduced(susp, space, damper=damper, s0=s0, y0=y0)
     if formulation == "lagrange":
         from pinsusp import lagrange
 
@@ -189,6 +192,27 @@ def make_formulation(
     from pinsusp.dynamics.actuator import PinocchioActuator
 
     return PinocchioActuator(susp, damper=damper, s0=s0, y0=y0)
+
+
+def _bushed_reduced(susp, space: str, *, damper: bool, s0: float, y0: float):
+    """A bushed corner in the actuator or partitioned space, from the held static start.
+
+    The configuration space's model and start (:class:`pinsusp.dynamics.bushed.
+    BushedConfiguration`: the rack bushing commanded to s0, the held equilibrium at
+    (s0, y0)); the actuator space's coordinates are (s, the bushing chains', y)
+    (:func:`pinsusp.dynamics.actuator.driven_rows`).
+    """
+    from pinsusp.model.held import commanded, held_equilibrium
+
+    cmd = commanded(susp, s0)
+    q0 = held_equilibrium(cmd, s0, y0).q
+    if space == "partitioned":
+        from pinsusp.dynamics.partition import PinocchioPartitioned
+
+        return PinocchioPartitioned(cmd, damper=damper, s0=s0, y0=y0, q0=q0)
+    from pinsusp.dynamics.actuator import PinocchioActuator
+
+    return PinocchioActuator(cmd, damper=damper, s0=s0, y0=y0, q0=q0)
 
 
 def simulate(

@@ -60,10 +60,55 @@ namespace pinsusp_native
         - pin::getFrameClassicalAcceleration(model_, data_, fb, pin::LOCAL_WORLD_ALIGNED).linear();
       out.segment<3>(3 * static_cast<Eigen::Index>(k)) = rot.transpose() * acc;
     }
-    if (p8_row)
+    if (!driven_.empty())
+    {
+      for (size_t k = 0; k < driven_.size(); ++k)
+      {
+        const DrivenRow & row = driven_[k];
+        if (row.index >= 0)
+          continue; // a joint coordinate: its drift is zero
+        // the point's classical acceleration at q'' = 0, world z
+        // (pinsusp.dynamics.actuator.DrivenRow.classical_z)
+        const pin::SE3 place(Matrix3d::Identity(), row.point);
+        const pin::Motion vel = place.actInv(data_.v[row.joint]);
+        const pin::Motion acc = place.actInv(data_.a[row.joint]);
+        const Vector3d local = acc.linear() + vel.angular().cross(vel.linear());
+        out[nc_ + static_cast<Eigen::Index>(k)] =
+          (data_.oMi[row.joint].rotation() * local)[2];
+      }
+    }
+    else if (p8_row)
       out[nv_ - 1] =
         pin::getFrameClassicalAcceleration(model_, data_, m_.p8, pin::LOCAL_WORLD_ALIGNED)
           .linear()[2];
+  }
+
+  // [-e; rows(q) - theta] and A for the driven rows (pinsusp.dynamics.actuator.driven_system).
+  void Solver::driven_system(const VectorXd & q, const VectorXd & theta, VectorXd & r, MatrixXd & a)
+  {
+    closure_error(q, e_, jc_); // also the joint Jacobians and placements at q
+    a.setZero(nv_, nv_);
+    a.topRows(nc_) = jc_;
+    r.resize(nv_);
+    r.head(nc_) = -e_;
+    for (size_t k = 0; k < driven_.size(); ++k)
+    {
+      const DrivenRow & row = driven_[k];
+      const Eigen::Index i = nc_ + static_cast<Eigen::Index>(k);
+      const double target = theta[static_cast<Eigen::Index>(k)];
+      if (row.index >= 0)
+      {
+        a(i, row.index) = 1.0;
+        r[i] = q[row.index] - target;
+        continue;
+      }
+      jac6_.setZero();
+      pin::getFrameJacobian(
+        model_, data_, static_cast<pin::JointIndex>(row.joint),
+        pin::SE3(Matrix3d::Identity(), row.point), pin::LOCAL_WORLD_ALIGNED, jac6_);
+      a.row(i) = jac6_.row(2);
+      r[i] = (data_.oMi[row.joint].act(row.point))[2] - row.offset - target;
+    }
   }
 
   double Solver::smallest_singular_value(const MatrixXd & a)
@@ -277,7 +322,9 @@ namespace pinsusp_native
   void Solver::stage_system(
     const VectorXd & q, const Anchor & an, const VectorXd & theta, VectorXd & r, MatrixXd & a)
   {
-    if (an.pair.empty())
+    if (an.pair.empty() && !driven_.empty())
+      driven_system(q, theta, r, a);
+    else if (an.pair.empty())
     {
       // the driven coordinates: (s, y), or y alone without a rack (s unused)
       const bool rack = m_.forces.rack_index >= 0;
@@ -387,12 +434,21 @@ namespace pinsusp_native
   // at the last choice (pinsusp.dynamics.partition).
   RunResult Solver::run_actuator(
     const VectorXd & x0, int n_steps, double dt, int every, double tol,
-    double min_singular_value, double switch_ratio, long first_step)
+    double min_singular_value, double switch_ratio, long first_step,
+    const std::vector<DrivenRow> & driven)
   {
     const bool partitioned = switch_ratio > 0.0;
+    if (partitioned && !driven.empty())
+      throw std::invalid_argument("driven rows are for the actuator space, not a partition");
+    if (!driven.empty() && static_cast<int>(driven.size()) != m_.mobility())
+      throw std::invalid_argument("the actuator space needs as many driven rows as the mobility");
+    for (const DrivenRow & row : driven)
+      if (row.index >= nv_ || row.joint < 0 || row.joint >= model_.njoints)
+        throw std::invalid_argument("a driven row's index or joint is out of range");
+    driven_ = driven;
     // the driven coordinates must fix the linkage; m joint coordinates do for any mobility
-    // (a bushed corner's: pinsusp.dynamics.partition)
-    if (!partitioned && !m_.square())
+    // (a bushed corner's: pinsusp.dynamics.partition), and so do m driven rows
+    if (!partitioned && driven_.empty() && !m_.square())
       throw std::invalid_argument(
         "the actuator space needs nv = nc + its driven coordinates (a 2-DOF linkage with a "
         "rack, 1-DOF without)");

@@ -207,16 +207,24 @@ namespace pinsusp_native
         return solver.dynamics_records(qs, vs, ts);
       }
 
+      // driven: (index, joint, point, offset) per driven coordinate (DrivenRow), or empty.
       py::tuple run_actuator(
         const VectorXd & x0, int n_steps, double dt, int every, double tol,
-        double min_singular_value, double switch_ratio, long first_step)
+        double min_singular_value, double switch_ratio, long first_step, const py::list & driven)
       {
+        std::vector<DrivenRow> rows;
+        for (const auto & item : driven)
+        {
+          const auto t = item.cast<py::tuple>();
+          rows.push_back(DrivenRow{
+            t[0].cast<int>(), t[1].cast<int>(), t[2].cast<Vector3d>(), t[3].cast<double>()});
+        }
         RunResult r;
         {
           py::gil_scoped_release release;
           Solver solver(*model_);
           r = solver.run_actuator(
-            x0, n_steps, dt, every, tol, min_singular_value, switch_ratio, first_step);
+            x0, n_steps, dt, every, tol, min_singular_value, switch_ratio, first_step, rows);
         }
         return result(r);
       }
@@ -557,7 +565,7 @@ PYBIND11_MODULE(_native, m)
     .def(
       "run_actuator", &PyKernel::run_actuator, py::arg("x0"), py::arg("n_steps"), py::arg("dt"),
       py::arg("every"), py::arg("tol"), py::arg("min_singular_value"),
-      py::arg("switch_ratio") = 0.0, py::arg("first_step") = 0)
+      py::arg("switch_ratio") = 0.0, py::arg("first_step") = 0, py::arg("driven") = py::list())
     .def(
       "sweep", &PyKernel::sweep, py::arg("targets"), py::arg("k0"), py::arg("q_start"),
       py::arg("sign0"), py::arg("joint_id"), py::arg("mass_g"), py::arg("tol"),

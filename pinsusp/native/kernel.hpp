@@ -347,6 +347,17 @@ namespace pinsusp_native
     VectorXd vel_term, g_theta, tau_theta;
   };
 
+  // One driven coordinate of the actuator space for any mobility
+  // (pinsusp.dynamics.actuator.DrivenRow): q[index] when index >= 0, else the world z of
+  // `point` (in joint `joint`'s frame) less `offset`.
+  struct DrivenRow
+  {
+    int index = -1;
+    int joint = 0;
+    Vector3d point = Vector3d::Zero();
+    double offset = 0.0;
+  };
+
   // The actuator-space anchor: the step's start and its first-order kinematics.
   struct Anchor
   {
@@ -526,7 +537,8 @@ namespace pinsusp_native
     double smallest_singular_value(const MatrixXd & a);
     RunResult run_actuator(
       const VectorXd & x0, int n_steps, double dt, int every, double tol,
-      double min_singular_value, double switch_ratio, long first_step = 0);
+      double min_singular_value, double switch_ratio, long first_step = 0,
+      const std::vector<DrivenRow> & driven = {});
 
     // ---- K&C sweep (sweep.cpp) -----------------------------------------------------------
     // Records target k0 at q_start (a point on the manifold at that target) and continues
@@ -548,6 +560,9 @@ namespace pinsusp_native
       const VectorXd & q, const std::vector<int> & pair, const VectorXd & theta, VectorXd & r,
       MatrixXd & a);
     double best_partition(const VectorXd & q, std::vector<int> & best, MatrixXd & best_a);
+    // [-e; rows(q) - theta] and A for the driven rows driven_ (actuator.cpp).
+    void driven_system(const VectorXd & q, const VectorXd & theta, VectorXd & r, MatrixXd & a);
+    std::vector<DrivenRow> driven_; // run_actuator's rows (empty: (s, y), or a partition)
     void stage_system(
       const VectorXd & q, const Anchor & an, const VectorXd & theta, VectorXd & r,
       MatrixXd & a);
