@@ -38,7 +38,8 @@ from pinsusp.ride.simulate import ride
 
 ROOT = Path(__file__).resolve().parents[1]
 #: every shipped bushed corner (a new one joins the force test by itself)
-SHIPPED = sorted(p.name for p in (ROOT / "models").glob("*_bushed*.toml"))  # + _bushed_rack
+SHIPPED = sorted(p.name for pattern in ("*_bushed.toml", "*_bushed_rack.toml")
+                 for p in (ROOT / "models").glob(pattern))  # fmt: skip
 RUNS = ("macpherson_bushed.toml", "double_wishbone_bushed.toml")
 #: the documented RK4 step of bushed corners (s)
 DT = 2.5e-4

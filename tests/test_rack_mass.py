@@ -20,6 +20,7 @@ at ``tie_rod_inner`` that translates along the rack axis.  Properties:
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import tomllib
 from pathlib import Path
@@ -32,7 +33,7 @@ from pinsusp.analysis import compliance as co
 from pinsusp.analysis.equilibrium import static_equilibrium
 from pinsusp.corner.hardpoint_file import geometry_from_document
 from pinsusp.dynamics.simulate import simulate
-from pinsusp.errors import ModelFileError
+from pinsusp.errors import InputError, ModelFileError
 from pinsusp.model.suspension import build
 from pinsusp.ride.rig import RigParameters, build_rig
 from pinsusp.ride.road import make_road
@@ -256,6 +257,22 @@ def test_a_bushing_on_a_massless_rack_is_one_line_naming_the_options():
     del doc["bushings"]["rack"]  # the tie-rod bushing alone on the massless rack
     msg = _refused(doc)
     assert "bushings.tie_rod_inner" in msg and "bodies.rack.mass" in msg, msg
+
+
+def test_a_massless_rack_between_bushings_is_refused_by_the_builder_too():
+    """A geometry made in code (no file check) with the rack's body removed: one InputError.
+
+    The builder's check (:mod:`pinsusp.model.massless`): the rack slides with the tie-rod
+    bushing's axial translation opposite, moving nothing, so M is singular on the cuts' null
+    space; the line names the rack coordinate.  The same geometry with its 2 kg builds.
+    """
+    geom, _ = geometry_from_document(copy.deepcopy(BUSHED), where="f.toml", stem="f")
+    build(geom, name="ok")
+    bodies = {k: v for k, v in geom.bodies.items() if k != "rack"}
+    with pytest.raises(InputError) as exc:
+        build(dataclasses.replace(geom, bodies=bodies), name="massless_rack")
+    msg = str(exc.value)
+    assert "\n" not in msg and "moves no inertia" in msg and "rack_s" in msg, msg
 
 
 @pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf])
