@@ -28,8 +28,9 @@ import pytest
 
 import pinsusp
 from pinsusp import native
-from pinsusp.dynamics.actuator import DrivenRow, PinocchioActuator, driven_rows
+from pinsusp.dynamics.actuator import PinocchioActuator
 from pinsusp.dynamics.bushed import BushedConfiguration
+from pinsusp.dynamics.driven import DrivenRow, driven_rows
 from pinsusp.dynamics.integrators import run
 from pinsusp.dynamics.partition import ActuatedSystem, closed_loop_system
 from pinsusp.errors import InputError

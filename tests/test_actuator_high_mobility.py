@@ -33,8 +33,9 @@ import pytest
 
 import pinsusp
 from pinsusp import native
-from pinsusp.dynamics.actuator import PinocchioActuator, driven_rows
+from pinsusp.dynamics.actuator import PinocchioActuator
 from pinsusp.dynamics.bushed import BushedConfiguration
+from pinsusp.dynamics.driven import driven_rows
 from pinsusp.dynamics.integrators import run
 from pinsusp.dynamics.partition import (
     PartitionedSystem,

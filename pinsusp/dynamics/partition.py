@@ -322,7 +322,7 @@ class ClosedLoopSystem:
         potential: q -> V (J), gravity's and every conservative force's.
         kernel: the C++ kernel of the same model and forces, or None (the Python loop).
         driven: its driven coordinates for the actuator space (:class:`ActuatedSystem`):
-            :class:`~pinsusp.dynamics.actuator.DrivenRow`, as many as the mobility.
+            :class:`~pinsusp.dynamics.driven.DrivenRow`, as many as the mobility.
     """
 
     name: str

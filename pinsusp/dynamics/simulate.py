@@ -200,7 +200,7 @@ def _bushed_reduced(susp, space: str, *, damper: bool, s0: float, y0: float):
     The configuration space's model and start (:class:`pinsusp.dynamics.bushed.
     BushedConfiguration`: the rack bushing commanded to s0, the held equilibrium at
     (s0, y0)); the actuator space's coordinates are (s, the bushing chains', y)
-    (:func:`pinsusp.dynamics.actuator.driven_rows`).
+    (:func:`pinsusp.dynamics.driven.driven_rows`).
     """
     from pinsusp.model.held import commanded, held_equilibrium
 

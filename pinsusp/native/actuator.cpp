@@ -68,7 +68,7 @@ namespace pinsusp_native
         if (row.index >= 0)
           continue; // a joint coordinate: its drift is zero
         // the point's classical acceleration at q'' = 0, world z
-        // (pinsusp.dynamics.actuator.DrivenRow.classical_z)
+        // (pinsusp.dynamics.driven.DrivenRow.classical_z)
         const pin::SE3 place(Matrix3d::Identity(), row.point);
         const pin::Motion vel = place.actInv(data_.v[row.joint]);
         const pin::Motion acc = place.actInv(data_.a[row.joint]);
@@ -83,7 +83,7 @@ namespace pinsusp_native
           .linear()[2];
   }
 
-  // [-e; rows(q) - theta] and A for the driven rows (pinsusp.dynamics.actuator.driven_system).
+  // [-e; rows(q) - theta] and A for the driven rows (pinsusp.dynamics.driven.driven_system).
   void Solver::driven_system(const VectorXd & q, const VectorXd & theta, VectorXd & r, MatrixXd & a)
   {
     closure_error(q, e_, jc_); // also the joint Jacobians and placements at q

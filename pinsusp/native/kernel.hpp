@@ -348,7 +348,7 @@ namespace pinsusp_native
   };
 
   // One driven coordinate of the actuator space for any mobility
-  // (pinsusp.dynamics.actuator.DrivenRow): q[index] when index >= 0, else the world z of
+  // (pinsusp.dynamics.driven.DrivenRow): q[index] when index >= 0, else the world z of
   // `point` (in joint `joint`'s frame) less `offset`.
   struct DrivenRow
   {

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from pinsusp.dynamics.actuator import DrivenRow
+from pinsusp.dynamics.driven import DrivenRow
 from pinsusp.dynamics.partition import ActuatedSystem, PartitionedSystem, closed_loop_system
 from pinsusp.errors import InputError
 from pinsusp.formulation import FormulationBase
