@@ -24,7 +24,7 @@ import pinocchio as pin
 
 from pinsusp.dynamics.driven import DrivenRow
 from pinsusp.dynamics.partition import ActuatedSystem, PartitionedSystem, closed_loop_system
-from pinsusp.errors import InputError
+from pinsusp.errors import InputError, InterruptedRunError
 from pinsusp.formulation import FormulationBase
 from pinsusp.model.kinematics import closure_error
 from pinsusp.vehicle.landing import split_step
@@ -191,8 +191,13 @@ def reduced_four_post_ride(vm, lin, road, *, space: str, duration: float,
     tr = run(form, duration=duration, dt=h, every=every)
     t1 = time.process_time()
     _raise_run_error(tr)
-    states = to_configuration(form, tr.t, tr.states)
-    cols = records(ride, tr.t, states)
+    try:
+        states = to_configuration(form, tr.t, tr.states)
+        cols = records(ride, tr.t, states)
+    except KeyboardInterrupt:
+        raise InterruptedRunError.at(
+            float(tr.t[-1]), kept="the run had ended, its record pass had not: nothing written"
+        ) from None
     t2 = time.process_time()
     steps = round(float(tr.t[-1]) / h)
     q = np.array(states[:, : form.nq], dtype=float)
