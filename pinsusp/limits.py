@@ -31,6 +31,9 @@ __all__ = [
     "RIDE_MAX_DEFAULT_DT",
     "RIDE_MAX_ROWS",
     "RIDE_TYRE_DAMPING",
+    "ROAD_MAX_HEIGHT",
+    "ROAD_MAX_SPEED",
+    "ROAD_MIN_STEPS",
     "SIMULATE_KEEP_ROWS",
     "STEP_POLE_PRODUCT",
     "UNILATERAL_STEP_POLE_PRODUCT",
@@ -116,6 +119,17 @@ MAX_PLAUSIBLE_TYRE_DAMPING = 5000.0
 #: 12.5 times the report's 8e4 N s/m.  On a 40 kg wheel it is a pole at ct / m_u = 2.5e4
 #: 1/s, a default step of 2e-5 s; larger values only shrink the step towards nothing.
 MAX_TYRE_DAMPING = 1e6
+
+#: The largest road height (m): a step's or bump's height, a sine's or chirp's amplitude.
+#: A kerb is 0.1-0.15 m and a test-track pothole well under 0.3 m; beyond 1 m a corner's
+#: wheel travel (0.1-0.3 m) and tyre (0.1 m section height) have long run out.
+ROAD_MAX_HEIGHT = 1.0
+#: The fastest road crossing speed (m/s): 150 m/s is 540 km/h, above any road car's top speed.
+ROAD_MAX_SPEED = 150.0
+#: The fewest steps a road's shortest feature (a bump's passage, a step's rise, the period
+#: of a sine or a chirp's highest frequency) may span: at fewer the step cannot follow the
+#: road (2 steps a period is the Nyquist rate of the sampled input).
+ROAD_MIN_STEPS = 2
 
 # --- K&C sweeps (pinsusp.analysis.kc) ---------------------------------------------------
 

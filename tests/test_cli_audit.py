@@ -46,6 +46,14 @@ def test_a_file_of_another_kind_is_named_as_such(capsys, argv, needles):
         assert needle in line, (needle, line)
 
 
+def test_an_empty_file_is_no_kind(capsys, tmp_path):
+    """An empty TOML file is not called a corner file: the axle reader names what is missing."""
+    empty = tmp_path / "empty.toml"
+    empty.write_text("")
+    line = _one_line_error(capsys, ["axle", str(empty)])
+    assert "corner file" not in line and "empty.toml" in line, line
+
+
 @pytest.mark.parametrize(
     ("duration", "needles", "absent"),
     [
@@ -64,3 +72,50 @@ def test_simulate_names_the_bushed_default_step(capsys, duration, needles, absen
     for needle in needles:
         assert needle in line, (needle, line)
     assert absent not in line, line
+
+
+RIDE = ["ride", "macpherson", "--duration", "0.3"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        # each ran: a 1e300 m bump or amplitude, 1e300 m/s, 1e300 Hz diverged (exit 1, "the
+        # state is not finite"); a bump shorter than a step ran as a flat road (exit 0)
+        ([*RIDE, "--road", "bump", "--height", "1e300", "--length", "0.5", "--speed", "10"],
+         ["--height", "1e+300", "at most 1 m"]),
+        ([*RIDE, "--road", "sine", "--amplitude", "2", "--frequency", "1"], ["--amplitude", "2"]),
+        ([*RIDE, "--road", "iso8608", "--class", "C", "--speed", "1e300"], ["--speed", "150 m/s"]),
+        ([*RIDE, "--road", "bump", "--height", "0.05", "--length", "1e-300", "--speed", "10"],
+         ["passage (--length / --speed)", "1e-301 s", "dt = 0.001 s"]),
+        ([*RIDE, "--road", "sine", "--amplitude", "0.01", "--frequency", "600"],
+         ["period (1 / --frequency)", "dt = 0.001 s"]),
+        ([*RIDE, "--road", "step", "--height", "0.05", "--rise-time", "1e-4"], ["--rise-time"]),
+        # the ride's default step named 1e-3 s as if given
+        (["ride", "macpherson", "--road", "flat", "--duration", "1e12"],
+         ["duration=1000000000000.0", "longest default step"]),
+        (["ride", "macpherson", "--road", "flat", "--duration", "1e-4"],
+         ["duration=0.0001", "the default step of macpherson on the rig"]),
+    ],
+)  # fmt: skip
+def test_a_road_no_car_rides_or_no_step_follows_is_refused(capsys, tmp_path, monkeypatch, argv,
+                                                           needles):  # fmt: skip
+    """A road beyond pinsusp.limits' ROAD_MAX_HEIGHT/SPEED, or shorter than 2 steps: exit 2."""
+    monkeypatch.chdir(tmp_path)
+    line = _one_line_error(capsys, argv)
+    for needle in needles:
+        assert needle in line, (needle, line)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_road_bounds_themselves_ride(capsys):
+    """A 1 m bump at 150 m/s (the bounds) and a sine at 1/(2 dt) are refused by nothing."""
+    from pinsusp.limits import ROAD_MAX_HEIGHT, ROAD_MAX_SPEED
+    from pinsusp.ride.road import check_road_resolved, make_road
+
+    bump = make_road("bump", height=ROAD_MAX_HEIGHT, length=0.3, speed=ROAD_MAX_SPEED)
+    check_road_resolved(bump, 1e-3)  # 2 ms passage: exactly 2 steps
+    check_road_resolved(make_road("sine", amplitude=-ROAD_MAX_HEIGHT, frequency=500.0), 1e-3)
+    assert main([*RIDE, "--road", "bump", "--height", "0.05", "--length", "0.5", "--speed",
+                 "10", "--json"]) == 0  # fmt: skip
+    capsys.readouterr()

@@ -356,11 +356,13 @@ def test_frf_at_an_exact_undamped_resonance_is_infinite_not_a_crash():
 def test_failed_ride_says_when(capsys):
     """A ride that fails inside the driver without a time (a lost-rank Jacobian) names the time.
 
-    The report's tyre (two-way, 8e4 N s/m) on a 1 MHz road: its damper force ct z_r' (5e9 N)
-    breaks the linkage (the rig's default, a one-sided tyre of 500 N s/m, rides it out).
+    The report's tyre (two-way, 8e4 N s/m) on a 500 Hz road of 1 m (the largest road height,
+    pinsusp.limits.ROAD_MAX_HEIGHT; 10 steps a period at the default 0.2 ms): its damper force
+    ct z_r' (2.5e8 N) breaks the linkage (measured: at t = 0.0008 s, the loop-closure Jacobian
+    lost rank; the rig's default, a one-sided tyre of 500 N s/m, rides it out).
     """
-    code, _, err = cli(capsys, ["ride", "macpherson", "--road", "sine", "--amplitude", "0.01",
-                                "--frequency", "1e6", "--duration", "0.05", "--tyre", "bilateral",
+    code, _, err = cli(capsys, ["ride", "macpherson", "--road", "sine", "--amplitude", "1",
+                                "--frequency", "500", "--duration", "0.05", "--tyre", "bilateral",
                                 "--tyre-damping", "80000"])  # fmt: skip
     assert code == 1 and "t = " in err
 

@@ -96,20 +96,21 @@ def run_four_post(args) -> int:
     from pinsusp.cli.paths import check_distinct
     from pinsusp.errors import interruption_at
     from pinsusp.io import check_writable
-    from pinsusp.limits import RIDE_MAX_DEFAULT_DT
 
     _refuse_corner_options(args)
     with interruption_at(0.0):
         from pinsusp.ride.road_tracks import wheel_inputs
-        from pinsusp.ride.simulate import check_ride_times
+        from pinsusp.ride.simulate import check_default_duration, check_ride_times
         from pinsusp.vehicle.model import load_vehicle
         from pinsusp.vehicle.modes import linearise
         from pinsusp.vehicle.modes_report import equilibrium_payload
         from pinsusp.vehicle.ride import four_post_ride
         from pinsusp.vehicle.setup import build_vehicle_model
 
-        check_ride_times(args.duration, RIDE_MAX_DEFAULT_DT if args.dt is None else args.dt,
-                         args.every)  # fmt: skip
+        if args.dt is None:  # the default step is RIDE_MAX_DEFAULT_DT or shorter
+            check_default_duration(args.duration, args.every)
+        else:
+            check_ride_times(args.duration, args.dt, args.every)
         check_distinct(csv=args.csv, html=args.html)
         for path in (args.csv, args.html):
             if path is not None:

@@ -49,8 +49,8 @@ def file_kind(path: str) -> str | None:
 
     A vehicle file has a ``wheelbase`` and ``[front]``/``[rear]`` tables naming an ``axle``
     (as :func:`pinsusp.vehicle.file.is_vehicle_file`), an axle file a ``corner`` key (as the
-    workbench's ``is_axle_file``), anything else is a corner file.  A path that is no
-    readable ``.toml`` file is None: the command's reader says why.
+    workbench's ``is_axle_file``), a corner file a ``kind`` or ``hardpoints`` key.  Anything
+    else (no readable ``.toml`` file, an empty one) is None: the command's reader says why.
     """
     import tomllib
     from pathlib import Path
@@ -65,7 +65,9 @@ def file_kind(path: str) -> str | None:
     ends = [doc.get(k) for k in ("front", "rear")]
     if "wheelbase" in doc and all(isinstance(t, dict) and "axle" in t for t in ends):
         return "vehicle"
-    return "axle" if "corner" in doc else "corner"
+    if "corner" in doc:
+        return "axle"
+    return "corner" if "kind" in doc or "hardpoints" in doc else None
 
 
 def check_file_kind(path: str | None, command: str) -> None:

@@ -249,12 +249,14 @@ def _cmd_ride(args) -> int:
     # are written says which are.  One block: no gap between the stages is a bare Ctrl-C
     res, outputs = None, _Outputs()
     try:
-        from pinsusp.ride.simulate import check_ride_times, ride
+        from pinsusp.ride.simulate import check_default_duration, check_ride_times, ride
         from pinsusp.ride.text import ride_text, rig_payload
 
         # before any work (a default step, chosen from the rig's poles, is checked again)
-        dt = RIDE_MAX_DEFAULT_DT if args.dt is None else args.dt
-        check_ride_times(args.duration, dt, args.every)
+        if args.dt is None:
+            check_default_duration(args.duration, args.every)
+        else:
+            check_ride_times(args.duration, args.dt, args.every)
         check_distinct(csv=args.csv, plots=args.plots, html=args.html)
         if args.csv is not None:
             check_writable(args.csv)

@@ -31,6 +31,7 @@ import numpy as np
 
 from pinsusp.errors import InputError
 from pinsusp.io import read_input
+from pinsusp.limits import ROAD_MAX_HEIGHT, ROAD_MAX_SPEED, ROAD_MIN_STEPS
 
 __all__ = [
     "ISO_BAND",
@@ -38,6 +39,7 @@ __all__ = [
     "MAX_HARMONICS",
     "ROAD_KINDS",
     "Road",
+    "check_road_resolved",
     "csv_rows",
     "harmonic_profile",
     "iso8608_psd",
@@ -134,6 +136,56 @@ def _need_finite(kind: str, name: str, val) -> float:
     return val
 
 
+def _need_height(kind: str, name: str, val) -> float:
+    """A road height or amplitude (m), at most :data:`~pinsusp.limits.ROAD_MAX_HEIGHT` in size."""
+    val = _need_finite(kind, name, val)
+    if abs(val) > ROAD_MAX_HEIGHT:
+        raise InputError(
+            f"{_named(name)} must be at most {ROAD_MAX_HEIGHT:g} m in size (a kerb is 0.15 m), "
+            f"got {val!r}"
+        )
+    return val
+
+
+def _need_speed(kind: str, val) -> float:
+    """A crossing speed (m/s), positive and at most :data:`~pinsusp.limits.ROAD_MAX_SPEED`."""
+    val = _need_positive(kind, "speed", val)
+    if val > ROAD_MAX_SPEED:
+        raise InputError(
+            f"speed (--speed) must be at most {ROAD_MAX_SPEED:g} m/s "
+            f"({ROAD_MAX_SPEED * 3.6:.0f} km/h), got {val!r}"
+        )
+    return val
+
+
+def check_road_resolved(road: Road, dt: float) -> None:
+    """Refuse a road whose shortest feature spans fewer than ROAD_MIN_STEPS steps of ``dt``.
+
+    The features: a bump's passage (length / speed), a step's rise time, a sine's period
+    and a chirp's shortest period; an ISO 8608, csv or flat road has none (its table is
+    sampled at the step).
+
+    Raises:
+        InputError: one line naming the feature, its duration and the step.
+    """
+    p = road.params
+    feature = {
+        "bump": lambda: ("passage (--length / --speed)", p["length"] / road.speed),
+        "step": lambda: ("rise time (--rise-time)", p["rise_time"]),
+        "sine": lambda: ("period (1 / --frequency)", 1.0 / p["frequency"]),
+        "chirp": lambda: ("shortest period (1 / max(--f0, --f1))", 1.0 / max(p["f0"], p["f1"])),
+    }.get(road.kind)
+    if feature is None:
+        return
+    what, span = feature()
+    if span < ROAD_MIN_STEPS * dt:
+        raise InputError(
+            f"the {road.kind} road's {what} is {span:.3g} s, shorter than {ROAD_MIN_STEPS} steps "
+            f"of dt = {dt:.3g} s: the run could not follow it (give a smaller --dt or a slower "
+            "road)"
+        )
+
+
 @dataclass
 class Road:
     """A road profile z_r(t).
@@ -218,7 +270,7 @@ def make_road(
     if kind == "flat":
         return Road("flat", {}, None, lambda t: (0.0, 0.0))
     if kind == "step":
-        h = _need_finite(kind, "step height", height)
+        h = _need_height(kind, "step height", height)
         rise = _need_positive(kind, "rise time", rise_time)
         t0 = _need_finite(kind, "t0", t0)
 
@@ -228,9 +280,9 @@ def make_road(
 
         return Road("step", {"height": h, "rise_time": rise, "t0": t0}, None, step)
     if kind == "bump":
-        h = _need_finite(kind, "bump height", height)
+        h = _need_height(kind, "bump height", height)
         ln = _need_positive(kind, "bump length", length)
-        v = _need_positive(kind, "speed", speed)
+        v = _need_speed(kind, speed)
         t0 = _need_finite(kind, "t0", t0)
         w = 2 * np.pi * v / ln
 
@@ -243,7 +295,7 @@ def make_road(
 
         return Road("bump", {"height": h, "length": ln, "t0": t0}, v, bump)
     if kind == "sine":
-        a = _need_finite(kind, "amplitude", amplitude)
+        a = _need_height(kind, "amplitude", amplitude)
         f = _need_positive(kind, "frequency", frequency)
         w = 2 * np.pi * f
         return Road(
@@ -253,7 +305,7 @@ def make_road(
             lambda t: (a * np.sin(w * t), a * w * np.cos(w * t)),
         )
     if kind == "chirp":
-        a = _need_finite(kind, "amplitude", amplitude)
+        a = _need_height(kind, "amplitude", amplitude)
         fa = _need_positive(kind, "f0", f0)
         fb = _need_positive(kind, "f1", f1)
         T = _need_positive(kind, "sweep time", sweep_time)
@@ -274,7 +326,7 @@ def _iso_road(road_class, speed, seed, duration, harmonics) -> Road:
     if road_class is None:
         raise InputError("the iso8608 road needs its class (--class A-H)")
     k = _iso_index(road_class)
-    v = _need_positive("iso8608", "speed", speed)
+    v = _need_speed("iso8608", speed)
     seed = need_seed(seed)
     n, dn, index = iso_harmonics(v, duration, harmonics)
     amp = np.sqrt(2.0 * iso8608_psd(ISO_CLASSES[k], n) * dn)
@@ -500,7 +552,7 @@ def _csv_road(path, speed) -> Road:
     distance = header is not None and header[0] in ("x", "distance", "s")
     v = None
     if distance:
-        v = _need_positive("csv", "speed", speed)
+        v = _need_speed("csv", speed)
         tx = x / v
     else:
         tx = x

@@ -20,17 +20,17 @@ from scipy import signal
 
 from pinsusp.dynamics.integrators import run, validate_times
 from pinsusp.errors import InputError, InterruptedRunError
+from pinsusp.limits import MAX_STEPS, STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.limits import RIDE_DEFAULT_TYRE as DEFAULT_TYRE
 from pinsusp.limits import RIDE_KEEP_ROWS as KEEP_ROWS
 from pinsusp.limits import RIDE_MAX_DEFAULT_DT as MAX_DEFAULT_DT
 from pinsusp.limits import RIDE_MAX_ROWS as MAX_ROWS
-from pinsusp.limits import STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.model.held import commanded, held_equilibrium
 from pinsusp.ride.comfort import weighted_rms
 from pinsusp.ride.formulation import NATIVE_ROAD_SAMPLES, ROAD_BLOCK, RideFormulation
 from pinsusp.ride.linear import LinearModel, linearise
 from pinsusp.ride.rig import Rig, new_data, rig_configuration, rig_jacobian, tyre_damping_warning
-from pinsusp.ride.road import Road, iso8608_psd
+from pinsusp.ride.road import Road, check_road_resolved, iso8608_psd
 
 __all__ = [
     "DEFAULT_TYRE",
@@ -44,6 +44,7 @@ __all__ = [
     "UNILATERAL_STEP_POLE_PRODUCT",
     "RideFormulation",
     "RideResult",
+    "check_default_duration",
     "check_ride_times",
     "ctrl_c_in_ride",
     "default_step",
@@ -79,6 +80,33 @@ def check_ride_times(duration: float, dt: float, every: int = 1) -> int:
             f"limit of {MAX_ROWS:.0e} (the time histories are kept): raise --every or --dt"
         )
     return n
+
+
+def check_default_duration(duration: float, every: int = 1) -> None:
+    """Refuse, before any work, a duration that no default ride step can run.
+
+    The default step is :data:`MAX_DEFAULT_DT` or shorter (:func:`default_step`), so a
+    duration of more than MAX_STEPS of it is refused whatever the rig.
+
+    Raises:
+        InputError: ``duration`` not positive, more than MAX_STEPS steps or MAX_ROWS
+            recorded rows at the longest default step (one line naming it as the bound).
+    """
+    if not duration > 0:
+        validate_times(duration, MAX_DEFAULT_DT)  # names the duration
+    if duration / MAX_DEFAULT_DT > MAX_STEPS * (1 + 1e-9):
+        raise InputError(
+            f"duration={duration!r} s is {duration / MAX_DEFAULT_DT:.3g} steps of the longest "
+            f"default step ({MAX_DEFAULT_DT:g} s; shorter on a stiff rig), more than the limit "
+            f"of {MAX_STEPS:.0e}; give a shorter --duration"
+        )
+    rows = int(duration / MAX_DEFAULT_DT) // max(int(every), 1)
+    if rows > MAX_ROWS:
+        raise InputError(
+            f"duration={duration!r} s records {rows:.3g} rows or more at the default step "
+            f"({MAX_DEFAULT_DT:g} s or shorter), more than the limit of {MAX_ROWS:.0e} (the "
+            "time histories are kept): raise --every or --dt"
+        )
 
 
 @dataclass
@@ -249,7 +277,10 @@ def ride(
     """
     tyre_source = "given" if tyre is not None else "default"
     tyre = DEFAULT_TYRE if tyre is None else tyre
-    check_ride_times(duration, MAX_DEFAULT_DT if dt is None else dt, every)
+    if dt is None:  # before any work: the default step is MAX_DEFAULT_DT or shorter
+        check_default_duration(duration, every)
+    else:
+        check_ride_times(duration, dt, every)
     # overflow ends as a DivergenceError, not as warnings.  Ctrl-C while the rig and the road
     # table are prepared is an interruption at t = 0, the stepping loop has its own, and one
     # after the run (the driver delivers it again once its own handler is gone) is at the
@@ -259,6 +290,7 @@ def ride(
         with np.errstate(all="ignore"):
             lin = lin or linearise(rig, damper=damper, stops=stops)
             dt, dt_source = ride_step(rig, lin, duration, dt, every, tyre)
+            check_road_resolved(road, dt)
             if q0 is None:
                 q0, v0 = initial_state(rig, lin, road, initial=initial)
             form = RideFormulation(
@@ -320,7 +352,13 @@ def ride_step(rig: Rig, lin: LinearModel, duration: float, dt: float | None, eve
     dt_source = "given"
     if dt is None:
         dt, dt_source = default_step(lin, tyre), "default"
-        check_ride_times(duration, dt, every)
+        try:
+            check_ride_times(duration, dt, every)
+        except InputError as exc:  # name the step as the default it is
+            raise InputError(
+                f"{exc} (dt={dt:.3g} s: the default step of {rig.base.name} on the rig, "
+                f"{MAX_DEFAULT_DT:g} / n s; give --dt or another --duration)"
+            ) from None
     if rig.bushed:  # stiff bushing modes: explicit RK4 beyond its stability limit diverges
         w_max = fastest_pole(lin)
         if w_max * dt > RK4_STABLE:
