@@ -61,6 +61,7 @@ __all__ = [
     "MIN_RTOL",
     "Formulation",
     "Trajectory",
+    "raise_unkept_run_error",
     "rk4_step",
     "run",
     "validate_times",
@@ -471,6 +472,25 @@ def _adaptive_chunks(form, f, x0, n_steps, dt, every, rtol, atol, progress, stop
         raise
     if times:
         yield times, states
+
+
+def raise_unkept_run_error(tr: Trajectory) -> None:
+    """Raise ``tr``'s error, if any, for a run that keeps no partial result (a ride).
+
+    An interruption says "nothing written" instead of "the rows are kept"; an error the
+    driver passed on without a time says when: after the last valid row's time (s).
+    """
+    err = tr.error
+    if err is None:
+        return
+    if isinstance(err, InterruptedRunError):
+        raise InterruptedRunError.at(
+            err.t, kept="nothing written", rows=err.rows, partial=err.partial
+        ) from None
+    if err.t is None and len(tr.t):
+        t_last = float(tr.t[-1])
+        raise type(err)(f"run stopped after t = {t_last:.6g} s: {err}", t=t_last) from None
+    raise err
 
 
 def _as_simulation_error(exc: Exception, t: float) -> SimulationError:

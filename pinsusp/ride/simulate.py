@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from pinsusp.dynamics.integrators import run, validate_times
+from pinsusp.dynamics.integrators import raise_unkept_run_error, run, validate_times
 from pinsusp.errors import InputError, InterruptedRunError
 from pinsusp.limits import MAX_STEPS, STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.limits import RIDE_DEFAULT_TYRE as DEFAULT_TYRE
@@ -301,7 +301,7 @@ def ride(
             # (batch_records), so that memory is about 100 bytes per recorded row.
             tr = run(form, duration=duration, dt=dt, every=every, energy_bound=energy_bound,
                      keep_rows=KEEP_ROWS, progress=progress)  # fmt: skip
-        _raise_run_error(tr)
+        raise_unkept_run_error(tr)
         t, series = ride_series(rig, lin, form.records, tr.rows_total)
         with np.errstate(all="ignore"):
             metrics = _metrics(tr, t, series, lin, road, dt * every, tyre, form)
@@ -368,23 +368,6 @@ def ride_step(rig: Rig, lin: LinearModel, duration: float, dt: float | None, eve
                 f"<= {RK4_STABLE}); use a smaller --dt"
             )
     return dt, dt_source
-
-
-def _raise_run_error(tr) -> None:
-    """Raise the run's error, if any, reworded for a ride (which keeps no partial result)."""
-    err = tr.error
-    if err is None:
-        return
-    if isinstance(err, InterruptedRunError):
-        # a ride keeps no partial result: say so instead of "the rows are kept"
-        raise InterruptedRunError.at(
-            err.t, kept="nothing written", rows=err.rows, partial=err.partial
-        ) from None
-    if err.t is None and len(tr.t):
-        # say when: the last valid row's time (the driver passes some errors on bare)
-        t_last = float(tr.t[-1])
-        raise type(err)(f"run stopped after t = {t_last:.6g} s: {err}", t=t_last) from None
-    raise err
 
 
 def ride_series(rig: Rig, lin: LinearModel, rec: dict, m: int) -> tuple[np.ndarray, dict]:

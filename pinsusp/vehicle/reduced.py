@@ -175,11 +175,10 @@ def reduced_four_post_ride(vm, lin, road, *, space: str, duration: float,
     """
     import time
 
-    from pinsusp.dynamics.integrators import run
+    from pinsusp.dynamics.integrators import raise_unkept_run_error, run
     from pinsusp.vehicle.ride import (
         FourPostFormulation,
         FourPostRide,
-        _raise_run_error,
         default_step,
         records,
     )
@@ -190,7 +189,7 @@ def reduced_four_post_ride(vm, lin, road, *, space: str, duration: float,
     t0 = time.process_time()
     tr = run(form, duration=duration, dt=h, every=every)
     t1 = time.process_time()
-    _raise_run_error(tr)
+    raise_unkept_run_error(tr)
     try:
         states = to_configuration(form, tr.t, tr.states)
         cols = records(ride, tr.t, states)

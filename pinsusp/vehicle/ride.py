@@ -34,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.dynamics.configuration import project
-from pinsusp.dynamics.integrators import run
+from pinsusp.dynamics.integrators import raise_unkept_run_error, run
 from pinsusp.errors import DivergenceError, InputError, InterruptedRunError
 from pinsusp.formulation import FormulationBase
 from pinsusp.limits import RIDE_MAX_DEFAULT_DT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
@@ -417,19 +417,6 @@ class FourPostRide:
         return out
 
 
-def _raise_run_error(tr) -> None:
-    """The run's error, if any, as a ride's (no partial result is kept; say when)."""
-    err = tr.error
-    if err is None:
-        return
-    if isinstance(err, InterruptedRunError):
-        raise InterruptedRunError.at(err.t, kept="nothing written") from None
-    if err.t is None and len(tr.t):
-        t_last = float(tr.t[-1])
-        raise type(err)(f"run stopped after t = {t_last:.6g} s: {err}", t=t_last) from None
-    raise err
-
-
 def four_post_ride(vm: VehicleModel, lin: LinearVehicle, road, *, duration: float,
                    dt: float | None = None, damper: bool = True, every: int = 1,
                    chunk_steps: int | None = None) -> FourPostRide:  # fmt: skip
@@ -445,7 +432,7 @@ def four_post_ride(vm: VehicleModel, lin: LinearVehicle, road, *, duration: floa
     t0 = time.process_time()
     tr = run(form, duration=duration, dt=h, every=every, chunk_steps=chunk_steps)
     t1 = time.process_time()
-    _raise_run_error(tr)
+    raise_unkept_run_error(tr)
     try:
         cols = records(form, tr.t, tr.states)
     except KeyboardInterrupt:
