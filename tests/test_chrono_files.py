@@ -268,3 +268,15 @@ def test_a_right_side_file_is_one_line_exit_2(capsys, tmp_path):
     code = main(["convert", str(src), "--out", str(tmp_path / "right.toml")])
     err = capsys.readouterr().err
     assert code == 2 and len(err.splitlines()) == 1 and "Spindle.COM: y = -0.7979" in err, err
+
+
+def test_the_tension_warning_names_the_chrono_files_key(capsys):
+    """A Chrono file's spring in tension: the warning names the key that file has.
+
+    The Sedan double wishbone's spring is 1.5 mm past its free length at the design pose;
+    the warning must point at its ``"Free Length"``, not at ``spring.free_length``, a key
+    that only a converted hardpoint file has.
+    """
+    assert main(["equilibrium", str(DATA / "Sedan_DoubleWishbone.json")]) == 0
+    warn = [ln for ln in capsys.readouterr().err.splitlines() if "in tension" in ln]
+    assert warn and '"Free Length"' in warn[0] and "pinsusp convert" in warn[0]

@@ -372,7 +372,7 @@ def force_warnings(
     if corner_load is None:
         fix = (
             f"give --corner-load N to solve it from the static tyre force, or change "
-            f"spring.free_length in {susp.source}"
+            f"{_free_length_key(susp.source)}"
         )
     else:
         fix = (
@@ -387,7 +387,21 @@ def force_warnings(
     if static_tyre_force is not None and static_tyre_force < 0.0:
         out.append(
             f"static tyre force {static_tyre_force:.4g} N is negative (the tyre pulls the "
-            f"wheel down): give --corner-load N, or check spring.free_length and "
-            f"spring.dead_length in {susp.source}"
+            f"wheel down): give --corner-load N, or check "
+            f"{_free_length_key(susp.source, dead=True)}"
         )
     return out
+
+
+def _free_length_key(source: str, *, dead: bool = False) -> str:
+    """Where the spring's free length is set: a hardpoint file's key, or a Chrono file's.
+
+    A Chrono suspension file (JSON) names it ``Spring: Free Length`` (with its
+    ``Preload``); pinsusp's own keys exist only once it is converted.
+    """
+    if str(source).lower().endswith(".json"):
+        return (
+            f'the Spring\'s "Free Length" (and "Preload") in {source}, or convert it with '
+            "pinsusp convert and change spring.free_length"
+        )
+    return f"spring.free_length{' and spring.dead_length' if dead else ''} in {source}"
