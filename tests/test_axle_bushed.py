@@ -98,9 +98,15 @@ def _axle(tmp: Path, corner: Path, rack_line: str = "left_axis"):
     return load_axle(path)
 
 
-@pytest.mark.parametrize("name", ["double_wishbone_bushed", "macpherson_bushed"])
+@pytest.mark.parametrize(
+    "name", ["double_wishbone_bushed", "macpherson_bushed", "macpherson_bushed_rack"]
+)
 def test_left_side_is_the_bushed_corners_compliant_kc(tmp_path, name):
-    """Parallel travel: the left side's columns = the corner's compliant run_kc (1e-8)."""
+    """Parallel travel: the left side's columns = the corner's compliant run_kc (1e-8).
+
+    ``macpherson_bushed_rack``: the tie-rod inner joints bushed, both on the shared rack
+    (which carries the corners' two mass shares).
+    """
     corner = _corner(tmp_path, name)
     axle = _axle(tmp_path, corner)
     assert axle.bushings is not None and len(axle.bushed) > 0
@@ -120,7 +126,9 @@ def test_left_side_is_the_bushed_corners_compliant_kc(tmp_path, name):
     assert abs(cols["left_camber_rad"][STEPS // 2]) > np.radians(0.1)
 
 
-@pytest.mark.parametrize("name", ["double_wishbone_bushed", "macpherson_bushed"])
+@pytest.mark.parametrize(
+    "name", ["double_wishbone_bushed", "macpherson_bushed", "macpherson_bushed_rack"]
+)
 def test_right_side_mirrors_the_left(tmp_path, name):
     """A mirrored bushed axle (rack through the tie-rod inner points): right = left (1e-8)."""
     axle = _axle(tmp_path, MODELS / f"{name}.toml", rack_line="tie_rod_inner")

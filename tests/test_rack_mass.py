@@ -14,13 +14,20 @@ at ``tie_rod_inner`` that translates along the rack axis.  Properties:
 - the tie-rod inner bushing's share of the toe compliance under a lateral force is
   inversely proportional to its rates, so the stiff limit is the rigid corner at first
   order in 1 / stiffness;
-- bad input: a bushing on a massless rack, a negative or NaN mass: one line naming it.
+- the same on every other rack-steered description (double wishbone, five-link, pushrod and
+  pullrod rocker: their ideal examples with a tie-rod inner bushing only);
+- an axle of such corners: the one shared rack carries both corners' shares (total mass =
+  the two corners', the mass matrix's rack entry grows by their sum), and an axle of bushed
+  tie-rod corners builds (its sweeps: tests/test_axle_bushed.py);
+- bad input: a bushing on a massless rack, a negative or NaN mass: one line naming it; a
+  rack mass under an axle's Pitman-and-idler linkage (no rack): one line naming bodies.rack.
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
+import json
 import math
 import tomllib
 from pathlib import Path
@@ -237,6 +244,113 @@ def test_tie_rod_bushing_toe_compliance_is_inverse_in_its_rates():
     assert d1000 < 1e-3 * np.max(np.abs(c0))
 
 
+#: The other rack-steered descriptions (their ideal example files, models/<kind>.toml).
+RACK_KINDS = ("double_wishbone", "five_link", "pushrod_rocker", "pullrod_rocker")
+#: The tie-rod inner bushing given to them (N/m; the universal's rotations free).
+TIE_ROD_RATES = (3.0e6, 3.0e6, 5.0e6, 0.0, 0.0, 0.0)
+
+
+def _kind_doc(kind: str, scale: float | None = 1.0, mass: float | None = 2.0) -> dict:
+    """models/<kind>.toml with a ``mass`` kg rack and a tie-rod inner bushing x ``scale``."""
+    doc = tomllib.loads((MODELS / f"{kind}.toml").read_text("utf-8"))
+    doc.pop("report_model", None)
+    if mass is not None:
+        doc["bodies"]["rack"] = {"mass": mass}
+    if scale is not None:
+        rates = [k * scale for k in TIE_ROD_RATES]
+        doc.setdefault("bushings", {})["tie_rod_inner"] = {"stiffness": rates}
+    return doc
+
+
+@pytest.mark.parametrize("kind", RACK_KINDS)
+def test_tie_rod_bushing_compliance_on_every_rack_kind(kind):
+    """The tie-rod bushing's share of d(rz)/dF_y is ~ 1 / rate on each rack-steered kind.
+
+    As the MacPherson test above, on the ideal example with only the tie-rod inner joint
+    bushed: halving the rates doubles the share (ratio in [1.95, 2.05]; measured 1.997 to
+    2.010), 100 x -> 1000 x divides the whole matrix's difference to the ideal corner by 10
+    (in [9.5, 10.5]; measured 9.99992 to 10.00000), below 1e-3 of C at 1000 x.
+    """
+    c0 = co.compliance_matrix(co.rig(_build(_kind_doc(kind, None), kind)))
+    c = {k: co.compliance_matrix(co.rig(_build(_kind_doc(kind, k), kind)))
+         for k in (0.5, 1.0, 100.0, 1000.0)}  # fmt: skip
+    share = {k: c[k][5, 1] - c0[5, 1] for k in c}
+    assert abs(share[1.0]) > 5e-3 * abs(c0[5, 1]), share  # it acts (measured 1 % to 4 x)
+    assert 1.95 <= share[0.5] / share[1.0] <= 2.05, share
+    d100, d1000 = (float(np.max(np.abs(c[k] - c0))) for k in (100.0, 1000.0))
+    assert 9.5 <= d100 / d1000 <= 10.5, (d100, d1000)
+    assert d1000 < 1e-3 * np.max(np.abs(c0))
+
+
+# ------------------------------------------------------------------------- the axle
+def _axle_file(tmp: Path, left: dict, right: dict | None = None, extra: str = "") -> Path:
+    """An axle of corner documents (``right``: its own file, else the left mirrored)."""
+    lines = [f'name = "rack_axle"\ncorner = "{_write(tmp, "left", left)}"\ntrack = 1.5\n']
+    if right is not None:
+        lines.append(f'right = "{_write(tmp, "right", right)}"\n')
+    path = tmp / "axle.toml"
+    path.write_text("".join(lines) + extra, "utf-8")
+    return path
+
+
+def _write(tmp: Path, stem: str, doc: dict) -> Path:
+    """The corner document as a JSON hardpoint file (read as its TOML twin)."""
+    path = tmp / f"{stem}.json"
+    path.write_text(json.dumps(doc), "utf-8")
+    return path
+
+
+def _with_rack(doc: dict, mass: float | None) -> dict:
+    doc = copy.deepcopy(doc)
+    doc.pop("report_model", None)
+    if mass is not None:
+        doc["bodies"]["rack"] = {"mass": mass}
+    return doc
+
+
+def test_the_axle_rack_carries_both_corners_shares(tmp_path):
+    """Left 2 kg and right 3 kg shares: one rack of 5 kg, on the rack line.
+
+    Total mass = the two corner models' (each with its share), to 1e-12 kg; the axle's
+    M[s, s] grows by exactly 2 + 3 kg over the massless-rack axle (the rack only translates
+    along a unit line; nothing else of M changes), to 1e-12 kg; the rack's centre of mass
+    (the shares' mass-weighted centroid, each at its tie-rod inner point) lies on the rack
+    line through the two inner points, 2/5 of the way from the left one.
+    """
+    from pinsusp.axle import load_axle
+
+    heavy = load_axle(_axle_file(tmp_path, _with_rack(IDEAL, 2.0), _with_rack(IDEAL, 3.0)))
+    corners = [s.corner for s in heavy.sides]
+    total = sum(pin.computeTotalMass(c.model) for c in corners)
+    assert abs(pin.computeTotalMass(heavy.model) - total) < 1e-12
+    assert abs(total - 2 * pin.computeTotalMass(_ideal(None).model) - 5.0) < 1e-12
+    light = load_axle(_axle_file(tmp_path, _with_rack(IDEAL, None)))
+    diff = _mass_matrix(heavy) - _mass_matrix(light)
+    i = heavy.rack_index
+    assert abs(diff[i, i] - 5.0) < 1e-12
+    diff[i, i] = 0.0
+    assert np.max(np.abs(diff)) < 1e-12
+    g = heavy.geometry
+    a, b = (np.array(g.hardpoints[f"{s}_p5"]) for s in ("right", "left"))
+    expect = b + 0.6 * (a - b)  # from the left point: m_R / (m_L + m_R) of the way
+    assert np.max(np.abs(np.array(g.bodies["rack"].com) - expect)) < 1e-12
+    assert "left_rack" not in g.bodies and "right_rack" not in g.bodies
+
+
+def test_an_axle_of_bushed_tie_rod_corners_builds(tmp_path):
+    """The shipped bushed-rack MPS mirrored: both tie-rod chains on the 4 kg shared rack.
+
+    The builder's check (no free motion without inertia) passes because the rack carries
+    both shares: M[s, s] is that of the corner's bushing-free axle plus 4 kg (1e-12).
+    """
+    from pinsusp.axle import load_axle
+
+    axle = load_axle(_axle_file(tmp_path, copy.deepcopy(BUSHED)))
+    names = set(axle.model.names)
+    assert {"left_tie_rod_inner_bush_z", "right_tie_rod_inner_bush_z"} <= names
+    assert axle.geometry.bodies["rack"].mass == 4.0
+
+
 # ---------------------------------------------------------------------- bad input
 def _refused(doc: dict) -> str:
     with pytest.raises(ModelFileError) as exc:
@@ -292,3 +406,24 @@ def test_cli_refuses_a_bushed_massless_rack_with_exit_2(cli, tmp_path):
     assert run.returncode == 2 and run.stdout == ""
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "bushings.tie_rod_inner" in lines[0], run.stderr
+
+
+@pytest.mark.parametrize("kind", RACK_KINDS)
+def test_a_tie_rod_bushing_on_a_massless_rack_is_refused_on_every_rack_kind(kind):
+    """Each rack-steered kind: the bushing without [bodies.rack] names both options."""
+    msg = _refused(_kind_doc(kind, mass=None))
+    assert "bushings.tie_rod_inner" in msg and "bodies.rack.mass" in msg, msg
+    geometry_from_document(_kind_doc(kind), where="f.toml", stem="f")  # with the mass: read
+
+
+def test_cli_refuses_a_rack_mass_under_the_pitman_idler_linkage(cli, tmp_path):
+    """``pinsusp axle``: the linkage replaces the rack, so its mass: exit 2, one line."""
+    extra = (
+        '[steering]\nlinkage = "pitman_idler"\npitman_pivot = [-0.25, 0.0, 0.03]\n'
+        "pitman_axis = [0.05, 0.0, 0.99875]\npitman_arm_end = [-0.4, 0.01, 0.02]\n"
+    )
+    path = _axle_file(tmp_path, _with_rack(IDEAL, 2.0), extra=extra)
+    run = cli("axle", path, "--steps", "3")
+    assert run.returncode == 2 and run.stdout == ""
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and "bodies.rack" in lines[0] and "Pitman" in lines[0], run.stderr

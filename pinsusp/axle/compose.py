@@ -42,6 +42,7 @@ __all__ = [
     "SIDES",
     "add_anti_roll_bar",
     "bar_names",
+    "combine_bodies",
     "combine_geometry",
     "compose",
     "mirror_vector",
@@ -265,6 +266,28 @@ def _mirror_body(b: Body, c: float) -> Body:
     return Body(b.mass, tuple(com), tuple(tuple(r) for r in inertia))
 
 
+def combine_bodies(bodies: list[Body]) -> Body:
+    """One rigid body of several: masses summed, mass-weighted centre, parallel-axis inertia.
+
+    I = sum_i [I_i + m_i (|d_i|^2 E - d_i d_i^T)], d_i = c_i - c the offset of body i's centre
+    from the combined one; a total mass of 0 puts the centre at the centres' mean.
+
+    Args:
+        bodies: the bodies, in one frame ({0}).
+    """
+    mass = sum(float(b.mass) for b in bodies)
+    coms = np.array([b.com for b in bodies], dtype=float)
+    weights = np.array([b.mass for b in bodies], dtype=float)
+    com = weights @ coms / mass if mass > 0.0 else coms.mean(axis=0)
+    inertia = np.zeros((3, 3))
+    for b, c in zip(bodies, coms, strict=True):
+        d = c - com
+        inertia += np.array(b.inertia, dtype=float) + b.mass * (d @ d * np.eye(3) - np.outer(d, d))
+    return Body(
+        mass, tuple(float(x) for x in com), tuple(tuple(float(x) for x in r) for r in inertia)
+    )
+
+
 def combine_geometry(
     left: SuspensionGeometry,
     right: SuspensionGeometry,
@@ -277,6 +300,10 @@ def combine_geometry(
     kind: str,
 ) -> SuspensionGeometry:
     """The axle's geometry in the left corner's {0} (origin at its o1).
+
+    With a rack, the corners' rack bodies (each corner's share, ``[bodies.rack]``; the
+    right's mirrored) are the shared rack's one body (:func:`combine_bodies`): it only
+    translates along the rack line, so the mass matrix's rack entry grows by their sum.
 
     Args:
         left: the left corner's geometry.
@@ -311,6 +338,11 @@ def combine_geometry(
          for k, b in right.bodies.items()}
     )  # fmt: skip
     bodies["wheel"] = left.bodies["wheel"]
+    rack = rack_part(topology(left.kind)) if rack_direction is not None else None
+    if rack is not None:  # the corners' rack shares ([bodies.rack]) on the one shared rack
+        shares = [bodies.pop(f"{s}_{rack}") for s in SIDES if f"{s}_{rack}" in bodies]
+        if shares:
+            bodies[rack] = combine_bodies(shares)
     return SuspensionGeometry(
         kind=kind,
         hardpoints=hp,

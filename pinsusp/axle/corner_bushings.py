@@ -13,7 +13,9 @@ mirrored one: T's translation-from-rotation block changes sign (T_R = D T_L S wi
 flipping the rotations), and V_R(q) = V_L(S q), the left's energy of the mirror pose.
 
 A rack mounting (a slider's axial bushing) is not carried: the axle's one rack is held at s
-by its row in every test (the corner's ``hold_rack``), so it would carry no force.
+by its row in every test (the corner's ``hold_rack``), so it would carry no force.  A bushed
+inner tie-rod joint (on a rack with mass) is a chain like any other: both sides' hang from the
+shared rack, which carries both corners' mass shares (:func:`pinsusp.axle.compose.combine_bodies`).
 """
 
 from __future__ import annotations

@@ -29,6 +29,7 @@ from pinsusp.axle.compose import (
     combine_geometry,
     compose,
     mirror_vector,
+    rack_part,
     slider_joint,
 )
 from pinsusp.axle.corner_bushings import corner_bushings
@@ -296,13 +297,29 @@ def _side(name, corner, model, carrier, p8_height, r0) -> Side:
     )
 
 
+def _refuse_rack_mass(spec: AxleFile, geoms, topos) -> None:
+    """A corner's rack mass under the Pitman-and-idler linkage (which replaces the rack).
+
+    Raises:
+        ModelFileError: one line naming the corner file and ``bodies.<rack>``.
+    """
+    for path, g, t in zip((spec.corner, spec.right or spec.corner), geoms, topos, strict=True):
+        rack = rack_part(t)
+        if rack is not None and rack in g.bodies:
+            raise ModelFileError(
+                f"{path}: bodies.{rack}: the axle {spec.path} steers by the Pitman-and-idler "
+                f"linkage, which replaces the corners' {rack} (its mass would be dropped); "
+                f"remove [bodies.{rack}]"
+            )
+
+
 def load_axle(path: str | Path) -> Axle:
     """Build the :class:`Axle` of an axle file.
 
     Raises:
         ModelFileError: the axle file or a corner file is bad, the centreline is not
-            inside the axle, the corners are bushed, or the axle does not assemble
-            (one line each).
+            inside the axle, a corner's rack mass under the Pitman-and-idler linkage, or the
+            axle does not assemble (one line each).
     """
     spec = read_axle_file(path)
     left = load_hardpoint_file(spec.corner)
@@ -316,6 +333,8 @@ def load_axle(path: str | Path) -> Axle:
             f"{spec.path}: steering: the corners are steered by their own Pitman arms; an "
             'axle joins them with [steering] linkage = "pitman_idler" (docs/axle.md)'
         )
+    if spec.linkage is not None:
+        _refuse_rack_mass(spec, (gl, gr), topos)
     off = to0(_origin(gr) - _origin(gl))
     c = _centre(spec, gl, gr, off)
     rack = _rack_direction(spec, topos, gl, gr, off, c)

@@ -17,7 +17,7 @@ __all__ = ["TOPOLOGY"]
 
 _LOWER = blocks.arm_hinge("lower_arm", "o1", "lower_arm_theta", mount="lower_arm")
 _UPPER = blocks.arm_hinge("upper_arm", "o2", "upper_arm_psi", mount="upper_arm")
-_STEER = blocks.rack_and_tie_rod("knuckle")
+_STEER = blocks.rack_and_tie_rod("knuckle", inner_mount="tie_rod_inner")
 _LEG = blocks.spring_leg("lower_arm", "o3", "p7", where=", lower arm", radius=0.032)
 
 TOPOLOGY = Topology(
@@ -87,6 +87,7 @@ TOPOLOGY = Topology(
         ("upper_arm_front", "upper_arm"),
         ("upper_arm_rear", "upper_arm"),
         ("rack", "rack"),
+        ("tie_rod_inner", "tie_rod_inner"),  # on the rack: only with [bodies.rack]
     ),
     kingpin_top="p2",
     **blocks.spring_leg_fields("o3", "p7"),

@@ -22,7 +22,8 @@ upright; the spring leg's lower ball joint is cut on the spring link.  Mobility
 Bushings (a bushed file's ``[bushings.<link>_inner]``): each chassis link's
 universal joint becomes three translations before its two revolutes; a link's spin
 stays locked (a coordinate for it would move no mass), so each bushed end adds 3
-to the mobility.  The tie rod's inner joint is on the massless rack and stays ideal.
+to the mobility.  The tie rod's inner joint is on the rack: bushable
+(``[bushings.tie_rod_inner]``) only when the file gives the rack a mass (``[bodies.rack]``).
 
 On a rear corner the rack stands for the toe link's chassis mount: rack travel
 0 is the car as built, other values a rear-steer (or toe-adjustment) input.
@@ -93,6 +94,7 @@ _UPRIGHT_FRAMES = ("lower_rear_outer", "lower_front_outer", "upper_front_outer",
                    "upper_rear_outer", "p4", "p8")  # fmt: skip
 _STEER = blocks.rack_and_tie_rod(
     "upright", rack_role="the steering rack (on a rear corner: the toe link's mount)", mount="",
+    inner_mount="tie_rod_inner",
     role="the tie rod (toe link)", ball=0.02, outer_role="the tie rod's ball joint on the upright",
 )  # fmt: skip
 _LEG = blocks.spring_leg(_TREE_LINK, "spring_top", "spring_lower", where=", spring link")
@@ -141,7 +143,10 @@ TOPOLOGY = Topology(
         "lower_rear_link", "lower_front_link", "upper_front_link", "upper_rear_link",
         "upright", "wheel", "tie_rod", "spring_leg_upper", "spring_leg_lower",
     ),
-    bushing_mounts=tuple((inner, part) for part, inner, _, _ in LINKS),
+    bushing_mounts=(
+        *((inner, part) for part, inner, _, _ in LINKS),
+        ("tie_rod_inner", "tie_rod_inner"),  # on the rack: only with [bodies.rack]
+    ),
     kingpin_top="",
     **blocks.spring_leg_fields("spring_top", "spring_lower"),
     damper_parts=("chassis", "lower_rear_link"),

@@ -42,12 +42,12 @@ __all__ = ["ROD_ARM", "TOPOLOGY", "rocker_topology"]
 ROD_ARM = "lower_arm"
 
 _X = Axis(vector=(1.0, 0.0, 0.0))
-# Bushable: the rocker pivot (two bushings on its axis, at its two pivot points); the arms'
-# chassis joints are rod ends and spherical bearings, the inner tie-rod joint on the massless
-# rack (all ideal).
+# Bushable: the rocker pivot (two bushings on its axis, at its two pivot points) and the inner
+# tie-rod joint on the rack (only with [bodies.rack]); the arms' chassis joints are rod ends
+# and spherical bearings (ideal).
 _LOWER = blocks.arm_hinge("lower_arm", "o1", "lower_arm_theta")
 _UPPER = blocks.arm_hinge("upper_arm", "o2", "upper_arm_psi")
-_STEER = blocks.rack_and_tie_rod("knuckle", mount="")
+_STEER = blocks.rack_and_tie_rod("knuckle", mount="", inner_mount="tie_rod_inner")
 _LEG = blocks.spring_leg("rocker", "spring_top", "spring_lower", where=", rocker", radius=0.02)
 _ARM_BALLS = {
     "lower_arm": blocks.ball_frame("lower_arm_p1", "p1", 0.02),
@@ -158,7 +158,11 @@ def rocker_topology(name: str, *, rod: str = "pushrod", rod_arm: str = ROD_ARM) 
         "lower_arm", "upper_arm", "knuckle", "wheel", "tie_rod", rod, "rocker",
         "spring_leg_upper", "spring_leg_lower",
     ),
-    bushing_mounts=(("rocker_pivot", "rocker"), ("rocker_pivot_rear", "rocker")),
+    bushing_mounts=(
+        ("rocker_pivot", "rocker"),
+        ("rocker_pivot_rear", "rocker"),
+        ("tie_rod_inner", "tie_rod_inner"),  # on the rack: only with [bodies.rack]
+    ),
     kingpin_top="p2",
     **blocks.spring_leg_fields("spring_top", "spring_lower"),
     damper_parts=("chassis", "rocker"),
