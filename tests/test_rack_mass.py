@@ -427,3 +427,17 @@ def test_cli_refuses_a_rack_mass_under_the_pitman_idler_linkage(cli, tmp_path):
     assert run.returncode == 2 and run.stdout == ""
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "bodies.rack" in lines[0] and "Pitman" in lines[0], run.stderr
+
+
+def test_a_tie_rod_bushing_on_the_pitman_arm_is_one_line_naming_it():
+    """The Pitman-steered DWB: its arm has no mass, so ``bushings.tie_rod_inner`` is refused.
+
+    The description comes from the rack-steered DWB's, which lists the tie-rod inner mount;
+    the Pitman arm takes the joint over without it, so the file check names the joint, the
+    massless Pitman arm, and what is bushable instead (no builder-level singular-M message).
+    """
+    doc = tomllib.loads((MODELS / "double_wishbone_pitman.toml").read_text("utf-8"))
+    doc.setdefault("bushings", {})["tie_rod_inner"] = {"stiffness": [3e6, 3e6, 5e6, 0, 0, 0]}
+    msg = _refused(doc)
+    assert "bushings.tie_rod_inner" in msg and "Pitman arm" in msg, msg
+    assert "bushable here:" in msg and "tie_rod_inner" not in msg.split("bushable here:")[1]

@@ -80,9 +80,9 @@ _NOT_BUSHABLE = {
     "upper_ball_joint": "a ball joint stays a loop closure",
     "tie_rod_outer": "a ball joint stays a loop closure",
     "tie_rod_inner": (
-        "the inner tie-rod joint on the massless rack stays ideal (a bushing there would leave "
-        "the rack a motion without inertia wherever it is not held; bushings.rack is the "
-        "rack's mounting)"
+        "the inner tie-rod joint stays ideal on a massless steering part (a rack without "
+        "bodies.rack, or a Pitman arm): a bushing there would leave that part a motion "
+        "without inertia wherever it is not held; bushings.rack is the rack's mounting"
     ),
     "spring_top": "the spring-leg mount stays ideal",
     "spring_lower": "the spring-leg ball joint stays a loop closure",

@@ -332,12 +332,18 @@ def pitman_arm(*, role: str = "the steering box's Pitman arm") -> Block:
     return Block((part,), (joint,), (pivot,))
 
 
+#: the rack's mounts (its slider's and the tie rod's inner joint on it): a Pitman arm
+#: has no mass, so neither can be bushed there (the arm's joint stays rigid)
+_RACK_MOUNTS = ("rack", "tie_rod_inner")
+
+
 def with_pitman_steering(topo, name: str):
     """``topo`` (a rack-steered corner) with its rack replaced by a steering box's Pitman arm.
 
     The rack part and its slider go; :func:`pitman_arm` comes in their place, the tie rod's
     inner joint ``tie_rod_inner`` moves onto the arm (which owns its tolerance), the file's
-    ``[axes] rack`` becomes ``[axes] pitman``, the rack's bushing mount goes; the chassis
+    ``[axes] rack`` becomes ``[axes] pitman``, the rack's bushing mounts go (its slider's and
+    the tie rod's inner joint's: the arm has no mass); the chassis
     gets the box's frame ``p9``, drawn as a hinge.
 
     Args:
@@ -349,7 +355,7 @@ def with_pitman_steering(topo, name: str):
     def on_arm(j: Joint) -> Joint:
         if j.name != "tie_rod_inner":
             return j
-        return replace(j, parts=("pitman_arm", j.parts[1]))
+        return replace(j, parts=("pitman_arm", j.parts[1]), mount="")
 
     def owner(h: Hardpoint) -> Hardpoint:
         return replace(h, owner="pitman_arm") if h.name == "tie_rod_inner" else h
@@ -370,7 +376,7 @@ def with_pitman_steering(topo, name: str):
         joints=(*joints, *arm.joints),
         axis_keys=tuple("pitman" if k == "rack" else k for k in topo.axis_keys),
         geometry_points=(*topo.geometry_points, "p9"),
-        bushing_mounts=tuple(m for m in topo.bushing_mounts if m[1] != "rack"),
+        bushing_mounts=tuple(m for m in topo.bushing_mounts if m[1] not in _RACK_MOUNTS),
         tree_order=tuple("pitman" if j == "rack" else j for j in topo.tree_order),
         steering_input="Pitman arm angle",
         steering_range=(-0.35, 0.35),  # rad: +-20 deg of arm, about +-26 deg of road wheel
