@@ -89,6 +89,7 @@ def _open(browser, bench, blocked: list[str]):
     ctx = browser.new_context(viewport={"width": 1200, "height": 800}, accept_downloads=True)
     page = ctx.new_page()
     probe.local_only(page, blocked)
+    probe.frame_clock(page)
     page.goto(bench.url)
     probe.wait_revision(page, 0, PAGE_TIMEOUT_S)
     return ctx, page
@@ -188,7 +189,9 @@ def test_typed_z_gives_the_curves_of_pinsusp_kc(tab, capsys, tmp_path):
     new = probe.trace(fig, "bump_steer")["y"]
     assert max(abs(a - b) for a, b in zip(new, old, strict=True)) > 1.0  # deg/m: it moved
     assert "tie_rod_inner.z" in page.inner_text("body")  # the changes table
-    assert res["timing"]["ms"] < UPDATE_TIMEOUT_S * 1e3
+    t = res["timing"]  # the frame clock saw the charts redrawn and the 3D view render the pose
+    assert t["curves_ms"] is not None and t["pose_ms"] is not None
+    assert 0 < t["ms"] < UPDATE_TIMEOUT_S * 1e3
 
 
 def test_an_edit_that_breaks_the_assembly_says_so_and_undo_recovers(tab):

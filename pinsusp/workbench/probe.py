@@ -9,7 +9,10 @@ and aborts (and records) any that does not go to 127.0.0.1.
 
 :func:`drag` drags a tab's gizmo with the mouse: the arrow's place on the page
 is projected from the tab's camera (viser's public ``client.camera``), so the
-browser itself sends viser's drag messages.
+browser itself sends viser's drag messages; :func:`drag_per_frame` makes the
+moves between press and release in the page, one an animation frame.
+:func:`frame_clock` marks the page's frames, so that :func:`timed_number_edit`
+times an edit to the end of the frame that shows it.
 
 The page holds the curves in viser's uPlot charts, which viser registers for
 end-to-end tests in ``window.__viserTestpoints.uplots`` (``chart.data``: x in
@@ -26,7 +29,9 @@ from pinsusp.workbench.figures import META_ID, chart_title
 __all__ = [
     "count_redraws",
     "drag",
+    "drag_per_frame",
     "figure",
+    "frame_clock",
     "launch",
     "local_only",
     "redraws",
@@ -74,17 +79,81 @@ _WAIT_JS = f"""(rev) => {{
   return !!(m && m.revision > rev);
 }}"""
 
-# Type a value into the number input labelled LABEL (React's native-setter route), then
-# wait for the next revision and one more animation frame (painted); resolve with the
-# elapsed ms (performance.now, the page's clock).
+# The page's frame clock, installed before the page's own scripts (frame_clock): every
+# requestAnimationFrame callback is wrapped, so that the first one of a frame marks the frame
+# (inFrame, its number) and posts a task, which runs once the frame's main-thread work
+# (callbacks, style, layout, paint, the WebGL canvas read back for the compositor) is done:
+# done[k] is when frame k left the main thread.  A change made during a frame's callbacks
+# (viser applies a batch with scene messages in its render loop) is in that frame; one made
+# in a task between frames is in the next.  WebGL draw calls and viser's message batches
+# (from its websocket worker) are recorded with the frame they land in.
+_FRAME_CLOCK_JS = """(() => {
+  const raf = window.requestAnimationFrame.bind(window);
+  const ch = new MessageChannel();
+  const c = window.pinsuspClock = {inFrame: false, frame: 0, done: {}, gl: [], scene: []};
+  c.target = () => c.inFrame ? c.frame : c.frame + 1;
+  ch.port1.onmessage = () => { c.inFrame = false; c.done[c.frame] = performance.now(); };
+  window.requestAnimationFrame = (cb) => raf((ts) => {
+    if (!c.inFrame) { c.inFrame = true; c.frame++; ch.port2.postMessage(0); }
+    cb(ts);
+  });
+  const getContext = HTMLCanvasElement.prototype.getContext;
+  HTMLCanvasElement.prototype.getContext = function (type, ...rest) {
+    const ctx = getContext.call(this, type, ...rest);
+    if (ctx && /webgl/.test(type) && !ctx.pinsuspClock) {
+      ctx.pinsuspClock = true;
+      for (const f of ['drawElements', 'drawArrays']) {
+        const draw = ctx[f].bind(ctx);
+        ctx[f] = (...a) => {
+          if (c.gl[c.gl.length - 1] !== c.frame) c.gl.push(c.frame);
+          return draw(...a);
+        };
+      }
+    }
+    return ctx;
+  };
+  const Worker = window.Worker;
+  window.Worker = function (...a) {
+    const w = new Worker(...a);
+    w.addEventListener('message', (m) => {
+      const d = m.data;
+      if (d && d.type === 'message_batch' && d.messages.some(x => !x.type.startsWith('Gui')))
+        c.scene.push([performance.now(), c.frame]);
+    });
+    return w;
+  };
+  window.Worker.prototype = Worker.prototype;
+})();"""
+
+# Type a value into the number input labelled LABEL (React's native-setter route); the time
+# (performance.now, the page's clock) from the input event until the curves and the 3D pose
+# are on screen: the end of the frame that holds the last of (the meta element's new
+# revision, the charts' redraws, the first WebGL frame after the last batch with scene
+# messages).  With no frame clock (frame_clock not installed): until the second animation
+# frame after the new revision is seen (an upper bound: one to two frames late).
 _EDIT_JS = f"""async ([label, value]) => {{
   const meta = {_META_JS};
+  const c = window.pinsuspClock;
   const lab = Array.from(document.querySelectorAll('label'))
     .find(l => l.textContent.trim() === label);
   const input = document.getElementById(lab.htmlFor);
   const rev = meta().revision;
   const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set;
+  const frames = {{meta: null, charts: null}};
+  const hooks = [];
+  if (c) {{
+    for (const {{chart}} of Object.values((window.__viserTestpoints || {{}}).uplots || {{}})) {{
+      const hook = () => {{ frames.charts = Math.max(frames.charts ?? 0, c.target()); }};
+      (chart.hooks.draw ||= []).push(hook);
+      hooks.push([chart, hook]);
+    }}
+  }}
+  const seen = new MutationObserver(() => {{
+    if (frames.meta === null && meta() && meta().revision > rev) frames.meta = c ? c.target() : 0;
+  }});
+  seen.observe(document.body, {{subtree: true, childList: true, attributes: true}});
   const t0 = performance.now();
+  const scene0 = c ? c.scene.length : 0;
   setter.call(input, String(value));
   input.dispatchEvent(new Event('input', {{bubbles: true}}));
   await new Promise((resolve, reject) => {{
@@ -97,8 +166,20 @@ _EDIT_JS = f"""async ([label, value]) => {{
     requestAnimationFrame(poll);
   }});
   await new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+  const late = performance.now() - t0;
+  seen.disconnect();
+  for (const [chart, hook] of hooks) chart.hooks.draw.splice(chart.hooks.draw.indexOf(hook), 1);
   const m = meta();
-  return {{ms: performance.now() - t0, status: m.status, revision: m.revision}};
+  if (!c) return {{ms: late, status: m.status, revision: m.revision}};
+  await new Promise(r => requestAnimationFrame(() => setTimeout(r, 0)));
+  const scene = c.scene.slice(scene0);
+  const last = scene.length ? scene[scene.length - 1][1] : null;
+  const pose = last === null ? null : c.gl.find(k => k >= last);
+  const at = (k) => (k === null || k === undefined || !(k in c.done)) ? null : c.done[k] - t0;
+  const parts = {{meta_ms: at(frames.meta), curves_ms: at(frames.charts), pose_ms: at(pose)}};
+  const ends = Object.values(parts).filter(v => v !== null);
+  return {{ms: Math.max(...ends), two_frames_ms: late, ...parts, status: m.status,
+           revision: m.revision}};
 }}"""
 
 
@@ -154,8 +235,24 @@ def wait_revision(page, above: int, timeout_s: float = 60.0) -> dict:
     return figure(page)
 
 
+def frame_clock(page) -> None:
+    """Install the page's frame clock (call before ``page.goto``).
+
+    :func:`timed_number_edit` then times an edit to the end of the frame that shows it
+    (without the clock: to two frames after the new revision is seen, one or two late).
+    """
+    page.add_init_script(_FRAME_CLOCK_JS)
+
+
 def timed_number_edit(page, label: str, value: float) -> dict:
-    """Type ``value`` into the input ``label``; ``{"ms", "status", "revision"}`` once drawn."""
+    """Type ``value`` into the input ``label``; ``{"ms", "status", "revision"}`` once drawn.
+
+    With :func:`frame_clock` installed, also ``meta_ms``, ``curves_ms`` and ``pose_ms``: when
+    the frame holding the new revision, the charts' last redraw and the 3D view's first
+    render after the last scene update left the main thread (ms after the input event;
+    ``None``: none happened); ``ms`` is the greatest of them; ``two_frames_ms`` the time
+    without the clock.
+    """
     return page.evaluate(_EDIT_JS, [label, value])
 
 
@@ -167,16 +264,17 @@ _CANVAS_JS = """() => {
 }"""
 
 
-def screen_point(page, camera, world) -> tuple[float, float]:
+def screen_point(page, camera, world, rect=None) -> tuple[float, float]:
     """Where the world point ``world`` (m) is on the page (CSS px): the 3D view's camera.
 
     ``camera`` is the tab's ``client.camera`` (viser: OpenCV convention, ``wxyz`` the
-    camera-to-world rotation, ``fov`` vertical); the 3D view is the page's largest canvas.
+    camera-to-world rotation, ``fov`` vertical); the 3D view is the page's largest canvas,
+    whose (x, y, width, height) on the page is ``rect`` (default: asked of the page).
     """
     import numpy as np
     import viser.transforms as tf
 
-    x0, y0, w, h = page.evaluate(_CANVAS_JS)
+    x0, y0, w, h = page.evaluate(_CANVAS_JS) if rect is None else rect
     rot = tf.SO3(np.asarray(camera.wxyz, dtype=float)).as_matrix()
     p = rot.T @ (np.asarray(world, dtype=float) - np.asarray(camera.position, dtype=float))
     f = 0.5 * h / np.tan(0.5 * camera.fov)
@@ -206,11 +304,52 @@ def drag(page, session, offset, *, steps: int = 20, pause_s: float = 0.05) -> No
     axis = offset / np.linalg.norm(offset)
     start = np.asarray(session.scene.gizmo.position, dtype=float) + 0.6 * GIZMO_SCALE * axis
     camera = session.client.camera
-    page.mouse.move(*screen_point(page, camera, start))
+    rect = page.evaluate(_CANVAS_JS)  # once: a round trip a move would slow the drag
+    page.mouse.move(*screen_point(page, camera, start, rect))
     page.mouse.down()
     for k in range(1, steps + 1):
-        page.mouse.move(*screen_point(page, camera, start + offset * k / steps))
+        page.mouse.move(*screen_point(page, camera, start + offset * k / steps, rect))
         page.wait_for_timeout(pause_s * 1e3)
+    page.mouse.up()
+
+
+# Move the pressed mouse along PATH (CSS px), one pointermove a frame (as a browser delivers
+# a moving mouse's events: one coalesced move per frame), on the 3D view's canvas; resolve
+# once the last was dispatched.
+_FRAME_MOVES_JS = """async (path) => {
+  const canvas = Array.from(document.querySelectorAll('canvas'))
+    .sort((a, b) => b.width * b.height - a.width * a.height)[0];
+  for (const [x, y] of path) {
+    await new Promise(r => requestAnimationFrame(r));
+    canvas.dispatchEvent(new PointerEvent('pointermove', {
+      clientX: x, clientY: y, pointerId: 1, pointerType: 'mouse', isPrimary: true,
+      buttons: 1, bubbles: true, cancelable: true, composed: true}));
+  }
+}"""
+
+
+def drag_per_frame(page, session, offset, *, steps: int = 60) -> None:
+    """:func:`drag` with the pointer moves made in the page, one an animation frame.
+
+    The press and the release are the mouse's (Playwright); the ``steps`` moves between
+    are ``pointermove`` events dispatched on the 3D view's canvas, one a frame, as a browser
+    delivers a moving mouse's: :func:`drag`'s moves each wait for a round trip to the
+    driver, two or three frames on a busy machine, which a user's pointer does not.
+    """
+    import numpy as np
+
+    from pinsusp.workbench.scene3d import GIZMO_SCALE
+
+    offset = np.asarray(offset, dtype=float)
+    axis = offset / np.linalg.norm(offset)
+    start = np.asarray(session.scene.gizmo.position, dtype=float) + 0.6 * GIZMO_SCALE * axis
+    camera = session.client.camera
+    rect = page.evaluate(_CANVAS_JS)
+    path = [screen_point(page, camera, start + offset * k / steps, rect) for k in range(steps + 1)]
+    page.mouse.move(*path[0])
+    page.mouse.down()
+    page.evaluate(_FRAME_MOVES_JS, path[1:])
+    page.mouse.move(*path[-1])
     page.mouse.up()
 
 
