@@ -274,7 +274,9 @@ namespace pinsusp_native
 
   void Solver::state_rate(const VectorXd & x, double t, VectorXd & a, VectorXd & out)
   {
-    const VectorXd q = x.head(nv_), v = x.segment(nv_, nv_);
+    rate_q_ = x.head(nv_);
+    rate_v_ = x.segment(nv_, nv_);
+    const VectorXd &q = rate_q_, &v = rate_v_;
     const double power = acceleration(q, v, a, t);
     out.head(nv_) = v;
     out.segment(nv_, nv_) = a;
@@ -393,6 +395,7 @@ namespace pinsusp_native
     const Element * tyre = several ? nullptr : unilateral_tyre();
     VectorXd x_start;
     std::vector<double> dv0, dv1;
+    bool placed = false; // data_.oMi at x's q: the last projection's Jacobians were there
     for (int k = 1; k <= n_steps; ++k)
     {
       const double t0 = static_cast<double>(first_step + k - 1) * dt;
@@ -400,7 +403,7 @@ namespace pinsusp_native
       if (several)
       {
         x_start = x;
-        tyre_deflections(x.head(n), t0, dv0);
+        tyre_deflections(x.head(n), t0, dv0, placed);
         if (cache)
           stage_step = first_step + k - 1;
         rk4_step(x, t0, t, dt, f, k1, k2, k3, k4, xs);
@@ -442,9 +445,13 @@ namespace pinsusp_native
       }
       if (projection)
       {
-        VectorXd q = x.head(n), v = x.segment(n, n);
+        VectorXd & q = proj_q_;
+        VectorXd & v = proj_v_;
+        q = x.head(n);
+        v = x.segment(n, n);
         int reason = NO_REASON;
         double value = 0.0;
+        placed = false;
         if (!project(q, v, position_tol, velocity_tol, 10, reason, value))
         {
           res.code = DIVERGED;
@@ -456,6 +463,7 @@ namespace pinsusp_native
         }
         x.head(n) = q;
         x.segment(n, n) = v;
+        placed = true;
         if (cache) // e_ and jc_ are at the projected q: the checks pass's |eta|, |J v|
         {
           const std::uint64_t key = StageCache::hash(q, v);

@@ -506,8 +506,10 @@ namespace pinsusp_native
     StageCache * stage_cache = nullptr;
     // The unilateral VERTICAL_TYRE elements, in element order.
     std::vector<const Element *> unilateral_tyres() const;
-    // Their deflections d = z_a - r(t) - rest (m) at q, time t (one forward kinematics).
-    void tyre_deflections(const VectorXd & q, double t, std::vector<double> & out);
+    // Their deflections d = z_a - r(t) - rest (m) at q, time t (one forward kinematics;
+    // placed: data_.oMi is already at q, e.g. the projection's last Jacobians were there).
+    void tyre_deflections(
+      const VectorXd & q, double t, std::vector<double> & out, bool placed = false);
     // The RK4 step [t0, t0 + dt] from x, whose plain step changed the sign of a unilateral
     // tyre's deflection (d0: at x, t0), split at every landing or lift-off
     // (pinsusp.vehicle.landing.split_step, the same arithmetic); x becomes the step's end.
@@ -573,6 +575,18 @@ namespace pinsusp_native
     double element_force(
       const Element & el, const VectorXd & q, const VectorXd & v, VectorXd & tau, bool dampers,
       double t);
+    // The four-post projection (kkt_, model.cpp): closure_error's e_ and jc_ at q, each
+    // cut's columns on its own support only, then the projection on J J^T summed cut pair
+    // by cut pair on shared columns (kkt_pairs_); no allocation.
+    void cut_system(const VectorXd & q);
+    bool project_cuts(
+      VectorXd & q, VectorXd & v, double position_tol, double velocity_tol, int max_iter,
+      int & reason, double & value, bool * changed);
+    bool gram_cuts();
+    MatrixXd gram_m_;
+    VectorXd gram_x_, jv_, rate_q_, rate_v_, jz_, g_, proj_q_, proj_v_;
+    // A VERTICAL_TYRE frame's world z, the z row of its Jacobian in jz_ (model.cpp).
+    double tyre_row(const VectorXd & q, const Element & el);
     // p_b - p_a (world) of a line element's frames, with their Jacobians in jac6_, jac6b_.
     Vector3d line_vector(const VectorXd & q, const Element & el);
     VectorXd pack(const Head & head, const Anchor & an) const;

@@ -199,6 +199,14 @@ namespace pinsusp_native
     zero_ = VectorXd::Zero(nv_);
     tyre_forces_.assign(m_.elements.size(), 0.0);
     init_kkt();
+    e_ = VectorXd::Zero(nc_);
+    gram_m_ = MatrixXd::Zero(nc_, nc_);
+    gram_x_ = VectorXd::Zero(nc_);
+    jv_ = VectorXd::Zero(nc_);
+    rate_q_ = VectorXd::Zero(nv_);
+    rate_v_ = VectorXd::Zero(nv_);
+    jz_ = VectorXd::Zero(nv_);
+    g_ = VectorXd::Zero(nv_);
   }
 
   // ---- force elements (pinsusp.model.forces) ----------------------------------------------
@@ -244,6 +252,34 @@ namespace pinsusp_native
          + (3.0 * w * w - 2.0 * w) * d1;
   }
 
+  // The tyre frame's world z and, in jz_, the z row of its LOCAL_WORLD_ALIGNED Jacobian (a
+  // contiguous copy: jz_.dot(v) then sums in Eigen's vectorised order).  With the world joint
+  // Jacobians at q (jacobians_at_q_) that row alone on the frame joint's support, as
+  // getFrameJacobian's translateJointJacobian computes it (J_z - (p x omega)_z, the same
+  // operations); else from the whole Jacobian.
+  double Solver::tyre_row(const VectorXd & q, const Element & el)
+  {
+    if (!jacobians_at_q_)
+    {
+      jac6_.setZero();
+      frame_jacobian(q, el.a, jac6_);
+      jz_ = jac6_.row(2).transpose();
+      return pin::updateFramePlacement(model_, data_, el.a).translation()[2];
+    }
+    const pin::Frame & frame = model_.frames[el.a];
+    const pin::JointIndex j = frame.parentJoint;
+    data_.oMf[el.a] = data_.oMi[j] * frame.placement;
+    const Vector3d & p = data_.oMf[el.a].translation();
+    jz_.setZero();
+    for (int c = j > 0 ? model_.joints[j].idx_v() + model_.joints[j].nv() - 1 : -1; c >= 0;
+         c = kkt_par_[static_cast<size_t>(c)])
+    {
+      const auto col = data_.J.col(c);
+      jz_[c] = col[2] - (p[0] * col[4] - p[1] * col[3]);
+    }
+    return p[2];
+  }
+
   Vector3d Solver::line_vector(const VectorXd & q, const Element & el)
   {
     jac6_.setZero();
@@ -279,13 +315,10 @@ namespace pinsusp_native
     }
     case ElementSpec::VERTICAL_TYRE:
     {
-      jac6_.setZero();
-      frame_jacobian(q, el.a, jac6_);
-      const double z = pin::updateFramePlacement(model_, data_, el.a).translation()[2];
+      const double z = tyre_row(q, el);
       double r, rdot;
       road(s, t, r, rdot);
-      // a contiguous copy of the strided row: jz.dot(v) then sums in Eigen's vectorised order
-      const VectorXd jz = jac6_.row(2).transpose();
+      const VectorXd & jz = jz_;
       if (s.unilateral) // the arithmetic of pinsusp.ride.forces, operation by operation
       {
         const double d = z - r - s.rest;
@@ -343,7 +376,8 @@ namespace pinsusp_native
       const Vector3d d = line_vector(q, el);
       const double length = d.norm();
       const Vector3d u = d / length;
-      const VectorXd g = (jac6b_.topRows<3>() - jac6_.topRows<3>()).transpose() * u; // dL/dq
+      g_.noalias() = (jac6b_.topRows<3>() - jac6_.topRows<3>()).transpose() * u; // dL/dq
+      const VectorXd & g = g_;
       double f = s.k * (s.rest - length) + s.preload;
       double power = 0.0;
       if (dampers)
@@ -524,6 +558,8 @@ namespace pinsusp_native
     VectorXd & q, VectorXd & v, double position_tol, double velocity_tol, int max_iter,
     int & reason, double & value, bool * changed)
   {
+    if (kkt_)
+      return project_cuts(q, v, position_tol, velocity_tol, max_iter, reason, value, changed);
     if (changed)
       *changed = false;
     closure_error(q, e_, jc_);
@@ -570,6 +606,114 @@ namespace pinsusp_native
         }
       }
       v -= jc_.transpose() * gram_.solve(jv);
+      if (changed)
+        *changed = true;
+    }
+    return true;
+  }
+
+  void Solver::cut_system(const VectorXd & q)
+  {
+    pin::computeJointJacobians(model_, data_, q);
+    for (size_t k = 0; k < m_.cuts.size(); ++k)
+    {
+      const auto & cm = m_.cuts[k];
+      auto & cd = cdatas_[k];
+      cm.calc(model_, data_, cd);
+      const Eigen::Index row = 3 * static_cast<Eigen::Index>(k);
+      e_.segment<3>(row) = cd.c1Mc2.translation();
+      // RigidConstraintModel::jacobianImpl (CONTACT_3D, LOCAL), column by column: the
+      // column's linear velocity of c1 (and c2) in c1's axes
+      const pin::SE3 &o1 = cd.oMc1, &o2 = cd.oMc2;
+      const Matrix3d & r12 = cd.c1Mc2.rotation();
+      for (const auto & cc : cut_cols_[k])
+      {
+        const auto col = data_.J.col(cc.col);
+        const Vector3d lin = col.head<3>(), ang = col.tail<3>();
+        if (cc.sign == 0)
+        {
+          const Vector3d l1 = o1.rotation().transpose() * (lin - o1.translation().cross(ang));
+          const Vector3d l2 = o2.rotation().transpose() * (lin - o2.translation().cross(ang));
+          jc_.block<3, 1>(row, cc.col) = l1 - r12 * l2;
+        }
+        else if (cc.sign > 0)
+          jc_.block<3, 1>(row, cc.col) =
+            o1.rotation().transpose() * (lin - o1.translation().cross(ang));
+        else
+        {
+          const Vector3d l2 = o2.rotation().transpose() * (lin - o2.translation().cross(ang));
+          const Vector3d w = r12 * l2;
+          jc_.block<3, 1>(row, cc.col) = -w;
+        }
+      }
+    }
+  }
+
+  // J J^T (lower triangle) on the columns each pair of cuts shares, then its Cholesky.
+  bool Solver::gram_cuts()
+  {
+    for (const auto & pr : kkt_pairs_)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+        {
+          const Eigen::Index r = 3 * pr.l + i, c = 3 * pr.k + j;
+          if (r < c)
+            continue;
+          double sum = 0.0;
+          for (const Eigen::Index col : pr.rows)
+            sum += jc_(r, col) * jc_(c, col);
+          gram_m_(r, c) = sum;
+        }
+    gram_.compute(gram_m_);
+    return gram_.info() == Eigen::Success;
+  }
+
+  // project()'s iteration on cut_system and gram_cuts.
+  bool Solver::project_cuts(
+    VectorXd & q, VectorXd & v, double position_tol, double velocity_tol, int max_iter,
+    int & reason, double & value, bool * changed)
+  {
+    if (changed)
+      *changed = false;
+    cut_system(q);
+    double err = e_.norm();
+    bool have_chol = false;
+    int it = 0;
+    while (!(err <= position_tol))
+    {
+      if (it == max_iter || !std::isfinite(err))
+      {
+        reason = PROJECTION_FAILED;
+        value = err;
+        return false;
+      }
+      if (!gram_cuts())
+      {
+        reason = JACOBIAN_RANK;
+        return false;
+      }
+      have_chol = true;
+      gram_x_ = e_;
+      gram_.solveInPlace(gram_x_);
+      q.noalias() += jc_.transpose() * gram_x_;
+      if (changed)
+        *changed = true;
+      ++it;
+      cut_system(q); // the Jacobian at the new point
+      if (err < QUADRATIC_ZONE)
+        break;
+      err = e_.norm();
+    }
+    jv_.noalias() = jc_ * v;
+    if (!(jv_.norm() <= velocity_tol))
+    {
+      if (!have_chol && !gram_cuts())
+      {
+        reason = JACOBIAN_RANK;
+        return false;
+      }
+      gram_.solveInPlace(jv_);
+      v.noalias() -= jc_.transpose() * jv_;
       if (changed)
         *changed = true;
     }

@@ -99,9 +99,11 @@ namespace pinsusp_native
     constexpr int SPLIT_MAX_EVENTS = 8;
   } // namespace
 
-  void Solver::tyre_deflections(const VectorXd & q, double t, std::vector<double> & out)
+  void Solver::tyre_deflections(
+    const VectorXd & q, double t, std::vector<double> & out, bool placed)
   {
-    pin::forwardKinematics(model_, data_, q);
+    if (!placed)
+      pin::forwardKinematics(model_, data_, q);
     out.clear();
     for (const auto & el : m_.elements)
       if (el.spec.kind == ElementSpec::VERTICAL_TYRE && el.spec.unilateral)
