@@ -119,3 +119,16 @@ def test_the_road_bounds_themselves_ride(capsys):
     assert main([*RIDE, "--road", "bump", "--height", "0.05", "--length", "0.5", "--speed",
                  "10", "--json"]) == 0  # fmt: skip
     capsys.readouterr()
+
+
+def test_every_output_names_its_frame_and_tyre(capsys):
+    """The free fall names its frame and tyre (text line 2, JSON ``conventions``), info its COM."""
+    import json
+
+    assert main(["simulate", "macpherson", "--duration", "0.01", "--damper", "--json"]) == 0
+    conv = json.loads(capsys.readouterr().out)["conventions"]
+    assert "{0}" in conv and "two-way" in conv and "kt 200000 N/m" in conv and "ct 80000" in conv
+    assert main(["simulate", "macpherson", "--duration", "0.01"]) == 0
+    assert capsys.readouterr().out.splitlines()[1].strip().startswith("frame: the report's {0}")
+    assert main(["info", "macpherson"]) == 0
+    assert "COM at the design pose in the report frame {0}" in capsys.readouterr().out

@@ -118,7 +118,8 @@ def describe_text(info: dict) -> str:
         f"nq = {info['nq']}, nv = {info['nv']}, constraint rows = {info['constraint_rows']}, "
         f"mobility = {info['mobility']} (Jacobian rank {info['jacobian_rank']} at the design pose, "
         f"smallest singular value {info['smallest_singular_value']:.3g})",
-        f"bodies ({info['total_mass']:.4g} kg):",
+        f"bodies ({info['total_mass']:.4g} kg; COM at the design pose in the report frame {{0}}, "
+        "docs/model.md#frames):",
     ]
     for b in info["bodies"]:
         c = b["com"]

@@ -109,6 +109,18 @@ def _check_rk4_step(args):
     return susp
 
 
+def _conventions(model, damper: bool) -> str:
+    """The frame and tyre of the free fall, in one sentence (text and JSON ``conventions``)."""
+    from pinsusp.model.forces import force_model
+
+    fm = force_model(model)
+    damping = f"ct {fm.ct:g} N s/m" if damper else "no damper"
+    return (
+        "frame: the report's {0} (docs/model.md#frames); tyre: two-way (the report's law), "
+        f"kt {fm.kt:g} N/m, {damping}, from the model's data (the ride's rig uses its own)"
+    )
+
+
 def _cmd_simulate(args) -> int:
     import sys
 
@@ -158,6 +170,7 @@ def _cmd_simulate(args) -> int:
 
         written["plots"] = [str(p) for p in write_plots(result, args.plots)]
     summary.update(written)
+    summary["conventions"] = _conventions(model, args.damper)
     report_q_absent(summary, model.kind, ("final_report_q",))
 
     def text() -> str:
@@ -166,6 +179,7 @@ def _cmd_simulate(args) -> int:
             f"{s['model']} free fall ({'spring + damper' if s['damper'] else 'spring only'}), "
             f"{s['space']} space, {s['formulation']}, {s['integrator']}"
             + (f" dt = {s['dt']:g} s" if s["integrator"] == "rk4" else f" rtol = {s['rtol']:g}"),
+            f"  {s['conventions']}",
             f"  steps {s['steps']}, rhs evaluations {s['rhs_evaluations']}, "
             f"wall time {s['wall_time_s']:.3f} s (+ checks {s['checks_time_s']:.3f} s)",
         ]
