@@ -174,7 +174,7 @@ _EDIT_JS = f"""async ([label, value]) => {{
   await new Promise(r => requestAnimationFrame(() => setTimeout(r, 0)));
   const scene = c.scene.slice(scene0);
   const last = scene.length ? scene[scene.length - 1][1] : null;
-  const pose = last === null ? null : c.gl.find(k => k >= last);
+  const pose = last === null ? null : c.gl.find(k => k > last);  // applied at a later frame
   const at = (k) => (k === null || k === undefined || !(k in c.done)) ? null : c.done[k] - t0;
   const parts = {{meta_ms: at(frames.meta), curves_ms: at(frames.charts), pose_ms: at(pose)}};
   const ends = Object.values(parts).filter(v => v !== null);
