@@ -29,6 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("macpherson", "double_wishbone")
 #: the double wishbone with its damper on its own line (a tendon of its own in MJCF)
 SEPARATE = str(ROOT / "models" / "double_wishbone_separate_damper.toml")
+#: the double wishbone with its spring (and its damper) on a line of its own, none on the slide
+SPRING_LINE = str(ROOT / "models" / "double_wishbone_spring_line.toml")
 
 
 def _load(susp, **options):
@@ -99,7 +101,7 @@ def test_mass_matrix_is_pinocchios(model):
     np.testing.assert_allclose(t.T @ m_mj @ t, m_pin, rtol=0, atol=1e-9 * np.abs(m_pin).max())
 
 
-@pytest.mark.parametrize("model", (*MODELS, SEPARATE))
+@pytest.mark.parametrize("model", (*MODELS, SEPARATE, SPRING_LINE))
 def test_gravity_spring_tyre_and_dampers_are_pinocchios(model):
     """MuJoCo's gravity, tendon spring/damper and tyre actuator equal pinsusp's forces.
 

@@ -34,8 +34,9 @@ What maps to what:
 - Spring and strut/leg damper: a ``<tendon><spatial>`` named ``spring`` from the top
   mount (MPS o2, DWB o3) to the slide's lower point (MPS p1, DWB p7) on the slide
   axis: its length is the slide length, so ``springlength`` = l0 + l7 gives the
-  force ks (L - l0) with L = slide length - l7, and ``damping`` = cs.
-- A spring or damper on its own line (a file's ``[damper]``,
+  force ks (L - l0) with L = slide length - l7, and ``damping`` = cs; absent when the
+  slide carries neither (both on lines of their own).
+- A spring or damper on its own line (a file's ``[spring]`` or ``[damper]`` points,
   :class:`~pinsusp.model.elements.FrameSpringDamper`): a ``<spatial>`` tendon named
   after it (``damper``) between sites ``<name>_a`` and ``<name>_b`` at its two points,
   ``stiffness`` k, ``springlength`` its rest length, ``damping`` c.
@@ -485,6 +486,23 @@ def _line_tendons(lines, damper: bool) -> tuple[list[str], list[tuple[str, int, 
     return tendons, ends
 
 
+def _slide_tendon(rate: float, damping: float, rest: float, top: str, low: str) -> list[str]:
+    """The slide's spring and damper as the ``<spatial>`` tendon ``spring``, or nothing.
+
+    Nothing when the slide carries neither (rate 0 N/m, damping 0 N s/m: a corner whose
+    spring and damper are on lines of their own, whose tendons take the names).
+    """
+    if rate == 0.0 and damping == 0.0:
+        return []
+    return [
+        f'    <spatial name="spring" stiffness="{_f(rate)}" damping="{_f(damping)}" '
+        f'springlength="{_f(rest)}" width="0.006" rgba="0.9 0.9 0.2 1">',
+        f'      <site site="{top}"/>',
+        f'      <site site="{low}"/>',
+        "    </spatial>",
+    ]
+
+
 def mjcf_xml(
     susp,
     *,
@@ -555,11 +573,7 @@ def mjcf_xml(
     lines += [
         "  </equality>",
         "  <tendon>",
-        f'    <spatial name="spring" stiffness="{_f(fm.spring.rate)}" damping="{_f(cs)}" '
-        f'springlength="{_f(fm.l0 + fm.l7)}" width="0.006" rgba="0.9 0.9 0.2 1">',
-        f'      <site site="{top}"/>',
-        f'      <site site="{low}"/>',
-        "    </spatial>",
+        *_slide_tendon(fm.spring.rate, cs, fm.l0 + fm.l7, top, low),
         *tendons,
         "  </tendon>",
         "  <actuator>",

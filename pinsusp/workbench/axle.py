@@ -215,7 +215,6 @@ class AxleEngine:
         self.spec = read_axle_file(self.path)
         self.text = self.path.read_text(encoding="utf-8")
         self.corner_text, self.corner_loaded = corner_text, corner_loaded
-        self.corner_kind = corner_loaded.get("kind")
         self.steering_info = steering_of(self.path)
         self.angle = self.steering_info.unit == "rad"  # the steering coordinate is an angle
         if self.angle:
