@@ -21,6 +21,7 @@ __all__ = [
     "KC_TRAVEL_DEFAULT",
     "MASSLESS_ARMATURE",
     "MAX_EVERY",
+    "MAX_HALF_TRACK",
     "MAX_PLAUSIBLE_TYRE_DAMPING",
     "MAX_STEPS",
     "MAX_STUDY_RUNS",
@@ -136,6 +137,9 @@ ROAD_MIN_STEPS = 2
 #: The most points a K&C sweep may have (a few kB and up to 1 ms each: at most ~10 s);
 #: every caller (kc, compliance, sensitivity, optimise, study) gets this bound.
 KC_MAX_POINTS = 10_000
+#: The largest half-track (m, centreline to contact point) of the roll-centre height: a
+#: passenger car's is 0.7-0.85 m, a heavy truck's about 1.25 m; beyond 5 m no vehicle.
+MAX_HALF_TRACK = 5.0
 #: The default wheel-travel range of a K&C sweep (m, from the start pose's y).
 KC_TRAVEL_DEFAULT = (-0.08, 0.08)
 #: The default rack-travel range of a K&C sweep (m, absolute s).

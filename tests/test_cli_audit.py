@@ -132,3 +132,11 @@ def test_every_output_names_its_frame_and_tyre(capsys):
     assert capsys.readouterr().out.splitlines()[1].strip().startswith("frame: the report's {0}")
     assert main(["info", "macpherson"]) == 0
     assert "COM at the design pose in the report frame {0}" in capsys.readouterr().out
+
+
+def test_a_half_track_no_vehicle_has_is_refused(capsys):
+    """A --half-track of 1e300 m gave a roll-centre height of -1.9e299 m (exit 0): now exit 2."""
+    line = _one_line_error(capsys, ["kc", "macpherson", "--steps", "3", "--half-track", "1e300"])
+    assert "half-track" in line and "1e+300" in line and "at most 5 m" in line, line
+    assert main(["kc", "macpherson", "--steps", "3", "--half-track", "5", "--json"]) == 0
+    capsys.readouterr()

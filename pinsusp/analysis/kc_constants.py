@@ -12,6 +12,7 @@ import numpy as np
 
 from pinsusp.analysis.kingpin import KingpinSource, kingpin_source
 from pinsusp.errors import InputError
+from pinsusp.limits import MAX_HALF_TRACK
 from pinsusp.model.forces import force_model
 from pinsusp.model.wheel_metrics import contact_point
 
@@ -67,7 +68,8 @@ def kc_constants(susp, *, half_track: float | None = None) -> KCConstants:
             from o1.
 
     Raises:
-        InputError: ``half_track`` is not a positive finite number.
+        InputError: ``half_track`` is not a positive finite number of at most
+            :data:`pinsusp.limits.MAX_HALF_TRACK` m.
     """
     import pinocchio as pin
 
@@ -93,8 +95,11 @@ def kc_constants(susp, *, half_track: float | None = None) -> KCConstants:
         half_track = g.extras.get("half_track") if isinstance(g.extras, dict) else None
     if half_track is None:
         half_track = float(contact[1] - hp["o1"][1])
-    if not (math.isfinite(half_track) and half_track > 0.0):
-        raise InputError(f"half-track must be a positive number of metres, got {half_track!r}")
+    if not (math.isfinite(half_track) and 0.0 < half_track <= MAX_HALF_TRACK):
+        raise InputError(
+            f"half-track must be a positive number of metres, at most {MAX_HALF_TRACK:g} m (a "
+            f"car's is under 1 m), got {half_track!r}"
+        )
     return KCConstants(
         p1=p1,
         kingpin=k_local,
