@@ -35,6 +35,7 @@ __all__ = [
     "ROAD_MAX_HEIGHT",
     "ROAD_MAX_SPEED",
     "ROAD_MIN_STEPS",
+    "SENSITIVITY_STEP_RANGE",
     "SIMULATE_KEEP_ROWS",
     "STEP_POLE_PRODUCT",
     "UNILATERAL_STEP_POLE_PRODUCT",
@@ -154,6 +155,12 @@ CORNER_LOAD_MAX = 1e5
 
 
 # --- design studies (pinsusp.study.design) ----------------------------------------------
+
+#: The central-difference step h of ``pinsusp sensitivity`` (m; scalars: relative): at least
+#: 1e-7 m (1e-4 mm), where the K&C solves' residuals (~1e-12 m) are 1e-5 of h and h is still
+#: a billion ulps of a 0.5 m coordinate (at 1e-300 mm every derivative came out 0.0: x + h
+#: == x), and below 1e-2 m (10 mm), beyond which it is no local derivative.
+SENSITIVITY_STEP_RANGE = (1e-7, 1e-2)
 
 #: The most runs a design study may have (samples, or Sobol' N (2 D + 2), Morris N (D + 1)):
 #: its design matrix and table are held in memory, and at a few ms a run 1e7 runs are

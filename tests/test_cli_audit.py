@@ -140,3 +140,10 @@ def test_a_half_track_no_vehicle_has_is_refused(capsys):
     assert "half-track" in line and "1e+300" in line and "at most 5 m" in line, line
     assert main(["kc", "macpherson", "--steps", "3", "--half-track", "5", "--json"]) == 0
     capsys.readouterr()
+
+
+@pytest.mark.parametrize("step", ["1e-300", "1e-5", "10"])
+def test_a_sensitivity_step_that_cannot_differentiate_is_refused(capsys, step):
+    """--step 1e-300 (mm) gave every derivative 0.0 with exit 0 (x + h == x): now exit 2."""
+    line = _one_line_error(capsys, ["sensitivity", "macpherson", "--steps", "3", "--step", step])
+    assert "--step" in line and "0.0001 mm" in line and f"got {float(step):g} mm" in line, line

@@ -134,7 +134,7 @@ def register(sub) -> None:
         type=positive,
         default=0.1,
         metavar="MM",
-        help="central-difference step h (mm, default 0.1)",
+        help="central-difference step h (mm, default 0.1; from 1e-4 to below 10)",
     )
     add_travel_argument(sp, "travel sweep of the curves (m)")
     add_steps_argument(sp, "points per sweep", default=51)

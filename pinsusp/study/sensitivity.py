@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pinsusp.errors import InputError
+from pinsusp.limits import SENSITIVITY_STEP_RANGE
 from pinsusp.model.variant import CONVENTION, CONVENTION_KEY, DESIGN_INTENT, convention_text
 from pinsusp.study.coords import Coordinate, resolve
 from pinsusp.study.evaluate import CornerEvaluator, KCSettings, start_metrics
@@ -186,8 +187,11 @@ def local_sensitivity(
 
     if at not in ("equilibrium", "design"):
         raise InputError(f"--at must be equilibrium or design, got {at!r}")
-    if not (step > 0.0 and step < 0.01):
-        raise InputError(f"--step must be in (0, 10 mm), got {step!r} m")
+    lo, hi = SENSITIVITY_STEP_RANGE
+    if not (lo <= step < hi):
+        raise InputError(
+            f"--step must be from {lo * 1e3:g} mm to below {hi * 1e3:g} mm, got {step * 1e3:g} mm"
+        )
     coords: list[Coordinate] = []
     for n in names:
         for c in resolve(doc, n):
