@@ -37,6 +37,7 @@ __all__ = [
     "ROAD_MIN_STEPS",
     "SENSITIVITY_STEP_RANGE",
     "SIMULATE_KEEP_ROWS",
+    "SPRUNG_MASS_MIN",
     "STEP_POLE_PRODUCT",
     "UNILATERAL_STEP_POLE_PRODUCT",
     "step_for_pole",
@@ -115,6 +116,11 @@ RIDE_TYRE_DAMPING = 500.0
 #: critically (ct / (2 sqrt(kt m_u)) = 0.88 on a 2e5 N/m tyre, 0.72 on 3e5 N/m) while a
 #: tyre's own damping ratio is about 0.05; the report's 8e4 N s/m is 16 times this.
 MAX_PLAUSIBLE_TYRE_DAMPING = 5000.0
+
+#: The smallest sprung mass (kg) a post rig takes (``--sprung-mass``, ``[rig] sprung_mass``):
+#: a quarter of a Formula Student car is about 60 kg, of a passenger car 250-500 kg; below
+#: 1 kg the rig is a wheel on a massless body (``--fixed-body`` is the rig without one).
+SPRUNG_MASS_MIN = 1.0
 
 #: The largest tyre damping ct (N s/m) a rig accepts: 200 times the plausible bound of
 #: :data:`MAX_PLAUSIBLE_TYRE_DAMPING` (above which a warning is given),

@@ -147,3 +147,11 @@ def test_a_sensitivity_step_that_cannot_differentiate_is_refused(capsys, step):
     """--step 1e-300 (mm) gave every derivative 0.0 with exit 0 (x + h == x): now exit 2."""
     line = _one_line_error(capsys, ["sensitivity", "macpherson", "--steps", "3", "--step", step])
     assert "--step" in line and "0.0001 mm" in line and f"got {float(step):g} mm" in line, line
+
+
+@pytest.mark.parametrize("command", ["ride", "modes"])
+def test_a_sprung_mass_below_a_kilogram_is_refused(capsys, command):
+    """--sprung-mass 1e-300 rode a 0.0 kg body with exit 0: now exit 2 naming the bound."""
+    argv = [command, "macpherson", "--sprung-mass", "1e-300"]
+    line = _one_line_error(capsys, argv + (["--road", "flat"] if command == "ride" else []))
+    assert "--sprung-mass" in line and "1e-300" in line and "at least 1 kg" in line, line

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from pinsusp.cli import main
-from pinsusp.errors import UnreachableError
+from pinsusp.errors import InputError, UnreachableError
 from pinsusp.ride import simulate as ride_sim
 from pinsusp.ride.linear import rig_equilibrium
 from pinsusp.ride.rig import RigParameters, build_rig
@@ -87,11 +87,16 @@ def test_ride_iso8608_runs_past_the_first_step(capsys):
 def test_iso8608_harmonics_are_bounded():
     """A long or fast ISO road has at most MAX_HARMONICS harmonics (it was a 420 GiB arange).
 
-    At 20 m/s over 1e4 s (or at 1e300 m/s) the road is built in well under a second
-    with at most MAX_HARMONICS harmonics, repeats every 1/dn m, and its variance is
-    still the band integral of G_d to 2 % (the PSD is unchanged by the cap).
+    At 20 m/s over 1e4 s (or at the fastest road, pinsusp.limits.ROAD_MAX_SPEED; 1e300 m/s
+    is refused) the road is built in well under a second with at most MAX_HARMONICS
+    harmonics, repeats every 1/dn m, and its variance is still the band integral of G_d to
+    2 % (the PSD is unchanged by the cap).
     """
-    for speed, duration in ((20.0, 1e4), (1e300, 0.1)):
+    from pinsusp.limits import ROAD_MAX_SPEED
+
+    with pytest.raises(InputError, match="--speed"):
+        make_road("iso8608", road_class="C", speed=1e300, duration=0.1)
+    for speed, duration in ((20.0, 1e4), (ROAD_MAX_SPEED, 1e4)):
         t0 = time.perf_counter()
         road = make_road("iso8608", road_class="C", speed=speed, duration=duration)
         assert time.perf_counter() - t0 < 1.0

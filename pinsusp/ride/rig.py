@@ -46,7 +46,12 @@ import pinocchio as pin
 from pinsusp.analysis.equilibrium import static_equilibrium
 from pinsusp.corner.topologies import topology
 from pinsusp.errors import InputError
-from pinsusp.limits import MAX_PLAUSIBLE_TYRE_DAMPING, MAX_TYRE_DAMPING, RIDE_TYRE_DAMPING
+from pinsusp.limits import (
+    MAX_PLAUSIBLE_TYRE_DAMPING,
+    MAX_TYRE_DAMPING,
+    RIDE_TYRE_DAMPING,
+    SPRUNG_MASS_MIN,
+)
 from pinsusp.model import held, massless
 from pinsusp.model import kinematics as kin
 from pinsusp.model.bushings import bushing_forces
@@ -217,6 +222,11 @@ def build_rig(base: Suspension, params: RigParameters | None = None) -> Rig:
     if p.rack not in RACK_MODES:
         raise InputError(f"unknown rack mode {p.rack!r}; valid: {', '.join(RACK_MODES)}")
     _positive_or_none("sprung mass", p.sprung_mass)
+    if p.sprung_mass is not None and p.sprung_mass < SPRUNG_MASS_MIN:
+        raise InputError(
+            f"sprung mass (--sprung-mass) must be at least {SPRUNG_MASS_MIN:g} kg (a quarter "
+            f"car's is 60-500 kg; --fixed-body for none), got {p.sprung_mass!r}"
+        )
     if p.tyre_damping is not None and not (math.isfinite(p.tyre_damping) and p.tyre_damping >= 0):
         raise InputError(
             f"tyre damping must be a non-negative finite number, got {p.tyre_damping!r}"
