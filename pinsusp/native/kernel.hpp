@@ -587,7 +587,10 @@ namespace pinsusp_native
     VectorXd gram_x_, jv_, rate_q_, rate_v_, jz_, g_, proj_q_, proj_v_;
     // A VERTICAL_TYRE frame's world z, the z row of its Jacobian in jz_ (model.cpp).
     double tyre_row(const VectorXd & q, const Element & el);
-    // p_b - p_a (world) of a line element's frames, with their Jacobians in jac6_, jac6b_.
+    // frame f's LOCAL_WORLD_ALIGNED linear Jacobian rows into jac's top rows (model.cpp).
+    void frame_linear_rows(pin::FrameIndex f, pin::Data::Matrix6x & jac);
+    // p_b - p_a (world) of a line element's frames, with their Jacobians in jac6_, jac6b_
+    // (with jacobians_at_q_ only their linear rows).
     Vector3d line_vector(const VectorXd & q, const Element & el);
     VectorXd pack(const Head & head, const Anchor & an) const;
     void unpack(const VectorXd & x, Head & head, Anchor & an) const;

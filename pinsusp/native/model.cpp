@@ -280,8 +280,33 @@ namespace pinsusp_native
     return p[2];
   }
 
+  // With the world joint Jacobians at q (jacobians_at_q_) only the linear rows the line
+  // elements read, on each frame joint's support, as translateJointJacobian computes them
+  // (lin - p x omega); the angular rows are left as they were.
+  void Solver::frame_linear_rows(pin::FrameIndex f, pin::Data::Matrix6x & jac)
+  {
+    const pin::Frame & frame = model_.frames[f];
+    const pin::JointIndex j = frame.parentJoint;
+    data_.oMf[f] = data_.oMi[j] * frame.placement;
+    const Vector3d & p = data_.oMf[f].translation();
+    jac.topRows<3>().setZero();
+    for (int c = j > 0 ? model_.joints[j].idx_v() + model_.joints[j].nv() - 1 : -1; c >= 0;
+         c = kkt_par_[static_cast<size_t>(c)])
+    {
+      const auto col = data_.J.col(c);
+      const Vector3d lin = col.head<3>(), ang = col.tail<3>();
+      jac.block<3, 1>(0, c) = lin - p.cross(ang);
+    }
+  }
+
   Vector3d Solver::line_vector(const VectorXd & q, const Element & el)
   {
+    if (jacobians_at_q_)
+    {
+      frame_linear_rows(el.a, jac6_);
+      frame_linear_rows(el.b, jac6b_);
+      return data_.oMf[el.b].translation() - data_.oMf[el.a].translation();
+    }
     jac6_.setZero();
     jac6b_.setZero();
     frame_jacobian(q, el.a, jac6_);
