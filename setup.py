@@ -93,7 +93,7 @@ MACROS = [
     ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None),
     ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
 ]
-FLAGS = ["-O2", "-g0", "-Wno-deprecated-declarations"]
+FLAGS = ["-O3", "-g0", "-Wno-deprecated-declarations"]
 
 
 def _key() -> str:
