@@ -27,6 +27,7 @@ __all__ = [
     "MAX_STUDY_RUNS",
     "MAX_TYRE_DAMPING",
     "MIN_DT_FRACTION",
+    "MJCF_MIN_TIMESTEP",
     "RIDE_DEFAULT_TYRE",
     "RIDE_KEEP_ROWS",
     "RIDE_MAX_DEFAULT_DT",
@@ -39,7 +40,10 @@ __all__ = [
     "SIMULATE_KEEP_ROWS",
     "SPRUNG_MASS_MIN",
     "STEP_POLE_PRODUCT",
+    "STOP_LENGTH_MAX",
+    "TYRE_RATE_MIN",
     "UNILATERAL_STEP_POLE_PRODUCT",
+    "VIEW_SPEED_RANGE",
     "step_for_pole",
 ]
 
@@ -128,6 +132,12 @@ SPRUNG_MASS_MIN = 1.0
 #: 1/s, a default step of 2e-5 s; larger values only shrink the step towards nothing.
 MAX_TYRE_DAMPING = 1e6
 
+#: The longest travel-stop length (m, ``--bump-stop``, ``--rebound-stop``, ``[rig]
+#: bump_stop_length``/``rebound_stop_length``: a spring's or a damper's length): a passenger
+#: car's strut or spring leg is 0.3-0.6 m long, a heavy truck's about 1 m; at 5 m no road
+#: vehicle's (at 1e300 m the stop force k d^2 overflowed to inf and the statics met NaN).
+STOP_LENGTH_MAX = 5.0
+
 #: The largest road height (m): a step's or bump's height, a sine's or chirp's amplitude.
 #: A kerb is 0.1-0.15 m and a test-track pothole well under 0.3 m; beyond 1 m a corner's
 #: wheel travel (0.1-0.3 m) and tyre (0.1 m section height) have long run out.
@@ -138,6 +148,23 @@ ROAD_MAX_SPEED = 150.0
 #: of a sine or a chirp's highest frequency) may span: at fewer the step cannot follow the
 #: road (2 steps a period is the Nyquist rate of the sampled input).
 ROAD_MIN_STEPS = 2
+
+# --- other engines and files (pinsusp.export, pinsusp.corner.chrono, pinsusp.viz) ------
+
+#: The shortest MuJoCo time step ``pinsusp export --timestep`` writes (s): 1/333 of the
+#: bushed MacPherson corner's default RK4 step (1/3 ms, ``pinsusp simulate``) and 1/2000
+#: of the default connect time constant (solref 0.002 s); a shorter step resolves
+#: no faster motion of a corner, only makes a simulated second cost more than 1e6 steps
+#: (1e-300 s would make it 1e300 steps).
+MJCF_MIN_TIMESTEP = 1e-6
+#: The smallest tyre vertical rate ``pinsusp convert --tyre-rate`` takes (N/m): a
+#: passenger car's is 1.5e5-3e5 N/m (Chrono's Fiala tyre 3.1e5); below 1e4 N/m a 1 kN
+#: wheel load, a light vehicle's, would deflect it more than 0.1 m, a tyre's section height.
+TYRE_RATE_MIN = 1e4
+#: The playback speeds ``pinsusp view --speed`` takes (a factor of real time): at 1e-3 the
+#: default 2 s free fall plays for 33 min, at 1e3 it is over in 2 ms, within one frame of
+#: a 60 Hz display; beyond either no motion can be watched.
+VIEW_SPEED_RANGE = (1e-3, 1e3)
 
 # --- K&C sweeps (pinsusp.analysis.kc) ---------------------------------------------------
 

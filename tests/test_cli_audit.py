@@ -46,12 +46,18 @@ def test_a_file_of_another_kind_is_named_as_such(capsys, argv, needles):
         assert needle in line, (needle, line)
 
 
-def test_an_empty_file_is_no_kind(capsys, tmp_path):
-    """An empty TOML file is not called a corner file: the axle reader names what is missing."""
+@pytest.mark.parametrize("text", ["", "track = 1.5\n"])
+def test_an_empty_file_is_no_kind(capsys, tmp_path, text):
+    """An empty or corner-less TOML file given to axle: "no 'corner' key: not an axle file".
+
+    It said "centreline_y: give exactly one of centreline_y and track" (a key it had).
+    """
     empty = tmp_path / "empty.toml"
-    empty.write_text("")
+    empty.write_text(text)
     line = _one_line_error(capsys, ["axle", str(empty)])
     assert "corner file" not in line and "empty.toml" in line, line
+    assert "no 'corner' key" in line and "not an axle file" in line, line
+    assert "centreline_y" not in line, line
 
 
 @pytest.mark.parametrize(
@@ -155,3 +161,72 @@ def test_a_sprung_mass_below_a_kilogram_is_refused(capsys, command):
     argv = [command, "macpherson", "--sprung-mass", "1e-300"]
     line = _one_line_error(capsys, argv + (["--road", "flat"] if command == "ride" else []))
     assert "--sprung-mass" in line and "1e-300" in line and "at least 1 kg" in line, line
+
+
+VEHICLE = str(MODELS / "macpherson_sta_vehicle.toml")
+FOUR_POST = ["ride", VEHICLE, "--rig", "four-post", "--duration", "0.1", "--speed", "10"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        # each ran as a flat road (exit 0): the four-post ride did not check the road's step
+        ([*FOUR_POST, "--road", "bump", "--height", "0.05", "--length", "1e-3"],
+         ["passage (--length / --speed)", "0.0001 s", "dt = 0.001 s"]),
+        ([*FOUR_POST, "--road", "step", "--height", "0.05", "--rise-time", "1e-4", "--dt", "1e-3"],
+         ["rise time (--rise-time)", "dt = 0.001 s"]),
+    ],
+)  # fmt: skip
+def test_the_four_post_refuses_a_road_shorter_than_two_steps(capsys, tmp_path, monkeypatch, argv,
+                                                             needles):  # fmt: skip
+    """As the corner ride: a bump passage or step rise under ROAD_MIN_STEPS steps is exit 2."""
+    monkeypatch.chdir(tmp_path)
+    line = _one_line_error(capsys, argv)
+    for needle in needles:
+        assert needle in line, (needle, line)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        # exit 0: a 1e-300 s MuJoCo step, a 1e-300 N/m tyre, a 1e300 x playback
+        (["export", "macpherson", "--timestep", "1e-300", "--out", "{tmp}/m.xml"],
+         ["--timestep", "'1e-300'", "at least 1e-06 s"]),
+        (["convert", str(Path(__file__).parent / "data" / "chrono" / "MacPhersonStrut.json"),
+          "--tyre-rate", "1e-300", "--out", "{tmp}/c.toml"],
+         ["--tyre-rate", "'1e-300'", "at least 10000 N/m"]),
+        (["view", "macpherson", "--speed", "1e300", "--html", "{tmp}/v.html"],
+         ["--speed", "'1e300'", "from 0.001 to 1000"]),
+        (["view", "macpherson", "--speed", "1e-300", "--html", "{tmp}/v.html"],
+         ["--speed", "'1e-300'", "from 0.001 to 1000"]),
+        # exit 2, but "|g| = nan N" (the stop force k d^2 overflowed): now the value named
+        ([*RIDE, "--road", "flat", "--bump-stop", "1e300"],
+         ["--bump-stop", "1e+300", "at most 5 m"]),
+        ([*RIDE, "--road", "flat", "--rebound-stop", "1e300"],
+         ["--rebound-stop", "1e+300", "at most 5 m"]),
+    ],
+)  # fmt: skip
+def test_an_absurd_step_rate_speed_or_stop_is_refused(capsys, tmp_path, monkeypatch, argv,
+                                                      needles):  # fmt: skip
+    """Beyond pinsusp.limits' MJCF_MIN_TIMESTEP, TYRE_RATE_MIN, VIEW_SPEED_RANGE, STOP_LENGTH_MAX.
+
+    One line naming the option and the value, no NaN, nothing written.
+    """
+    monkeypatch.chdir(tmp_path)
+    line = _one_line_error(capsys, [a.format(tmp=tmp_path) for a in argv])
+    for needle in needles:
+        assert needle in line, (needle, line)
+    assert "nan" not in line.lower(), line
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_bounds_themselves_are_taken(tmp_path):
+    """The limits are inclusive: a 1e-6 s MuJoCo step and a 5 m stop are accepted."""
+    from pinsusp.limits import MJCF_MIN_TIMESTEP, STOP_LENGTH_MAX
+    from pinsusp.ride.forces import Stops
+
+    out = tmp_path / "m.xml"
+    assert main(["export", "macpherson", "--timestep", f"{MJCF_MIN_TIMESTEP!r}", "--out",
+                 str(out), "--json"]) == 0 and out.is_file()  # fmt: skip
+    assert Stops(bump_length=0.1, rebound_length=STOP_LENGTH_MAX).active

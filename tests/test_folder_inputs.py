@@ -63,6 +63,24 @@ def test_a_folder_as_the_file_is_one_line_naming_it(command, name, tmp_path, cap
     assert sorted(p.name for p in tmp_path.iterdir()) == [name]  # nothing written
 
 
+@pytest.mark.parametrize("command", sorted(COMMANDS))
+def test_a_device_as_the_file_is_one_line_naming_it(command, tmp_path, capsys):
+    """``pinsusp CMD /dev/null``: exit 2, '/dev/null: is not a regular file', no stdout.
+
+    It was "unknown model '/dev/null'" (kc), or a reader's message on an empty file.
+    """
+    extra = [a.format(tmp=tmp_path) for a in COMMANDS[command]]
+    code = main([command, os.devnull, *extra, "--json"])
+    out, err = capsys.readouterr()
+    assert code == 2, err
+    assert err == (
+        f"pinsusp: error: {os.devnull}: is not a regular file (device, FIFO or socket), "
+        "not a file\n"
+    )
+    assert out == ""
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
 def test_the_vehicle_reader_names_a_folder_a_folder(tmp_path):
     """read_vehicle_file(DIR) says 'is a folder' (it said 'vehicle file not found')."""
     with pytest.raises(ModelFileError, match=r"is a folder, not a vehicle file$"):

@@ -248,6 +248,11 @@ def read_axle_file(path: str | Path) -> AxleFile:
             f"{p}: {why}, not an axle file" if why else f"{p}: axle file not found"
         )
     doc = parse_document(p)
+    if "corner" not in doc:  # an empty file, or one of another kind: say which key is missing
+        raise ModelFileError(
+            f"{p}: no 'corner' key: not an axle file (an axle file names its corner "
+            'hardpoint file, corner = "FILE.toml"; docs/axle.md)'
+        )
     rd = Reader(doc, str(p))
     rd.check_keys("", doc, _KEYS)
     steering = rd.table("steering", required=False)

@@ -37,6 +37,7 @@ __all__ = [
     "port",
     "pos_int",
     "positive",
+    "positive_within",
     "remove_created_folders",
     "report_q_absent",
     "stride",
@@ -122,6 +123,29 @@ def positive(text: str) -> float:
 def non_negative(text: str) -> float:
     """A finite number >= 0."""
     return _bounded(text, positive=False)
+
+
+def positive_within(
+    low: float | None, high: float | None, unit: str, why: str = ""
+) -> Callable[[str], float]:
+    """An argparse type: a positive finite number from ``low`` to ``high`` (None: no bound).
+
+    The bounds are :mod:`pinsusp.limits`' (``MJCF_MIN_TIMESTEP``, ...); the message names
+    them with ``unit`` and ``why`` (argparse adds the option: ``argument --timestep: ...``).
+    """
+
+    def check(text: str) -> float:
+        val = positive(text)
+        if (low is not None and val < low) or (high is not None and val > high):
+            span = (
+                f"from {low:g} to {high:g}" if low is not None and high is not None
+                else f"at least {low:g}" if low is not None else f"at most {high:g}"
+            )  # fmt: skip
+            tail = f" ({why})" if why else ""
+            raise argparse.ArgumentTypeError(f"must be {span}{unit}{tail}, got {text!r}")
+        return val
+
+    return check
 
 
 def pos_int(text: str) -> int:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pinsusp.cli.common import emit, non_negative, positive
 from pinsusp.cli.paths import output_path
+from pinsusp.limits import TYRE_RATE_MIN
 
 __all__ = ["register"]
 
@@ -22,6 +23,19 @@ def _amount(text: str) -> float:
     val = positive(text)
     if val > 1e9:
         raise argparse.ArgumentTypeError(f"{text!r} is beyond 1e9 (no suspension's value)")
+    return val
+
+
+def _tyre_rate(text: str) -> float:
+    """A tyre vertical rate (N/m) from TYRE_RATE_MIN (pinsusp.limits) to 1e9."""
+    import argparse
+
+    val = _amount(text)
+    if val < TYRE_RATE_MIN:
+        raise argparse.ArgumentTypeError(
+            f"must be at least {TYRE_RATE_MIN:g} N/m (pinsusp.limits.TYRE_RATE_MIN: a car "
+            f"tyre's is 1.5e5-3e5 N/m), got {text!r}"
+        )
     return val
 
 
@@ -95,8 +109,9 @@ def register(sub) -> None:
         "--out", required=True, type=output_path, metavar="FILE.toml", help="the file to write"
     )
     sp.add_argument(
-        "--tyre-rate", type=_amount, default=d.tyre_rate, metavar="N/m",
-        help="tyre vertical rate (default %(default)s: Chrono's generic Fiala tyre)",
+        "--tyre-rate", type=_tyre_rate, default=d.tyre_rate, metavar="N/m",
+        help=f"tyre vertical rate (default %(default)s: Chrono's generic Fiala tyre; at "
+        f"least {TYRE_RATE_MIN:g})",
     )  # fmt: skip
     sp.add_argument(
         "--tyre-damping", type=_amount, default=d.tyre_damping, metavar="N s/m",

@@ -7,8 +7,9 @@ named in the JSON (``loop_cuts``) and left to the reader, as pinsusp adds them i
 
 from __future__ import annotations
 
-from pinsusp.cli.common import add_model_arguments, emit, finite_float, positive
+from pinsusp.cli.common import add_model_arguments, emit, finite_float, positive_within
 from pinsusp.cli.negative import allow_negative_numbers
+from pinsusp.limits import MJCF_MIN_TIMESTEP
 
 __all__ = ["FORMATS", "register"]
 
@@ -152,9 +153,10 @@ def register(sub) -> None:
         "constraint force applied (default %(default)s; MuJoCo's own is 0.9 0.95 0.001 0.5 2)",
     )  # fmt: skip
     sp.add_argument(
-        "--timestep", type=positive, default=DEFAULT_TIMESTEP, metavar="H",
-        help="MuJoCo time step (s, default %(default)s); must be at most half the solref "
-        "time constant",
+        "--timestep", default=DEFAULT_TIMESTEP, metavar="H",
+        type=positive_within(MJCF_MIN_TIMESTEP, None, " s", "pinsusp.limits.MJCF_MIN_TIMESTEP"),
+        help=f"MuJoCo time step (s, default %(default)s, at least {MJCF_MIN_TIMESTEP:g}); "
+        "must be at most half the solref time constant",
     )  # fmt: skip
     sp.add_argument(
         "--integrator", choices=INTEGRATORS, default=DEFAULT_INTEGRATOR,

@@ -127,6 +127,12 @@ def run_four_post(args) -> int:
         vm = build_vehicle_model(vehicle, tyre_damping_given=args.tyre_damping)
         warn({}, vm.setup.warnings)
         lin = linearise(vm)
+        from pinsusp.ride.road import check_road_resolved
+        from pinsusp.vehicle.ride import default_step
+
+        h = default_step(lin) if args.dt is None else args.dt
+        for wheel_road in road.roads.values():  # a feature under 2 steps, as the corner ride
+            check_road_resolved(wheel_road, h)
         space = getattr(args, "space", "configuration")
         if space == "configuration":
             res = four_post_ride(vm, lin, road, duration=args.duration, dt=args.dt,

@@ -26,21 +26,22 @@ _COMMAND_OF = {"axle": "pinsusp axle", "vehicle": "pinsusp vehicle", "corner": "
 
 
 def check_input_file(path: str | None) -> None:
-    """Refuse a folder given as the file a command reads (every command's MODEL or FILE).
+    """Refuse a folder or a device given as the file a command reads (any MODEL or FILE).
 
     Called once for every command as its arguments are parsed
     (:class:`pinsusp.cli.common.Parser`); a missing path or a built-in model's name is left
     to the command's reader (it says "not found", or lists the names).
 
     Raises:
-        InputError: ``path`` is a folder (one line naming it).
+        InputError: ``path`` is a folder, a device, a FIFO or a socket (``/dev/null``: it
+            was called an unknown model's name), one line naming it.
     """
     from pathlib import Path
 
     from pinsusp.errors import InputError
     from pinsusp.io import input_file_problem
 
-    if path and Path(path).is_dir():
+    if path and Path(path).exists() and not Path(path).is_file():
         raise InputError(input_file_problem(path, "file"))
 
 

@@ -6,8 +6,17 @@ import contextlib
 import sys
 import time
 
-from pinsusp.cli.common import add_model_arguments, emit, non_negative, one_line, port, positive
+from pinsusp.cli.common import (
+    add_model_arguments,
+    emit,
+    non_negative,
+    one_line,
+    port,
+    positive,
+    positive_within,
+)
 from pinsusp.errors import InputError, SimulationError
+from pinsusp.limits import VIEW_SPEED_RANGE
 
 __all__ = ["register"]
 
@@ -181,10 +190,11 @@ def register(sub) -> None:
     )
     sp.add_argument(
         "--speed",
-        type=positive,
+        type=positive_within(*VIEW_SPEED_RANGE, " x real time", "pinsusp.limits.VIEW_SPEED_RANGE"),
         default=1.0,
         metavar="X",
-        help="playback speed, a factor of real time (default 1)",
+        help="playback speed, a factor of real time (default 1, from "
+        f"{VIEW_SPEED_RANGE[0]:g} to {VIEW_SPEED_RANGE[1]:g})",
     )
     sp.add_argument("--csv", metavar="FILE", help="replay a CSV written by 'pinsusp simulate'")
     sp.add_argument("--html", metavar="FILE", help="write a standalone HTML animation (no server)")

@@ -44,6 +44,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.errors import InputError
+from pinsusp.limits import STOP_LENGTH_MAX
 from pinsusp.model.bushings import bushing_forces
 from pinsusp.model.elements import FrameStop, JointSpringDamper, JointStop
 
@@ -84,6 +85,12 @@ class Stops:
         ):
             if v is not None and not (math.isfinite(v) and v > 0):
                 raise InputError(f"{name} must be a positive finite number of metres, got {v!r}")
+            if v is not None and v > STOP_LENGTH_MAX:
+                raise InputError(
+                    f"{name} (--{name[:-7].replace(' ', '-')}) must be at most "
+                    f"{STOP_LENGTH_MAX:g} m (a spring's or damper's length; "
+                    f"pinsusp.limits.STOP_LENGTH_MAX), got {v!r}"
+                )
         if not (math.isfinite(self.rate) and self.rate > 0):
             raise InputError(f"stop rate must be a positive finite number, got {self.rate!r}")
         if (
