@@ -2,7 +2,8 @@
 
 docs/cli.md: a long run stops at its next chunk with ``pinsusp: error: interrupted at
 t = ... s (Ctrl-C); ...``, exit code 1, no traceback; ``simulate --csv`` keeps the rows up
-to that time, a ride writes nothing and leaves no ``--plots`` folder it created.
+to that time, a ride writes the rows up to it to its outputs (before its run: nothing,
+and it leaves no ``--plots`` folder it created).
 """
 
 from __future__ import annotations
@@ -81,30 +82,39 @@ def test_simulate_stops_on_the_signal_and_keeps_its_rows(tmp_path, sig):
 
 
 @pytest.mark.parametrize("sig", SIGNALS, ids=["SIGINT", "SIGTERM"])
-def test_ride_stops_on_the_signal_and_writes_nothing(tmp_path, sig):
+def test_ride_stops_on_the_signal_and_keeps_what_is_done(tmp_path, sig):
     """SIGINT or SIGTERM during a long ride: one line "interrupted at t = ...", exit 1.
 
-    Nothing is written: no CSV, no temporary file, and the ``--plots`` folder (and its
-    parent) the command created are removed again.  The signal comes after the imports
-    (3 s); whether the run was still being prepared (t = 0) or stepping, the line is the
-    same.
+    The signal comes once the command has created its ``--plots`` folder; where the
+    process then is is the scheduler's, so each outcome is checked by its own contract
+    (no outcome fails the test by timing): still preparing (t = 0), nothing written and
+    the folders it created removed; stepping, the rows up to t written (a whole CSV whose
+    last row is at t, the plots) and no temporary file left.  The exact kept rows are
+    tests/test_ride_interrupt_keeps.py's (the signal at a known step).
     """
     argv = ["ride", "macpherson", "--road", "iso8608", "--class", "C", "--speed", "20",
             "--duration", "200", "--csv", "x.csv", "--plots", "new/pl"]  # fmt: skip
     proc = _start(argv, tmp_path)
     try:
         assert _wait_for(lambda: (tmp_path / "new" / "pl").is_dir(), 120.0)
-        time.sleep(1.0)
         proc.send_signal(sig)
-        _, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=120)
     finally:
         proc.kill()
     lines = err.splitlines()
     assert proc.returncode == 1, err
     assert len(lines) == 1 and "Traceback" not in err, err
     m = LINE.match(lines[0])
-    assert m and m.group(2) == "nothing written", err
-    assert sorted(p.name for p in tmp_path.iterdir()) == [], list(tmp_path.iterdir())
+    assert m, err
+    if m.group(2) == "nothing written":
+        assert float(m.group(1)) == 0.0
+        assert sorted(p.name for p in tmp_path.iterdir()) == [], list(tmp_path.iterdir())
+        return
+    assert m.group(2).startswith("the rows up to it are written to x.csv, new/pl/"), err
+    rows = list(csv.reader((tmp_path / "x.csv").open()))
+    assert f"t = {float(rows[-1][0]):.6g} s" in lines[0]
+    assert list((tmp_path / "new" / "pl").glob("*.png"))
+    assert not list(tmp_path.rglob(".*.tmp"))
 
 
 @pytest.mark.usefixtures("ctrl_c_after_first_rows")

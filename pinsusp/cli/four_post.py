@@ -7,12 +7,15 @@ coherence, the rear delayed by wheelbase / speed; a bump or step on one side; a 
 wheel); the run is :func:`pinsusp.vehicle.ride.four_post_ride` (RK4 in C++ or Python, one-sided
 tyres, from the static equilibrium on flat posts).  ``--html FILE`` writes its MeshCat
 animation (:func:`pinsusp.viz.vehicle_viewer.export_four_post_html`), ``--csv`` its records;
-a Ctrl-C while they are written keeps what the corner ride keeps (:class:`_Outputs`).
+a Ctrl-C (or SIGTERM) in the run writes the rows recorded up to it to them, exit 1 (the
+corner ride's behaviour); a second one while they are written keeps what the corner ride
+keeps (:class:`_Outputs`).
 """
 
 from __future__ import annotations
 
 import csv
+import sys
 
 from pinsusp.cli.common import emit, warn
 
@@ -80,12 +83,13 @@ class _Outputs:
             self.files.append(self.animation["html"])
         self.doing = None
 
-    def interrupted(self, res):
-        """The InterruptedRunError of a Ctrl-C after the run's end."""
+    def interrupted(self, res, stopped=None):
+        """The InterruptedRunError of a Ctrl-C after the run's end (``stopped``: its kept rows')."""
         from pinsusp.errors import InterruptedRunError
         from pinsusp.ride.simulate import RUN_ENDED
 
-        kept = RUN_ENDED + (f"wrote {', '.join(self.files)}" if self.files else "nothing written")
+        done = f"wrote {', '.join(self.files)}" if self.files else "nothing written"
+        kept = ("its kept rows were being written: " if stopped else RUN_ENDED) + done
         if self.doing is not None:
             kept += f"; stopped while writing {self.doing} (no file is half-written)"
         return InterruptedRunError.at(res.duration, kept=kept)
@@ -94,17 +98,17 @@ class _Outputs:
 def run_four_post(args) -> int:
     """The command (see the module docstring)."""
     from pinsusp.cli.paths import check_distinct
-    from pinsusp.errors import interruption_at
+    from pinsusp.errors import InterruptedRunError, interruption_at
     from pinsusp.io import check_writable
 
     _refuse_corner_options(args)
     with interruption_at(0.0):
         from pinsusp.ride.road_tracks import wheel_inputs
-        from pinsusp.ride.simulate import check_default_duration, check_ride_times
+        from pinsusp.ride.simulate import check_default_duration, check_ride_times, kept_rows_label
         from pinsusp.vehicle.model import load_vehicle
         from pinsusp.vehicle.modes import linearise
         from pinsusp.vehicle.modes_report import equilibrium_payload
-        from pinsusp.vehicle.ride import four_post_ride
+        from pinsusp.vehicle.ride import FourPostRide, four_post_ride
         from pinsusp.vehicle.setup import build_vehicle_model
 
         if args.dt is None:  # the default step is RIDE_MAX_DEFAULT_DT or shorter
@@ -134,26 +138,36 @@ def run_four_post(args) -> int:
         for wheel_road in road.roads.values():  # a feature under 2 steps, as the corner ride
             check_road_resolved(wheel_road, h)
         space = getattr(args, "space", "configuration")
-        if space == "configuration":
-            res = four_post_ride(vm, lin, road, duration=args.duration, dt=args.dt,
-                                 damper=args.damper, every=args.every)  # fmt: skip
-        else:  # the reduced spaces (pinsusp.vehicle.reduced)
-            from pinsusp.vehicle.reduced import reduced_four_post_ride
+        stopped = None
+        try:
+            if space == "configuration":
+                res = four_post_ride(vm, lin, road, duration=args.duration, dt=args.dt,
+                                     damper=args.damper, every=args.every)  # fmt: skip
+            else:  # the reduced spaces (pinsusp.vehicle.reduced: nothing kept on Ctrl-C)
+                from pinsusp.vehicle.reduced import reduced_four_post_ride
 
-            res = reduced_four_post_ride(vm, lin, road, space=space, duration=args.duration,
-                                         dt=args.dt, damper=args.damper,
-                                         every=args.every)  # fmt: skip
+                res = reduced_four_post_ride(vm, lin, road, space=space, duration=args.duration,
+                                             dt=args.dt, damper=args.damper,
+                                             every=args.every)  # fmt: skip
+        except InterruptedRunError as exc:  # in the stepping loop: its kept rows are written
+            if not isinstance(exc.partial, FourPostRide):
+                raise
+            stopped, res = exc, exc.partial
     outputs = _Outputs()
     try:
         outputs.write(args, vm, res)
     except KeyboardInterrupt:
-        raise outputs.interrupted(res) from None
+        raise outputs.interrupted(res, stopped) from None
     files = outputs.files
     metrics = res.metrics()
+    if stopped is not None:
+        metrics["over"] = kept_rows_label(len(res.columns["t"]), res.duration, args.duration)
     cpu = sum(res.cpu_s)
     payload = {
         "vehicle": vehicle.name,
         "rig": "four-post",
+        "completed": stopped is None,
+        "t_reached": res.duration,
         "setup": vm.setup.payload(),
         "road": road.describe(),
         "settings": {
@@ -202,7 +216,14 @@ def run_four_post(args) -> int:
             f"{metrics['energy_balance_max_j']:.2e} J ({metrics['energy_balance_max_percent']:.1e}"
             " % of H(0))"
         )
+        if stopped is not None:
+            lines.append(f"  metrics over {metrics['over']}")
         return "\n".join(lines + [f"  wrote {f}" for f in files])
 
     emit(args, payload, text)
+    if stopped is not None:
+        from pinsusp.cli.ride import stopped_line
+
+        print(stopped_line(res.duration, files), file=sys.stderr)
+        return 1
     return 0

@@ -30,7 +30,7 @@ from pinsusp.limits import (
     UNILATERAL_STEP_POLE_PRODUCT,
 )
 
-__all__ = ["add_rig_arguments", "make_rig", "register", "tyre_damping"]
+__all__ = ["add_rig_arguments", "make_rig", "register", "stopped_line", "tyre_damping"]
 
 
 def tyre_damping(text: str) -> float:
@@ -211,17 +211,38 @@ class _Outputs:
             self.files.append(export_ride_html(res, args.html, speed=args.playback)["html"])
         self.doing = None
 
-    def interrupted(self, res):
-        """The InterruptedRunError of a Ctrl-C: before the run's end (``res`` None) or after."""
+    def interrupted(self, res, stopped=None):
+        """The InterruptedRunError of a Ctrl-C: before the run's end (``res`` None) or after.
+
+        ``stopped``: the run's own interruption, whose kept rows were being written.
+        """
         from pinsusp.errors import InterruptedRunError
-        from pinsusp.ride.simulate import RUN_ENDED
 
         if res is None:  # ride() turns a Ctrl-C inside it into its own interruption
             return InterruptedRunError.at(0.0, kept="nothing written")
-        kept = RUN_ENDED + (f"wrote {', '.join(self.files)}" if self.files else "nothing written")
+        return InterruptedRunError.at(float(res.t[-1]), kept=self.written(stopped))
+
+    def written(self, stopped=None) -> str:
+        """What a second Ctrl-C (while writing) leaves: the files written, the one in progress."""
+        from pinsusp.ride.simulate import RUN_ENDED
+
+        done = f"wrote {', '.join(self.files)}" if self.files else "nothing written"
+        kept = ("its kept rows were being written: " if stopped else RUN_ENDED) + done
         if self.doing is not None:
             kept += f"; stopped while writing {self.doing} (no file is half-written)"
-        return InterruptedRunError.at(float(res.t[-1]), kept=kept)
+        return kept
+
+
+def stopped_line(t: float, files: list[str]) -> str:
+    """The stderr line of a ride interrupted at ``t`` whose kept rows are written to ``files``."""
+    from pinsusp.errors import InterruptedRunError
+
+    kept = (
+        f"the rows up to it are written to {', '.join(files)}"
+        if files
+        else "the metrics of the rows up to it are printed (no output file was asked for)"
+    )
+    return f"pinsusp: error: {InterruptedRunError.at(t, kept=kept)}"
 
 
 def _cmd_ride(args) -> int:
@@ -247,9 +268,10 @@ def _cmd_ride(args) -> int:
     # Ctrl-C (or SIGTERM) before the first step: an interruption at t = 0; the run has its own,
     # and ride() says when a Ctrl-C after the run came (nothing written); one while the files
     # are written says which are.  One block: no gap between the stages is a bare Ctrl-C
-    res, outputs = None, _Outputs()
+    res, outputs, stopped = None, _Outputs(), None
     try:
-        from pinsusp.ride.simulate import check_default_duration, check_ride_times, ride
+        from pinsusp.errors import InterruptedRunError
+        from pinsusp.ride.simulate import RideResult, check_default_duration, check_ride_times, ride
         from pinsusp.ride.text import ride_text, rig_payload
 
         # before any work (a default step, chosen from the rig's poles, is checked again)
@@ -266,24 +288,32 @@ def _cmd_ride(args) -> int:
             check_writable(args.html)
         road = _road(args)
         rig, stops, info = make_rig(args)
-        res = ride(
-            rig,
-            road,
-            duration=args.duration,
-            dt=args.dt,
-            damper=args.damper,
-            tyre=args.tyre,
-            stops=stops,
-            initial=args.initial,
-            every=args.every,
-            progress=not args.json and sys.stderr.isatty(),
-        )
+        try:
+            res = ride(
+                rig,
+                road,
+                duration=args.duration,
+                dt=args.dt,
+                damper=args.damper,
+                tyre=args.tyre,
+                stops=stops,
+                initial=args.initial,
+                every=args.every,
+                progress=not args.json and sys.stderr.isatty(),
+            )
+        except InterruptedRunError as exc:  # in the stepping loop: its kept rows are written
+            if not isinstance(exc.partial, RideResult):
+                raise
+            stopped, res = exc, exc.partial
         outputs.write(args, res)
     except KeyboardInterrupt:
-        raise outputs.interrupted(res) from None
+        raise outputs.interrupted(res, stopped) from None
     files = outputs.files
+    t_reached = float(res.t[-1])
     payload = {
         **rig_payload(rig, res.linear),
+        "completed": stopped is None,
+        "t_reached": t_reached,
         "settings": res.settings,
         "metrics": res.metrics,
         "files": files,
@@ -298,9 +328,14 @@ def _cmd_ride(args) -> int:
 
     def text() -> str:
         out = ride_text(res) + f"\n  {convention}"
+        if stopped is not None:
+            out += f"\n  metrics over {res.metrics['over']}"
         return out + ("".join(f"\n  wrote {f}" for f in files))
 
     emit(args, payload, text)
+    if stopped is not None:
+        print(stopped_line(t_reached, files), file=sys.stderr)
+        return 1
     return 0
 
 
@@ -311,8 +346,9 @@ def register(sub) -> None:
         help="the corner on a post rig (sprung mass) over a road profile",
         description="The corner on a post rig (sprung mass) over a road profile. A run stops "
         "(exit 1) when its state is no longer finite or its loop residual exceeds 1e-3 m; "
-        'Ctrl-C stops it the same way ("interrupted at t = ...": nothing written, or once '
-        "the run has ended the files written so far); a "
+        'Ctrl-C or SIGTERM stops it the same way ("interrupted at t = ...", exit 1), '
+        "writing the rows recorded up to then to the outputs asked for (the JSON object "
+        'says "completed": false and "t_reached"; its metrics are over those rows); a '
         "progress bar shows on stderr after 2 s (not with --json or when stderr is not a "
         "terminal). An ISO 8608 road has at most 8192 harmonics: a road longer than about "
         "2.9 km repeats.",

@@ -61,6 +61,7 @@ __all__ = [
     "MIN_RTOL",
     "Formulation",
     "Trajectory",
+    "kept_interruption",
     "raise_unkept_run_error",
     "rk4_step",
     "run",
@@ -491,6 +492,23 @@ def raise_unkept_run_error(tr: Trajectory) -> None:
         t_last = float(tr.t[-1])
         raise type(err)(f"run stopped after t = {t_last:.6g} s: {err}", t=t_last) from None
     raise err
+
+
+def kept_interruption(tr: Trajectory) -> InterruptedRunError | None:
+    """``tr``'s interruption, for a run that keeps its rows (a ride); any other error raised.
+
+    A ride interrupted in its stepping loop (Ctrl-C, SIGTERM) keeps the rows recorded up
+    to the interruption: the caller computes its record pass and outputs for them and
+    raises the interruption again with its partial result (its ``t`` is the time reached).
+    Other errors are raised as :func:`raise_unkept_run_error` raises them.
+
+    Returns:
+        The :class:`~pinsusp.errors.InterruptedRunError`, or None (the run completed).
+    """
+    if isinstance(tr.error, InterruptedRunError):
+        return tr.error
+    raise_unkept_run_error(tr)
+    return None
 
 
 def _as_simulation_error(exc: Exception, t: float) -> SimulationError:

@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from pinsusp.dynamics.integrators import raise_unkept_run_error, run, validate_times
+from pinsusp.dynamics.integrators import kept_interruption, run, validate_times
 from pinsusp.errors import InputError, InterruptedRunError
 from pinsusp.limits import MAX_STEPS, STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.limits import RIDE_DEFAULT_TYRE as DEFAULT_TYRE
@@ -49,6 +49,8 @@ __all__ = [
     "ctrl_c_in_ride",
     "default_step",
     "fastest_pole",
+    "keeping",
+    "kept_rows_label",
     "ride",
     "ride_notes",
     "ride_series",
@@ -272,8 +274,10 @@ def ride(
 
     Raises:
         InputError: bad duration or dt, or more than :data:`MAX_ROWS` recorded rows.
-        SimulationError: the run diverged, or was interrupted (Ctrl-C:
-            :class:`~pinsusp.errors.InterruptedRunError`, naming the time).
+        SimulationError: the run diverged, or was interrupted (Ctrl-C, SIGTERM:
+            :class:`~pinsusp.errors.InterruptedRunError`, naming the time; interrupted in
+            its stepping loop, its ``partial`` is the :class:`RideResult` of the rows
+            recorded up to ``t``, their metrics over them, ``metrics["over"]`` saying so).
     """
     tyre_source = "given" if tyre is not None else "default"
     tyre = DEFAULT_TYRE if tyre is None else tyre
@@ -285,7 +289,7 @@ def ride(
     # table are prepared is an interruption at t = 0, the stepping loop has its own, and one
     # after the run (the driver delivers it again once its own handler is gone) is at the
     # run's end: the time is the formulation's last recorded row, set by the run itself
-    form = None
+    form = stopped = None
     try:
         with np.errstate(all="ignore"):
             lin = lin or linearise(rig, damper=damper, stops=stops)
@@ -301,11 +305,14 @@ def ride(
             # (batch_records), so that memory is about 100 bytes per recorded row.
             tr = run(form, duration=duration, dt=dt, every=every, energy_bound=energy_bound,
                      keep_rows=KEEP_ROWS, progress=progress)  # fmt: skip
-        raise_unkept_run_error(tr)
+        stopped = kept_interruption(tr)  # other errors raised; an interruption keeps its rows
+        # the record pass ran per chunk on the recorded rows only: the first rows_total
         t, series = ride_series(rig, lin, form.records, tr.rows_total)
         with np.errstate(all="ignore"):
             metrics = _metrics(tr, t, series, lin, road, dt * every, tyre, form)
         metrics.update(ride_notes(rig, lin, series, dt))
+        if stopped is not None:
+            metrics["over"] = kept_rows_label(len(t), float(t[-1]), duration)
         settings = {
             "duration": duration,
             "dt": dt,
@@ -322,23 +329,45 @@ def ride(
             "loop": tr.meta.get("loop"),
             "stops": None if stops is None else vars(stops),
         }
-        return RideResult(t, series, metrics, tr, lin, settings, road)
+        res = RideResult(t, series, metrics, tr, lin, settings, road)
     except KeyboardInterrupt:
-        raise ctrl_c_in_ride(form) from None
+        raise ctrl_c_in_ride(form, stopped) from None
+    if stopped is not None:
+        raise keeping(stopped, res)
+    return res
 
 
-def ctrl_c_in_ride(form: RideFormulation | None) -> InterruptedRunError:
+def kept_rows_label(rows: int, t_reached: float, duration: float) -> str:
+    """What an interrupted ride's metrics are over (``metrics["over"]``)."""
+    return (
+        f"the {rows} rows kept, t = 0 to {t_reached:.6g} s of the {duration:g} s asked for "
+        "(the run was interrupted)"
+    )
+
+
+def keeping(stopped: InterruptedRunError, partial) -> InterruptedRunError:
+    """The interruption ``stopped`` again, carrying a ride's result of its kept rows."""
+    return InterruptedRunError.at(stopped.t, rows=stopped.rows, partial=partial)
+
+
+def ctrl_c_in_ride(
+    form: RideFormulation | None, stopped: InterruptedRunError | None = None
+) -> InterruptedRunError:
     """The interruption of a Ctrl-C outside the stepping loop of a ride (``form``: its run's).
 
     Before the run's first recorded row it is at t = 0; once the run has recorded rows
     (the stepping loop takes a Ctrl-C as its own interruption, so one that reaches here
-    came after the run had ended) it is at the run's last recorded row.  Nothing is
-    written either way.
+    came after the run had ended, or, ``stopped``, while its kept rows were measured)
+    it is at the run's last recorded row.  Nothing is written either way.
     """
     records = {} if form is None else form.records
     if not records:
         return InterruptedRunError.at(0.0, kept="nothing written")
-    return InterruptedRunError.at(float(records["t"][-1]), kept=RUN_ENDED + "nothing written")
+    t = float(records["t"][-1])
+    if stopped is not None:
+        kept = "a second Ctrl-C while its kept rows were measured: nothing written"
+        return InterruptedRunError.at(stopped.t, kept=kept)
+    return InterruptedRunError.at(t, kept=RUN_ENDED + "nothing written")
 
 
 def ride_step(rig: Rig, lin: LinearModel, duration: float, dt: float | None, every: int,
@@ -497,7 +526,7 @@ def _metrics(tr, t, s, lin, road, h, tyre, form) -> dict:
             "wall_s": tr.wall_time_s,
             "rhs_evaluations": tr.rhs_evaluations,
             "bare_constraint_dynamics_s": bare,
-            "ratio": tr.wall_time_s / (tr.rhs_evaluations * bare),
+            "ratio": tr.wall_time_s / (tr.rhs_evaluations * bare) if tr.rhs_evaluations else None,
             "loop": tr.meta.get("loop"),
             "road_table_s": form.road_table_s,
             "records_s": tr.checks_time_s,

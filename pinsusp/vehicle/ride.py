@@ -34,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.dynamics.configuration import project
-from pinsusp.dynamics.integrators import raise_unkept_run_error, run
+from pinsusp.dynamics.integrators import kept_interruption, run
 from pinsusp.errors import DivergenceError, InputError, InterruptedRunError
 from pinsusp.formulation import FormulationBase
 from pinsusp.limits import RIDE_MAX_DEFAULT_DT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
@@ -423,7 +423,9 @@ def four_post_ride(vm: VehicleModel, lin: LinearVehicle, road, *, duration: floa
     """Run the car from its static equilibrium ``lin.q`` over ``road`` (RK4: C++, else Python).
 
     Raises:
-        InterruptedRunError: Ctrl-C (nothing kept); DivergenceError: the run diverged.
+        InterruptedRunError: Ctrl-C or SIGTERM; in the stepping loop its ``partial`` is the
+            FourPostRide of the rows recorded up to ``t`` (the record pass run on them only,
+            ``duration`` the time reached); DivergenceError: the run diverged.
     """
     import time
 
@@ -432,15 +434,19 @@ def four_post_ride(vm: VehicleModel, lin: LinearVehicle, road, *, duration: floa
     t0 = time.process_time()
     tr = run(form, duration=duration, dt=h, every=every, chunk_steps=chunk_steps)
     t1 = time.process_time()
-    raise_unkept_run_error(tr)
+    stopped = kept_interruption(tr)  # other errors raised; an interruption keeps its rows
     try:
         cols = records(form, tr.t, tr.states)
     except KeyboardInterrupt:
+        done = "the run had ended" if stopped is None else "the run was interrupted"
         raise InterruptedRunError.at(
-            float(tr.t[-1]), kept="the run had ended, its record pass had not: nothing written"
+            float(tr.t[-1]), kept=f"{done}, its record pass had not: nothing written"
         ) from None
     t2 = time.process_time()
     steps = round(float(tr.t[-1]) / h)
     loop = "python" if form._kernel is None else "native"
     q = np.array(tr.states[:, : form.nq], dtype=float)
-    return FourPostRide(cols, h, float(tr.t[-1]), (t1 - t0, t2 - t1), steps, loop, q)
+    res = FourPostRide(cols, h, float(tr.t[-1]), (t1 - t0, t2 - t1), steps, loop, q)
+    if stopped is not None:
+        raise InterruptedRunError.at(stopped.t, rows=len(tr.t), partial=res)
+    return res
