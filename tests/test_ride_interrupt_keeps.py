@@ -157,20 +157,26 @@ FOUR_POST = ["ride", str(VEHICLE), "--road", "bump", "--height", "0.03", "--leng
              "--json"]  # fmt: skip
 
 
-@pytest.mark.parametrize("loop", LOOPS)
-def test_four_post_ride_cli_writes_the_kept_rows(loop, monkeypatch, capsys, tmp_path):
+@pytest.mark.parametrize(
+    ("loop", "space"),
+    [("native", "configuration"), ("python", "configuration"), ("python", "partitioned")],
+)
+def test_four_post_ride_cli_writes_the_kept_rows(loop, space, monkeypatch, capsys, tmp_path):
     """The four-post ride's kept rows: exit 1, completed false, a whole CSV of the first rows.
 
     Property: the CSV's rows (the record pass over the kept states only: as many rows)
     equal the complete run's first rows to 1e-12 column by column; the JSON's loop is
-    the one asked for, its metrics say they are over the kept rows.
+    the one asked for, its metrics say they are over the kept rows.  In the partitioned
+    space (a Python loop) the kept reduced states are mapped to the configuration states
+    first, as a complete run's are.
     """
     _loop(monkeypatch, loop)
+    argv = FOUR_POST if space == "configuration" else [*FOUR_POST, "--space", space]
     full_csv, out = tmp_path / "full.csv", tmp_path / "fp.csv"
-    assert main([*FOUR_POST, "--csv", str(full_csv)]) == 0
+    assert main([*argv, "--csv", str(full_csv)]) == 0
     capsys.readouterr()
     stop = Stopper(monkeypatch)
-    assert main([*FOUR_POST, "--csv", str(out)]) == 1
+    assert main([*argv, "--csv", str(out)]) == 1
     cap = capsys.readouterr()
     payload = json.loads(cap.out)
     assert payload["completed"] is False and payload["settings"]["loop"] == loop

@@ -24,7 +24,7 @@ import pinocchio as pin
 
 from pinsusp.dynamics.driven import DrivenRow
 from pinsusp.dynamics.partition import ActuatedSystem, PartitionedSystem, closed_loop_system
-from pinsusp.errors import InputError, InterruptedRunError
+from pinsusp.errors import InputError
 from pinsusp.formulation import FormulationBase
 from pinsusp.model.kinematics import closure_error
 from pinsusp.vehicle.landing import split_step
@@ -170,34 +170,20 @@ def reduced_four_post_ride(vm, lin, road, *, space: str, duration: float,
         records the ride's of the configuration states the reduced states stand for.
 
     Raises:
-        InputError: an unknown space; InterruptedRunError: Ctrl-C; DivergenceError: the run
-            diverged; SingularityError: the actuator space's rows became singular.
+        InputError: an unknown space; InterruptedRunError: Ctrl-C or SIGTERM (the rows up
+            to it kept, as :func:`~pinsusp.vehicle.ride.finish_ride`); DivergenceError: the
+            run diverged; SingularityError: the actuator space's rows became singular.
     """
     import time
 
-    from pinsusp.dynamics.integrators import raise_unkept_run_error, run
-    from pinsusp.vehicle.ride import (
-        FourPostFormulation,
-        FourPostRide,
-        default_step,
-        records,
-    )
+    from pinsusp.dynamics.integrators import run
+    from pinsusp.vehicle.ride import FourPostFormulation, default_step, finish_ride
 
     h = default_step(lin) if dt is None else float(dt)
     ride = FourPostFormulation(vm, road, q0=lin.q, damper=damper, dt=h, duration=duration)
     form = ReducedFourPost(ride, space)
     t0 = time.process_time()
     tr = run(form, duration=duration, dt=h, every=every)
-    t1 = time.process_time()
-    raise_unkept_run_error(tr)
-    try:
-        states = to_configuration(form, tr.t, tr.states)
-        cols = records(ride, tr.t, states)
-    except KeyboardInterrupt:
-        raise InterruptedRunError.at(
-            float(tr.t[-1]), kept="the run had ended, its record pass had not: nothing written"
-        ) from None
-    t2 = time.process_time()
-    steps = round(float(tr.t[-1]) / h)
-    q = np.array(states[:, : form.nq], dtype=float)
-    return FourPostRide(cols, h, float(tr.t[-1]), (t1 - t0, t2 - t1), steps, "python", q)
+    run_cpu = time.process_time() - t0
+    return finish_ride(ride, tr, h, run_cpu, "python",
+                       to_states=lambda t, x: to_configuration(form, t, x))  # fmt: skip

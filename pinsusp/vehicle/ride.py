@@ -53,6 +53,7 @@ __all__ = [
     "FourPostRide",
     "RoadTable",
     "default_step",
+    "finish_ride",
     "four_post_ride",
     "records",
 ]
@@ -433,10 +434,34 @@ def four_post_ride(vm: VehicleModel, lin: LinearVehicle, road, *, duration: floa
     form = FourPostFormulation(vm, road, q0=lin.q, damper=damper, dt=h, duration=duration)
     t0 = time.process_time()
     tr = run(form, duration=duration, dt=h, every=every, chunk_steps=chunk_steps)
-    t1 = time.process_time()
+    loop = "python" if form._kernel is None else "native"
+    return finish_ride(form, tr, h, time.process_time() - t0, loop)
+
+
+def finish_ride(form: FourPostFormulation, tr, h: float, run_cpu_s: float, loop: str,
+                to_states=None) -> FourPostRide:  # fmt: skip
+    """The record pass and result of a four-post run; an interruption keeps its rows.
+
+    Args:
+        form: the ride's (configuration-space) formulation, whose records are computed.
+        tr: the run's trajectory.
+        h: its step (s).
+        run_cpu_s: the CPU time of the stepping (s).
+        loop: ``native`` or ``python``.
+        to_states: maps ``tr``'s states to the configuration states (a reduced space's
+            run), or None (they are).
+
+    Raises:
+        InterruptedRunError: Ctrl-C or SIGTERM in the stepping loop, its ``partial`` the
+            FourPostRide of the rows up to ``t``; in the record pass, nothing kept.
+    """
+    import time
+
     stopped = kept_interruption(tr)  # other errors raised; an interruption keeps its rows
+    t1 = time.process_time()
     try:
-        cols = records(form, tr.t, tr.states)
+        states = tr.states if to_states is None else to_states(tr.t, tr.states)
+        cols = records(form, tr.t, states)
     except KeyboardInterrupt:
         done = "the run had ended" if stopped is None else "the run was interrupted"
         raise InterruptedRunError.at(
@@ -444,9 +469,8 @@ def four_post_ride(vm: VehicleModel, lin: LinearVehicle, road, *, duration: floa
         ) from None
     t2 = time.process_time()
     steps = round(float(tr.t[-1]) / h)
-    loop = "python" if form._kernel is None else "native"
-    q = np.array(tr.states[:, : form.nq], dtype=float)
-    res = FourPostRide(cols, h, float(tr.t[-1]), (t1 - t0, t2 - t1), steps, loop, q)
+    q = np.array(states[:, : form.nq], dtype=float)
+    res = FourPostRide(cols, h, float(tr.t[-1]), (run_cpu_s, t2 - t1), steps, loop, q)
     if stopped is not None:
         raise InterruptedRunError.at(stopped.t, rows=len(tr.t), partial=res)
     return res
