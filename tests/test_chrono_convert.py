@@ -35,6 +35,9 @@ SHIPPED = {
     "DoubleWishbone.json": ("chrono_double_wishbone", "c9b2e70f6b78714a2c4e345b941a64a2934ba9d8"),
 }
 FILES = tuple(SHIPPED)
+#: Chrono file -> the corner load its shipped model was converted with (N, --corner-load):
+#: Chrono's generic strut spring is in tension at the design pose (docs/chrono.md).
+CORNER_LOADS = {"MacPhersonStrut.json": 4000.0}
 TOL = 1e-9  # m and rad: tests/test_point_solver.py's (its docstring justifies it)
 TRAVEL = np.linspace(-0.05, 0.05, 11)  # contact-point travel from the design pose (m)
 RACKS = (-0.02, 0.0, 0.02)  # rack travel s (m)
@@ -43,10 +46,17 @@ RACKS = (-0.02, 0.0, 0.02)  # rack travel s (m)
 def shipped_description(source: str) -> str:
     """The description the shipped model of ``source`` carries (repository, path, commit)."""
     commit = SHIPPED[source][1]
+    how = "with its defaults"
+    if source in CORNER_LOADS:
+        how = (
+            f"--corner-load {CORNER_LOADS[source]:g}: Chrono's file gives no sprung mass share, "
+            "so a passenger car's corner load (2.5-7 kN, the wheel load of a 1630 kg car), as "
+            "docs/chrono.md says"
+        )
     return (
         f"Project Chrono's generic suspension data/vehicle/generic/suspension/{source} "
         f"(https://github.com/projectchrono/chrono at commit {commit}, BSD-3-Clause), "
-        "converted by pinsusp convert with its defaults"
+        f"converted by pinsusp convert {how}"
     )
 
 
@@ -396,30 +406,53 @@ def test_convert_json_and_special_outputs(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("name", FILES)
-def test_shipped_models_equal_a_fresh_conversion(name):
-    """models/chrono_*.toml are the converter's output, byte for byte.
+def test_shipped_models_equal_a_fresh_conversion(capsys, tmp_path, name):
+    """models/chrono_*.toml are ``pinsusp convert``'s output, byte for byte.
 
-    With the defaults and the description naming the Chrono repository, path and commit.
+    With the defaults (the strut: ``--corner-load``, :data:`CORNER_LOADS`) and the description
+    naming the Chrono repository, path and commit.
     """
     model, _ = SHIPPED[name]
-    opts = chrono.Options(name=model, description=shipped_description(name))
-    fresh = chrono.convert_file(DATA / name, opts).text
-    assert (ROOT / "models" / f"{model}.toml").read_text() == fresh
+    out = tmp_path / "fresh.toml"
+    load = ["--corner-load", f"{CORNER_LOADS[name]:g}"] if name in CORNER_LOADS else []
+    code, _, err = _run(capsys, "convert", DATA / name, *load, "--name", model,
+                        "--description", shipped_description(name), "--out", out)  # fmt: skip
+    assert code == 0, err
+    assert (ROOT / "models" / f"{model}.toml").read_text() == out.read_text()
+
+
+@pytest.mark.parametrize("load", [2500.0, 7000.0])
+def test_convert_corner_load_makes_the_design_pose_the_equilibrium(capsys, tmp_path, load):
+    """``convert --corner-load W``: the file's static equilibrium is the design pose under W.
+
+    The written spring.free_length and tyre.preload_mass (no option needed by the reader):
+    the statics (rack 0, 1e-8 N tolerance) find tyre force W to 1e-6 N and the design pose
+    (contact-point travel) to 1e-9 m; without the option Chrono's strut pulls (tyre force < 0).
+    """
+    from pinsusp.analysis.equilibrium import static_equilibrium
+
+    out = tmp_path / "mps.toml"
+    code, _, err = _run(capsys, "convert", DATA / "MacPhersonStrut.json", "--corner-load", load,
+                        "--out", out)  # fmt: skip
+    assert code == 0, err
+    eq = static_equilibrium(pinsusp.load(out), rack=0.0, tol=1e-8)
+    assert abs(eq.tyre_force - load) < 1e-6 and abs(eq.travel) < 1e-9, (eq.tyre_force, eq.travel)
+    plain = _write(tmp_path, chrono.convert_file(DATA / "MacPhersonStrut.json").text, "plain")
+    assert static_equilibrium(pinsusp.load(plain), rack=0.0, tol=1e-8).tyre_force < 0.0
 
 
 @pytest.mark.parametrize("name", FILES)
 def test_kc_and_ride_run_on_the_shipped_models(capsys, name):
     """``pinsusp kc`` and ``pinsusp ride`` run on both shipped models (one JSON object each).
 
-    The strut's spring pulls at the design pose, so its default sprung mass is negative and
-    ``ride`` is given one (400 kg) until the corner-load option sets the preload.
+    With the defaults: the strut's file carries its corner load (Chrono's spring pulled at
+    the design pose: the default sprung mass was negative and ``ride`` refused it).
     """
     model = ROOT / "models" / f"{SHIPPED[name][0]}.toml"
     code, out, err = _run(capsys, "kc", model, "--steps", "5", "--json")
     assert code == 0, err
     kc = json.loads(out)
     assert len(kc["travel_sweep"]["camber"]) == 5
-    extra = ["--sprung-mass", "400"] if name == "MacPhersonStrut.json" else []
     code, out, err = _run(
         capsys,
         "ride",
@@ -435,7 +468,6 @@ def test_kc_and_ride_run_on_the_shipped_models(capsys, name):
         "--duration",
         "0.3",
         "--json",
-        *extra,
     )
     assert code == 0, err
     ride = json.loads(out)

@@ -68,7 +68,7 @@ def test_design_points_are_chronos():
     hinge /= np.linalg.norm(hinge)
     assert np.max(np.abs(np.array(geom.axes["arm"]) - iso_to_0(hinge, 0.0))) < 1e-15
     f = geom.forces
-    assert (f.ks, f.l0) == (doc["Spring"]["Spring Coefficient"], doc["Spring"]["Free Length"])
+    assert f.ks == doc["Spring"]["Spring Coefficient"]  # l0: solved for the corner load (below)
 
 
 @pytest.mark.parametrize("native", ["1", "0"], ids=["native", "python"])
@@ -134,19 +134,27 @@ def test_the_arm_inertia_is_chronos_turned_to_iso_axes():
     assert body.mass == arm["Mass"]
 
 
-def test_the_shipped_file_is_a_fresh_conversion():
-    """models/chrono_semi_trailing_arm.toml is the converter's output byte for byte.
+def test_the_shipped_file_is_a_fresh_conversion(capsys, tmp_path):
+    """models/chrono_semi_trailing_arm.toml is ``pinsusp convert --corner-load 4000``'s output.
 
-    With the defaults and the description naming the Chrono repository, path and commit.
+    Byte for byte, with the description naming the Chrono repository, path and commit and
+    why 4000 N (docs/chrono.md); Chrono's Free Length is what the defaults write.
     """
     description = (
         "Project Chrono's generic suspension data/vehicle/generic/suspension/"
         f"SemiTrailingArm.json (https://github.com/projectchrono/chrono at commit {COMMIT}, "
-        "BSD-3-Clause), converted by pinsusp convert with its defaults"
+        "BSD-3-Clause), converted by pinsusp convert --corner-load 4000: Chrono's file gives "
+        "no sprung mass share, so a passenger car's corner load (2.5-7 kN, the wheel load of a "
+        "1630 kg car), as docs/chrono.md says"
     )
-    opts = chrono.Options(name="chrono_semi_trailing_arm", description=description)
-    conv = chrono.convert_file(SOURCE, opts)
-    assert conv.kind == "semi_trailing_arm" and FILE.read_text() == conv.text
+    out = tmp_path / "sta.toml"
+    argv = ["convert", str(SOURCE), "--corner-load", "4000", "--name", "chrono_semi_trailing_arm",
+            "--description", description, "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0, capsys.readouterr().err
+    capsys.readouterr()
+    assert FILE.read_text() == out.read_text()
+    plain = tomllib.loads(chrono.convert_file(SOURCE).text)
+    assert plain["spring"]["free_length"] == _doc()["Spring"]["Free Length"]
 
 
 def test_every_unused_field_is_named_and_the_tension_said():

@@ -170,8 +170,12 @@ def test_a_bad_ride_height_is_one_line_exit_2(cli, argv):
 
 
 def test_a_file_with_a_negative_tyre_force_refuses_the_ride_height(cli):
-    """Chrono's strut in tension: no corner load to keep; the line says to give --corner-load."""
-    run = cli("equilibrium", MODELS_DIR / "chrono_macpherson.toml", "--ride-height", "0.3")
+    """Chrono's strut in tension: no corner load to keep; the line says to give --corner-load.
+
+    Chrono's file as MODEL (the shipped chrono_macpherson.toml carries a corner load).
+    """
+    chrono_file = MODELS_DIR.parent / "tests" / "data" / "chrono" / "MacPhersonStrut.json"
+    run = cli("equilibrium", chrono_file, "--ride-height", "0.3")
     assert run.returncode == 2
     assert "--corner-load" in run.stderr and len(run.stderr.strip().splitlines()) == 1
 
