@@ -223,11 +223,11 @@ def test_bad_mount_rate_is_one_line_exit_2(tmp_path, cli, key):
     assert f"anti_roll_bar.{key}" in r.stderr and str(path) in r.stderr
 
 
-def test_a_vehicle_refuses_bushed_bar_mounts(tmp_path, cli):
-    """A vehicle file whose axle has bar mount bushings: one line naming both files, exit 2.
+def test_a_vehicle_takes_bushed_bar_mounts(tmp_path, cli):
+    """A vehicle file whose axle has bar mount bushings runs ``pinsusp vehicle``: exit 0.
 
-    (The four-post model reads each axle's coordinates as its kinematics': the chains are
-    not in it yet.)
+    (It was refused before the four-post model carried the chains; the four-post checks
+    are tests/test_four_post_bar_mounts.py.)
     """
     vehicle = (MODELS / "macpherson_sta_vehicle.toml").read_text()
     for name in ("semi_trailing_arm_axle.toml", "semi_trailing_arm.toml", "macpherson.toml"):
@@ -240,8 +240,7 @@ def test_a_vehicle_refuses_bushed_bar_mounts(tmp_path, cli):
     path = tmp_path / "car.toml"
     path.write_text(vehicle)
     r = cli("vehicle", str(path), "--motion", "roll")
-    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
-    assert "front.axle" in r.stderr and "mount bushings" in r.stderr and str(path) in r.stderr
+    assert r.returncode == 0 and not r.stderr, r.stderr
 
 
 def test_force_roll_centre_relation_holds_with_bushed_mounts(tmp_path):

@@ -83,12 +83,6 @@ def load_vehicle(path: str | Path) -> Vehicle:
             axle = load_axle(a.path)
         except ModelFileError as exc:
             raise ModelFileError(f"{spec.path}: {a.position}.axle: {exc}") from None
-        if axle.held:  # the four-post model takes each axle's q as its kinematics' (no chains)
-            raise ModelFileError(
-                f"{spec.path}: {a.position}.axle: {a.path}: anti_roll_bar mount bushings are "
-                "not supported in a vehicle yet; remove mount_radial_n_per_m and "
-                "mount_axial_n_per_m (rigid mounts)"
-            )
         cl, cr = _design_contacts(axle)
         mean = 0.5 * (cl + cr)
         off = np.array([x - mean[0], -axle.centreline_y, -mean[2]])

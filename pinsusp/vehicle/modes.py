@@ -15,6 +15,13 @@ of u):
   strut or spring-line damper cs on its length, each tyre's ct on its contact point's
   height).
 
+With bushed anti-roll bar mounts (:mod:`pinsusp.axle.bar_mounts`) the mounts' chain
+coordinates c (:func:`chain_rows`) are independent too: M, K, C are first formed in
+(u, c) (:attr:`LinearVehicle.full`), then c is condensed statically, c = -K_cc^-1 K_cu u
+(X, M, K, C in u alone: the mounts' compliance in every mode, their inertia, the bar halves'
+and drop links', left to the mount modes, hundreds of Hz).  :attr:`VehicleModes.poles`
+are the poles of the full (u, c) system, so the ride's step rule sees the mount modes.
+
 Undamped modes: K φ = ω² M φ (``scipy.linalg.eigh``, φ M-normalised), each named by the
 coordinate with the largest share of its kinetic energy, M_ii φ_i² (body heave, roll,
 pitch or a wheel's hop).  Damped: the eigenvalues λ of the first-order system; ζ = -Re λ
@@ -38,6 +45,7 @@ __all__ = [
     "COORDINATES",
     "LinearVehicle",
     "VehicleModes",
+    "chain_rows",
     "linearise",
     "mode_label",
     "mode_name",
@@ -92,6 +100,8 @@ class LinearVehicle:
         M, K, C: mass (kg, kg m², ...), stiffness and damping matrices in u.
         residual: |grad V + A^T mu| at the equilibrium (N).
         problem: the statics (its elements: with or without the bar).
+        full: (M, K, C) in u and the bar mounts' chain coordinates before their
+            condensation, or ``None`` (rigid mounts).
     """
 
     q: np.ndarray
@@ -102,6 +112,7 @@ class LinearVehicle:
     C: np.ndarray
     residual: float
     problem: VehicleStatics
+    full: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -116,7 +127,8 @@ class VehicleModes:
         shares: every coordinate's share per mode (7 x 7, columns modes).
         damped_frequency: per undamped mode the matched pole's |Im λ| / 2π (Hz).
         damping_ratio: its ζ (1 or more: an overdamped mode, ``math.inf`` frequency 0).
-        poles: every pole λ (complex, rad/s).
+        poles: every pole λ (complex, rad/s), the bar mounts' (:attr:`LinearVehicle.full`)
+            included.
     """
 
     omega: np.ndarray
@@ -138,18 +150,30 @@ class VehicleModes:
         return float(self.frequency_hz[self.dominant.index(coordinate)])
 
 
+def chain_rows(vm: VehicleModel) -> list[int]:
+    """The vehicle model's v indices of the bar mounts' chain coordinates (both axles)."""
+    return [s.start + list(s.kept).index(int(i)) for s in vm.slots for i in s.axle.held]
+
+
 def tangent(problem: VehicleStatics, q: np.ndarray) -> np.ndarray:
-    """X = dq/du: [A; E] X = [0; I] (A the constraint Jacobian at q, E the rows of u)."""
+    """X = dq/d(u, c): [A; E] X = [0; I].
+
+    A is the constraint Jacobian at q, E the rows of u and of the bar mounts' chain
+    coordinates c (:func:`chain_rows`), in that order.
+    """
     vm = problem.vm
     problem.evaluate(q, np.zeros(problem.m), hessian=False)
     a = problem.jacobian
-    e = np.zeros((len(COORDINATES), problem.nv))
+    chains = chain_rows(vm)
+    e = np.zeros((len(COORDINATES) + len(chains), problem.nv))
     for i, name in enumerate(BODY_JOINTS):
         e[i, vm.model.joints[vm.model.getJointId(name)].idx_v] = 1.0
     for k, t in enumerate(vm.tyres):
         e[3 + k] = problem.point(t.joint, t.point)[1][2]
-    rhs = np.zeros((problem.nv, len(COORDINATES)))
-    rhs[problem.m :] = np.eye(len(COORDINATES))
+    for k, i in enumerate(chains):
+        e[len(COORDINATES) + k, i] = 1.0
+    rhs = np.zeros((problem.nv, len(e)))
+    rhs[problem.m :] = np.eye(len(e))
     return np.linalg.solve(np.vstack([a, e]), rhs)
 
 
@@ -198,16 +222,16 @@ def linearise(vm: VehicleModel, *, drop_groups=(), q0: np.ndarray | None = None)
     mq = pin.crba(vm.model, problem.pd, q)
     mq = np.triu(mq) + np.triu(mq, 1).T
     sym = lambda m: 0.5 * (m + m.T)  # noqa: E731
-    return LinearVehicle(
-        q=q,
-        tyre_forces=problem.tyre_forces(q),
-        X=x,
-        M=sym(x.T @ mq @ x),
-        K=sym(x.T @ kkt[: problem.nv, : problem.nv] @ x),
-        C=sym(x.T @ _damping(problem, q) @ x),
-        residual=float(st.residual),
-        problem=problem,
-    )
+    mf = sym(x.T @ mq @ x)
+    kf = sym(x.T @ kkt[: problem.nv, : problem.nv] @ x)
+    cf = sym(x.T @ _damping(problem, q) @ x)
+    n = len(COORDINATES)
+    if x.shape[1] == n:
+        return LinearVehicle(q, problem.tyre_forces(q), x, mf, kf, cf, float(st.residual), problem)
+    t = np.vstack([np.eye(n), -np.linalg.solve(kf[n:, n:], kf[n:, :n])])  # c = -K_cc^-1 K_cu u
+    m, k, c = (sym(t.T @ a @ t) for a in (mf, kf, cf))
+    return LinearVehicle(q, problem.tyre_forces(q), x @ t, m, k, c, float(st.residual), problem,
+                         full=(mf, kf, cf))  # fmt: skip
 
 
 def rig_modes(lin: LinearVehicle) -> VehicleModes:
@@ -234,4 +258,13 @@ def rig_modes(lin: LinearVehicle) -> VehicleModes:
         fd[i] = abs(lam[k].imag) / (2.0 * math.pi)
         zeta[i] = -lam[k].real / abs(lam[k])
     top = share[np.argmax(share, axis=0), range(n)]
+    if lin.full is not None:  # every pole: the bar mounts' too
+        lam = _poles(*lin.full)
     return VehicleModes(omega, phi, dom, top, share, fd, zeta, lam)
+
+
+def _poles(m: np.ndarray, k: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The eigenvalues of the first-order system of M x'' + C x' + K x = 0."""
+    n = len(m)
+    minv = np.linalg.inv(m)
+    return eig(np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]]))[0]

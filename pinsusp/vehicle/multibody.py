@@ -23,9 +23,10 @@ list :func:`pinsusp.axle.statics.axle_elements` returns) act between the chassis
 linkage, so their potential depends on the axle's own coordinates only: each is
 evaluated on the axle's model at its slice of q (:class:`~pinsusp.axle.statics.AxleStatics`
 as the evaluation context) and its gradient and Hessian scattered into the vehicle's.
-Gravity acts on the whole vehicle model.  No code here knows a topology or an element
-kind: an element is skipped when its ``group`` is ``gravity``, and the roll test without
-the bar drops the elements of group ``bar``.
+Gravity acts on the whole vehicle model.  No code here knows a topology, and an
+element's kind only for the bar mounts' group (below): an element is skipped when its
+``group`` is ``gravity``, and the roll test without the bar drops the elements of group
+``bar``.
 
 The **dampers** (:attr:`AxleSlot.damping_lines`, no static force): a corner's damper on
 its slide, on its spring's line, or on its own line (a corner file's ``[damper]``): then a
@@ -48,15 +49,31 @@ The sprung CG is the file's whole-vehicle CG less the four ``unsprung_mass`` at 
 design wheel centres (as :mod:`pinsusp.vehicle.lateral`); the linkage itself carries the
 corner files' link masses (the ``unsprung_mass`` keys are the anti-geometry's, not the
 model's).
+
+**Bushed anti-roll bar mounts** (an axle file's ``mount_radial_n_per_m`` /
+``mount_axial_n_per_m``, :mod:`pinsusp.axle.bar_mounts`): the mounts' prismatic chains
+are copied as every other joint and are free coordinates here (the axle's kinematics
+hold them at 0; the vehicle does not); their bushing element is one of the axle's
+elements, in group ``bar_mounts`` here, not the axle's ``bar`` (the car without its bar,
+:mod:`pinsusp.vehicle.modes`, loses the bar's torsion and keeps the halves on their
+mounts).  The axle's bar halves are massless, which on a compliant mount leaves a motion
+without inertia (the half translating and turning with its arm's end still): the
+vehicle gives each half the mass and inertia of a solid steel rod from its mount to the
+centreline whose torsional rate over the mount spacing L is the file's (G J / L = k,
+:func:`bar_half_inertia`; 0.745 kg a half for the 20 N m/deg, 0.735 m bar of
+``macpherson_axle.toml``).  An axle with rigid mounts gets it only with
+``bar_mass=True`` (the references of the tests).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
 
+from pinsusp.axle.bar_mounts import MountBushingElement
 from pinsusp.axle.model import Axle, Side
 from pinsusp.axle.statics import AxleStatics, Tyre, axle_elements, body_point
 from pinsusp.errors import InputError
@@ -69,10 +86,13 @@ from pinsusp.vehicle.model import Vehicle
 __all__ = [
     "BODY_JOINTS",
     "ROLL_GYRATION_PER_TRACK",
+    "STEEL_DENSITY",
+    "STEEL_SHEAR_MODULUS",
     "WHEELS",
     "AxleSlot",
     "VehicleModel",
     "WheelTyre",
+    "bar_half_inertia",
     "build_rig_model",
     "tyre_damping",
 ]
@@ -83,6 +103,9 @@ BODY_JOINTS = ("body_z", "body_roll", "body_pitch")
 WHEELS = ("front_left", "front_right", "rear_left", "rear_right")
 #: The default roll radius of gyration of the sprung mass per unit mean track.
 ROLL_GYRATION_PER_TRACK = 0.4
+#: A bar half's density (kg/m^3) and shear modulus (Pa): steel, :func:`bar_half_inertia`.
+STEEL_DENSITY = 7850.0
+STEEL_SHEAR_MODULUS = 79.3e9
 
 
 def tyre_damping(model_ct: float) -> float:
@@ -271,6 +294,37 @@ def _hang(model: pin.Model, axle: Axle, prefix: str, body: int, to_body: np.ndar
     return where, np.array(kept, dtype=int)
 
 
+def bar_half_inertia(axle: Axle) -> list[tuple[int, pin.Inertia]]:
+    """Per bar half (left, right): (its hinge joint in the axle model, its inertia there).
+
+    A solid steel rod (:data:`STEEL_DENSITY`) along the bar's axis from the half's mount
+    (the hinge's origin) to the centreline, of the diameter d whose torsional rate over the
+    mount spacing L is the bar's: pi d^4 G / (32 L) = k (:data:`STEEL_SHEAR_MODULUS`).
+    ``[]`` without a bar.
+    """
+    bar = axle.bar
+    if bar is None:
+        return []
+    model = axle.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    joints = [_joint_of(model, int(i)) for i in bar.theta_q]
+    ends = [data.oMi[j].translation for j in joints]
+    span = float(np.linalg.norm(ends[1] - ends[0]))
+    d = (32.0 * float(bar.rate) * span / (math.pi * STEEL_SHEAR_MODULUS)) ** 0.25
+    half = 0.5 * span
+    mass = STEEL_DENSITY * math.pi * d * d / 4.0 * half
+    out = []
+    for j, p, other in zip(joints, ends, ends[::-1], strict=True):
+        u = (other - p) / span
+        axial, transverse = mass * d * d / 8.0, mass * (3.0 * d * d / 16.0 + half * half) / 12.0
+        world = transverse * np.eye(3) + (axial - transverse) * np.outer(u, u)
+        rot = data.oMi[j].rotation
+        com = data.oMi[j].actInv(p + 0.5 * half * u)
+        out.append((j, pin.Inertia(mass, com, rot.T @ world @ rot)))
+    return out
+
+
 def _joint_of(model: pin.Model, iq: int) -> int:
     return next(j for j in range(1, model.njoints) if model.joints[j].idx_q == iq)
 
@@ -352,7 +406,23 @@ def _tyres(model: pin.Model, vehicle: Vehicle, given: float | None) -> tuple[Whe
     return tuple(out)
 
 
-def build_rig_model(vehicle: Vehicle, tyre_damping_given: float | None = None) -> VehicleModel:
+def _vehicle_group(element):
+    """The element, the bar's mount bushings in group ``bar_mounts`` (the module docstring)."""
+    if isinstance(element, MountBushingElement):
+        return replace(element, group="bar_mounts")
+    return element
+
+
+def _add_bar_mass(model: pin.Model, axle: Axle, prefix: str) -> None:
+    """Each bar half's rod (:func:`bar_half_inertia`) on its hinge in the vehicle model."""
+    for j, inertia in bar_half_inertia(axle):
+        model.appendBodyToJoint(model.getJointId(prefix + axle.model.names[j]), inertia,
+                                pin.SE3.Identity())  # fmt: skip
+
+
+def build_rig_model(
+    vehicle: Vehicle, tyre_damping_given: float | None = None, *, bar_mass: bool | None = None
+) -> VehicleModel:
     """The rig model with the corner files' preloads as they are.
 
     :func:`pinsusp.vehicle.setup.build_vehicle_model` is the model with the file's spring
@@ -361,6 +431,8 @@ def build_rig_model(vehicle: Vehicle, tyre_damping_given: float | None = None) -
     Args:
         vehicle: the vehicle.
         tyre_damping_given: ct of every tyre (N s/m) instead of :func:`tyre_damping`'s.
+        bar_mass: give the bar halves their rods' mass (:func:`bar_half_inertia`); ``None``:
+            on an axle with bushed bar mounts only.
     """
     cg = _sprung_cg(vehicle)
     (roll, pitch), src = _inertias(vehicle, cg)
@@ -373,8 +445,11 @@ def build_rig_model(vehicle: Vehicle, tyre_damping_given: float | None = None) -
         start = model.nv
         where, kept = _hang(model, axle, f"{pos}_", body, np.asarray(off, dtype=float) - cg)
         cuts += [_cut(cm, where) for cm in axle.constraint_list]
+        if bar_mass or (bar_mass is None and axle.held):
+            _add_bar_mass(model, axle, f"{pos}_")
         context = AxleStatics(axle, rack=0.0)
-        elements = [e for e in context.elements if getattr(e, "group", "") != "gravity"]
+        elements = [_vehicle_group(e) for e in context.elements
+                    if getattr(e, "group", "") != "gravity"]  # fmt: skip
         slots.append(AxleSlot(
             position=pos, axle=axle, start=start, kept=kept, context=context,
             elements=elements, damping_lines=_damping_lines(axle),

@@ -12,6 +12,9 @@ into the vehicle model's joints:
 - each corner's damper on the spring's line as that spring element's c (one element, one
   pair of frame Jacobians per right-hand side), on another line as a ``frame_spring_damper``
   of rate 0, or on its slide as a ``joint_spring_damper`` of rate 0;
+- the anti-roll bar's mount bushings (:class:`~pinsusp.axle.bar_mounts.MountBushingElement`)
+  as one ``joint_mount`` per side (:meth:`pinsusp.model.bushings.MountElement.native`, its
+  indices moved to the vehicle's chain coordinates);
 - the four one-sided tyres as ``vertical_tyre`` elements, each with its own road table
   (:class:`~pinsusp.vehicle.ride.RoadTable`'s samples, h/2 apart).
 
@@ -29,12 +32,13 @@ import pinocchio as pin
 
 from pinsusp import native
 from pinsusp.axle.bar import BarElement
+from pinsusp.axle.bar_mounts import MountBushingElement
 from pinsusp.axle.statics import LineSpring
 from pinsusp.vehicle.multibody import BODY_JOINTS, WHEELS
 
 __all__ = ["kernel", "records"]
 
-_KINDS = {"joint_torsion", "several_unilateral_tyres", "unilateral_tyre"}
+_KINDS = {"joint_mount", "joint_torsion", "several_unilateral_tyres", "unilateral_tyre"}
 
 
 def _vehicle_place(vm, slot, offset, joint: int):
@@ -62,6 +66,21 @@ def _line(vm, slot, offset, line, k: float, c: float) -> dict:
             "frame_b": _frame(vm, slot, offset, line.joint_b, line.point_b)}  # fmt: skip
 
 
+def _mount(mount, index) -> dict:
+    """A bar mount's ``joint_mount``: on the vehicle's q, each bushing's map padded to 6 rows.
+
+    The mount's n <= 3 chain translations have n x n maps (T = I) and n rates; the kernel
+    takes 6 x n and 6 (the rows past n zero: no deflection, no rate).
+    """
+    spec = mount.native()
+    spec["index"] = [index(i) for i in spec["index"]]
+    for b in spec["bushings"]:
+        n = b["map"].shape[0]
+        b["map"] = np.vstack([b["map"], np.zeros((6 - n, b["map"].shape[1]))])
+        b["k"] = np.concatenate([b["k"], np.zeros(6 - n)])
+    return spec
+
+
 def _axle_elements(vm, form) -> list | None:
     """The axles' elements and dampers as kernel dicts, or None for an unknown element."""
     out = []
@@ -80,6 +99,8 @@ def _axle_elements(vm, form) -> list | None:
                 b = e.axle.bar
                 out.append({"kind": "joint_torsion", "index": index(b.theta_v[0]),
                             "index_b": index(b.theta_v[1]), "k": float(b.rate)})  # fmt: skip
+            elif isinstance(e, MountBushingElement):
+                out += [_mount(m, index) for m in e.forces.mounts]
             else:
                 return None
         for _, iq, line, cs in slot.damping_lines:

@@ -204,7 +204,7 @@ def _wheel_residual(vm) -> np.ndarray:
     problem = VehicleStatics(vm)
     q0 = pin.neutral(vm.model)
     res, _ = problem.evaluate(q0, np.zeros(problem.m), hessian=False)
-    return (tangent(problem, q0).T @ res[: problem.nv])[3:]
+    return (tangent(problem, q0).T @ res[: problem.nv])[3:7]  # not the bar mounts' rows
 
 
 def ride_height_model(vm, build: Callable[[Vehicle], object]):
