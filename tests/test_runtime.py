@@ -39,7 +39,7 @@ ROOT = Path(__file__).resolve().parents[1]
     [
         (["--duration", "1e9"], "more than the limit of 1e+09"),
         (["--duration", "2.2e6"], "2.2e+09 steps"),
-        (["--duration", "1e300"], "below duration x 1e-12"),
+        (["--duration", "1e300"], "1e+303 steps of the longest default step"),
         (["--dt", "1e-300"], "dt=1e-300 s is below duration x 1e-12"),
     ],
 )

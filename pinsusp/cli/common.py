@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from pinsusp.cli.paths import check_file_kind, check_input_file
-from pinsusp.errors import InputError
+from pinsusp.errors import InputError, InterruptedRunError
 from pinsusp.limits import KC_MAX_POINTS, KC_RACK_DEFAULT, KC_TRAVEL_DEFAULT, MAX_EVERY
 
 __all__ = [
@@ -40,6 +40,7 @@ __all__ = [
     "positive_within",
     "remove_created_folders",
     "report_q_absent",
+    "stopped_line",
     "stride",
     "sweep_points",
     "warn",
@@ -290,6 +291,16 @@ def remove_created_folders(*, keep: bool = False) -> None:
 def one_line(exc: BaseException) -> str:
     """The message of ``exc`` on one line."""
     return " ".join(str(exc).split())
+
+
+def stopped_line(t: float, files: list[str]) -> str:
+    """The stderr line of a ride interrupted at ``t`` whose kept rows are written to ``files``."""
+    kept = (
+        f"the rows up to it are written to {', '.join(files)}"
+        if files
+        else "the metrics of the rows up to it are printed (no output file was asked for)"
+    )
+    return f"pinsusp: error: {InterruptedRunError.at(t, kept=kept)}"
 
 
 def emit(args: argparse.Namespace, payload: dict, text: Callable[[], str]) -> None:

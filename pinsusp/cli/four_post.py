@@ -17,7 +17,7 @@ from __future__ import annotations
 import csv
 import sys
 
-from pinsusp.cli.common import emit, warn
+from pinsusp.cli.common import emit, stopped_line, warn
 
 __all__ = ["run_four_post"]
 
@@ -222,8 +222,6 @@ def run_four_post(args) -> int:
 
     emit(args, payload, text)
     if stopped is not None:
-        from pinsusp.cli.ride import stopped_line
-
         print(stopped_line(res.duration, files), file=sys.stderr)
         return 1
     return 0

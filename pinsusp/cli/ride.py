@@ -11,6 +11,7 @@ from pinsusp.cli.common import (
     non_negative,
     output_folder,
     positive,
+    stopped_line,
     stride,
     warn,
 )
@@ -30,7 +31,7 @@ from pinsusp.limits import (
     UNILATERAL_STEP_POLE_PRODUCT,
 )
 
-__all__ = ["add_rig_arguments", "make_rig", "register", "stopped_line", "tyre_damping"]
+__all__ = ["add_rig_arguments", "make_rig", "register", "tyre_damping"]
 
 
 def tyre_damping(text: str) -> float:
@@ -231,18 +232,6 @@ class _Outputs:
         if self.doing is not None:
             kept += f"; stopped while writing {self.doing} (no file is half-written)"
         return kept
-
-
-def stopped_line(t: float, files: list[str]) -> str:
-    """The stderr line of a ride interrupted at ``t`` whose kept rows are written to ``files``."""
-    from pinsusp.errors import InterruptedRunError
-
-    kept = (
-        f"the rows up to it are written to {', '.join(files)}"
-        if files
-        else "the metrics of the rows up to it are printed (no output file was asked for)"
-    )
-    return f"pinsusp: error: {InterruptedRunError.at(t, kept=kept)}"
 
 
 def _cmd_ride(args) -> int:
