@@ -50,17 +50,9 @@ def _check_default_duration(duration: float) -> None:
     Raises:
         InputError: ``duration`` not positive, or more than MAX_STEPS steps of 1e-3 s.
     """
-    from pinsusp.dynamics.integrators import validate_times
-    from pinsusp.errors import InputError
+    from pinsusp.dynamics.integrators import validate_default_duration
 
-    if not duration > 0:
-        validate_times(duration, _REPORT_DT)  # names the duration
-    if duration / _REPORT_DT > MAX_STEPS * (1 + 1e-9):
-        raise InputError(
-            f"duration={duration!r} s is {duration / _REPORT_DT:.3g} steps of the longest default "
-            f"step (1e-3 s; shorter on a bushed model), more than the limit of {MAX_STEPS:.0e}; "
-            "give a shorter --duration"
-        )
+    validate_default_duration(duration, _REPORT_DT, "a bushed model")
 
 
 def _check_rk4_step(args):

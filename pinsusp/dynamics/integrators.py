@@ -65,6 +65,7 @@ __all__ = [
     "raise_unkept_run_error",
     "rk4_step",
     "run",
+    "validate_default_duration",
     "validate_times",
 ]
 
@@ -252,6 +253,31 @@ def _positive(name: str, val) -> float:
     if not math.isfinite(val) or val <= 0:
         raise InputError(f"{name} must be a positive finite number, got {val!r}")
     return float(val)
+
+
+def validate_default_duration(duration: float, longest_dt: float, shorter_on: str) -> None:
+    """Refuse, before any work, a duration that no default step can run.
+
+    For a run without a given step: its default is ``longest_dt`` (s) or shorter, so more
+    than :data:`MAX_STEPS` of it is refused whatever the model.
+
+    Args:
+        duration: the run's duration (s).
+        longest_dt: the longest default step (s).
+        shorter_on: where the default is shorter, for the message (``a bushed model``).
+
+    Raises:
+        InputError: ``duration`` not positive, or more than MAX_STEPS steps of ``longest_dt``
+            (one line naming it as the bound).
+    """
+    if not duration > 0:
+        validate_times(duration, longest_dt)  # names the duration
+    if duration / longest_dt > MAX_STEPS * (1 + 1e-9):
+        raise InputError(
+            f"duration={duration!r} s is {duration / longest_dt:.3g} steps of the longest "
+            f"default step ({longest_dt:g} s; shorter on {shorter_on}), more than the limit "
+            f"of {MAX_STEPS:.0e}; give a shorter --duration"
+        )
 
 
 def validate_times(duration: float, dt: float) -> int:

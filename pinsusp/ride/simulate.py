@@ -18,13 +18,18 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from pinsusp.dynamics.integrators import kept_interruption, run, validate_times
+from pinsusp.dynamics.integrators import (
+    kept_interruption,
+    run,
+    validate_default_duration,
+    validate_times,
+)
 from pinsusp.errors import InputError, InterruptedRunError
-from pinsusp.limits import MAX_STEPS, STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.limits import RIDE_DEFAULT_TYRE as DEFAULT_TYRE
 from pinsusp.limits import RIDE_KEEP_ROWS as KEEP_ROWS
 from pinsusp.limits import RIDE_MAX_DEFAULT_DT as MAX_DEFAULT_DT
 from pinsusp.limits import RIDE_MAX_ROWS as MAX_ROWS
+from pinsusp.limits import STEP_POLE_PRODUCT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
 from pinsusp.model.held import commanded, held_equilibrium
 from pinsusp.ride.comfort import weighted_rms
 from pinsusp.ride.formulation import NATIVE_ROAD_SAMPLES, ROAD_BLOCK, RideFormulation
@@ -94,14 +99,7 @@ def check_default_duration(duration: float, every: int = 1) -> None:
         InputError: ``duration`` not positive, more than MAX_STEPS steps or MAX_ROWS
             recorded rows at the longest default step (one line naming it as the bound).
     """
-    if not duration > 0:
-        validate_times(duration, MAX_DEFAULT_DT)  # names the duration
-    if duration / MAX_DEFAULT_DT > MAX_STEPS * (1 + 1e-9):
-        raise InputError(
-            f"duration={duration!r} s is {duration / MAX_DEFAULT_DT:.3g} steps of the longest "
-            f"default step ({MAX_DEFAULT_DT:g} s; shorter on a stiff rig), more than the limit "
-            f"of {MAX_STEPS:.0e}; give a shorter --duration"
-        )
+    validate_default_duration(duration, MAX_DEFAULT_DT, "a stiff rig")
     rows = int(duration / MAX_DEFAULT_DT) // max(int(every), 1)
     if rows > MAX_ROWS:
         raise InputError(
