@@ -137,14 +137,19 @@ def test_the_rows_are_the_driven_coordinates_and_what_the_mobility_adds(model):
     assert len(names) == form.m == form.nv - form.susp.n_constraints
     index = [r.index for r in form.coords.rows if r.index >= 0]
     assert len(set(index)) == len(index)
+    units = dict(zip(names, form.coords.units, strict=True))
     if model.name == "bushed":
         assert form.m == 10 and names[0] == "s" and names[-1] == "y"
         assert all("_bush_" in n for n in names[1:-1])
         assert abs(form.theta0[0] - 0.05) < 1e-9 and abs(form.theta0[-1] - 0.05) < 1e-6
+        # a bushing chain's rotations (rx, ry) are in rad, its translations and s, y in m
+        assert all(u == ("rad" if n.split("_")[-1][0] == "r" else "m") for n, u in units.items())
     else:
         assert form.m == 7 and names[:3] == ("body_z", "body_roll", "body_pitch")
         assert all(n.endswith("_z") for n in names[3:])
         np.testing.assert_allclose(form.theta0[:3], model.q0[:3], rtol=0, atol=1e-15)
+        assert [units[n] for n in names[:3]] == ["m", "rad", "rad"]
+        assert all(units[n] == "m" for n in names[3:])
 
 
 def test_actuator_equals_the_configuration_space(model):
@@ -220,3 +225,20 @@ def test_rows_that_do_not_fix_the_mechanism_are_refused():
     assert "\n" not in str(e.value) and "< 0.005" in str(e.value)
     with pytest.raises(InputError, match="has mobility 10 but 9 driven coordinates"):
         mdl.actuator(rows=rows[:-1])
+
+
+def test_a_singular_stop_names_each_value_in_its_unit():
+    """The singular-coordinates message of mixed rows: each value with its own unit.
+
+    Property: the bushed corner's rows hold rotations (rad) beside lengths (m); the stop's
+    message (the Python loop's and the C++ loop's, one formatter) writes ``name = value
+    unit`` for each, never a rotation in m; all-length rows keep "(s, y) = (a, b) m".
+    """
+    mdl = _Bushed()
+    form = mdl.actuator()
+    theta = np.arange(form.m) * 1e-3
+    msg = native.singular_message("t = 0 s", form.driven_names, theta, 1e-4, 5e-3,
+                                  units=form.driven_units)  # fmt: skip
+    assert "lower_arm_bush_rx = 0.004 rad" in msg and "lower_arm_bush_x = 0.001 m" in msg, msg
+    assert "s = 0 m" in msg and f"y = {theta[-1]:g} m" in msg, msg
+    assert native.driven_text(("s", "y"), (0.01, 0.02), ("m", "m")) == "(s, y) = (0.01, 0.02) m"

@@ -290,7 +290,7 @@ class ActuatorCoordinates:
 
     def where(self, form, x: np.ndarray) -> str:
         """The state's coordinates, for messages."""
-        return native.driven_text(form.driven_names, x[: form.m])
+        return native.driven_text(form.driven_names, x[: form.m], form.driven_units)
 
     def start(self, form) -> tuple[np.ndarray, np.ndarray, tuple]:
         """(A, head, tail) of the state at t = 0 (zero velocity, at form.q0)."""
@@ -303,7 +303,10 @@ class ActuatorCoordinates:
         if sigma < form.min_singular_value:
             at, names, bound = f"t = {t:.6g} s", form.driven_names, form.min_singular_value
             raise SingularityError(
-                native.singular_message(at, names, x[: form.m], sigma, bound), t=t
+                native.singular_message(
+                    at, names, x[: form.m], sigma, bound, units=form.driven_units
+                ),
+                t=t,
             )
         return q, a, x[: 2 * form.m + 1].copy(), ()
 
@@ -333,6 +336,7 @@ class DrivenCoordinates(ActuatorCoordinates):
     def __init__(self, rows) -> None:
         self.rows = tuple(rows)
         self.names = tuple(r.name for r in self.rows)
+        self.units = tuple(r.unit for r in self.rows)
         self.native_rows = tuple(r.native() for r in self.rows)
 
     def values(self, form, q: np.ndarray) -> np.ndarray:
@@ -446,6 +450,8 @@ class ActuatorSpace(native.NativeLoop, FormulationBase):
         self.driven_names = getattr(coords, "names", None) or (
             ("s", "y") if susp.rack_index is not None else ("y",)
         )
+        #: their units (m; a rotation's rad), for messages
+        self.driven_units = getattr(coords, "units", None) or ("m",) * len(self.driven_names)
         if q0 is None:
             self.q0 = solve_kinematics(susp, self.data, s0, y0)
         else:

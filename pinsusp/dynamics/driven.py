@@ -20,7 +20,7 @@ from pinsusp.model.held import bushing_coordinates
 from pinsusp.model.kinematics import closure_error
 from pinsusp.model.suspension import Suspension
 
-__all__ = ["DrivenRow", "driven_rows", "driven_system"]
+__all__ = ["DrivenRow", "coordinate_unit", "driven_rows", "driven_system", "joint_row"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -39,6 +39,7 @@ class DrivenRow:
         joint: the point's joint.
         point: the point in that joint's frame (m).
         offset: subtracted from the point's world z (m).
+        unit: ``m`` or ``rad`` (a revolute joint's coordinate), for messages.
     """
 
     name: str
@@ -46,6 +47,7 @@ class DrivenRow:
     joint: int = 0
     point: tuple[float, float, float] = (0.0, 0.0, 0.0)
     offset: float = 0.0
+    unit: str = "m"
 
     def placement(self) -> pin.SE3:
         """The point's frame on its joint (the joint's axes)."""
@@ -64,6 +66,20 @@ class DrivenRow:
                 float(self.offset))  # fmt: skip
 
 
+def coordinate_unit(model: pin.Model, index: int) -> str:
+    """``m`` for a prismatic joint's coordinate ``q[index]``, else ``rad``."""
+    for joint in model.joints[1:]:
+        if joint.idx_q <= index < joint.idx_q + joint.nq:
+            name = joint.shortname()
+            return "m" if "Prismatic" in name or name[-2:-1] == "P" else "rad"
+    raise IndexError(f"q[{index}] is no joint's coordinate")
+
+
+def joint_row(model: pin.Model, name: str, index: int) -> DrivenRow:
+    """The driven row of the joint coordinate ``q[index]`` (its unit from the joint)."""
+    return DrivenRow(name, index=int(index), unit=coordinate_unit(model, int(index)))
+
+
 def driven_rows(susp: Suspension) -> tuple[DrivenRow, ...]:
     """A corner's driven coordinates and the coordinates its mobility adds, as rows.
 
@@ -75,9 +91,9 @@ def driven_rows(susp: Suspension) -> tuple[DrivenRow, ...]:
     """
     rows = []
     if susp.rack_index is not None:
-        rows.append(DrivenRow("s", index=int(susp.rack_index)))
+        rows.append(joint_row(susp.model, "s", susp.rack_index))
     names, index = bushing_coordinates(susp)
-    rows += [DrivenRow(n, index=int(i)) for n, i in zip(names, index, strict=True)]
+    rows += [joint_row(susp.model, n, i) for n, i in zip(names, index, strict=True)]
     frame = susp.model.frames[susp.frames["p8"]]
     rows.append(DrivenRow("y", joint=int(frame.parentJoint),
                           point=tuple(float(c) for c in frame.placement.translation),

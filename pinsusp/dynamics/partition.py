@@ -463,7 +463,7 @@ class ActuatedSystem(PartitionedSystem):
     def __init__(self, system: ClosedLoopSystem, q0: np.ndarray, *, damper: bool = False,
                  min_singular_value: float = 5e-3, tol: float = 1e-12) -> None:  # fmt: skip
         self.coords = DrivenCoordinates(system.driven)
-        self.driven_names = self.coords.names
+        self.driven_names, self.driven_units = self.coords.names, self.coords.units
         _bind_system(self, system, q0, damper=damper, min_singular_value=min_singular_value,
                      tol=tol)  # fmt: skip
         self.theta0 = self.coords.theta0(self, 0.0, 0.0)

@@ -446,8 +446,15 @@ def records(kern, susp, qs: np.ndarray, vs: np.ndarray, work: np.ndarray):
     return checks, rows
 
 
-def driven_text(names, theta) -> str:
-    """The driven coordinates for messages: "(s, y) = (a, b) m" or "y = a m"."""
+def driven_text(names, theta, units=None) -> str:
+    """The driven coordinates for messages: "(s, y) = (a, b) m" or "y = a m".
+
+    With a rotation among them (``units``: each coordinate's ``m`` or ``rad``) each value
+    carries its own unit: "(s = a m, phi = b rad)".
+    """
+    if units is not None and any(u != "m" for u in units):
+        return "(" + ", ".join(f"{n} = {v:.6g} {u}" for n, v, u in
+                               zip(names, theta, units, strict=True)) + ")"  # fmt: skip
     vals = ", ".join(f"{v:.6g}" for v in theta)
     if len(names) == 1:
         return f"{names[0]} = {vals} m"
@@ -463,7 +470,7 @@ def smallest_singular_value(a: np.ndarray) -> float:
     return math.sqrt(max(float(np.linalg.eigvalsh(a.T @ a)[0]), 0.0))
 
 
-def singular_message(at: str, names, theta, sigma: float, bound: float) -> str:
+def singular_message(at: str, names, theta, sigma: float, bound: float, units=None) -> str:
     """The stop of the actuator space at a singularity of its driven coordinates.
 
     Args:
@@ -472,12 +479,13 @@ def singular_message(at: str, names, theta, sigma: float, bound: float) -> str:
         theta: their values (m).
         sigma: the smallest singular value of A.
         bound: the stop threshold.
+        units: the coordinates' units (None: all m).
     """
     rows = "; ".join(["J_eta", *(f"d{n}/dq" for n in names)])
     why = "dead centre of the linkage"
     if "s" in names:  # the rack is a free body in a free fall
         why += "; in a free fall nothing holds the rack, which drifts under the tie-rod load"
-    return (f"actuator coordinates become singular at {at}, {driven_text(names, theta)}: "
+    return (f"actuator coordinates become singular at {at}, {driven_text(names, theta, units)}: "
             f"smallest singular value of [{rows}] {sigma:.3g} < {bound:g} ({why})")  # fmt: skip
 
 
@@ -488,7 +496,7 @@ def no_partition_message(at: str, sigma: float, bound: float, m: int) -> str:
             f"{sigma:.3g} < {bound:g}")  # fmt: skip
 
 
-def message(t: float, reason: int, values, names=(), driven=("s", "y")) -> str:
+def message(t: float, reason: int, values, names=(), driven=("s", "y"), units=None) -> str:
     """The message of a native run's stop, formatted from its reason and details.
 
     The C++ kernel returns a reason code (``_native.REASON``) and its numbers;
@@ -501,6 +509,7 @@ def message(t: float, reason: int, values, names=(), driven=("s", "y")) -> str:
         names: the joint names of the model (``pin.Model.names``), for the
             partitioned reduction's coordinates.
         driven: the actuator space's driven coordinates (("s", "y") or ("y",)).
+        units: their units (None: all m).
     """
     r, at = _native.REASON, f"t = {t:.6g} s"
     if reason == r["NOT_FINITE"]:
@@ -514,11 +523,12 @@ def message(t: float, reason: int, values, names=(), driven=("s", "y")) -> str:
         m = len(values) // 2
         theta, index = values[:m], [int(k) for k in values[m:]]
         if index[0] < 0:
-            return f"actuator-space kinematics failed at {at}, {driven_text(driven, theta)}"
+            return (f"actuator-space kinematics failed at {at}, "
+                    f"{driven_text(driven, theta, units)}")  # fmt: skip
         return (f"partitioned-space kinematics failed at {at}, "
                 f"{joint_text([names[k + 1] for k in index], theta)}")  # fmt: skip
     if reason == r["ACTUATOR_SINGULAR"]:  # theta (m values), sigma, bound
-        return singular_message(at, driven, values[:-2], values[-2], values[-1])
+        return singular_message(at, driven, values[:-2], values[-2], values[-1], units)
     if reason == r["NO_INDEPENDENT_PAIR"]:
         sigma, bound, m = values
         return no_partition_message(at, sigma, bound, int(m))
@@ -533,7 +543,7 @@ def joint_text(joints, theta) -> str:
 
 
 def status_error(
-    code: int, t: float, details, names=(), driven=("s", "y")
+    code: int, t: float, details, names=(), driven=("s", "y"), units=None
 ) -> SimulationError | None:
     """The exception a native run's status stands for (None for OK).
 
@@ -545,10 +555,11 @@ def status_error(
         details: the kernel's (reason, values) (:func:`message`).
         names: the model's joint names (:func:`message`).
         driven: the actuator space's driven coordinates (:func:`message`).
+        units: their units (:func:`message`).
     """
     if code == _native.OK:
         return None
-    message_ = message(t, *details, names, driven)
+    message_ = message(t, *details, names, driven, units)
     if code == _native.DIVERGED:
         return DivergenceError(message_, t=t)
     if code == _native.SINGULAR:
@@ -577,4 +588,6 @@ class NativeLoop:
         states, ks, done, code, t, details = self._native_call(x0, n_steps, dt, every,
                                                                first_step)  # fmt: skip
         driven = getattr(self, "driven_names", ("s", "y"))
-        return list(states), ks, done, status_error(code, t, details, self.susp.model.names, driven)
+        units = getattr(self, "driven_units", None)
+        err = status_error(code, t, details, self.susp.model.names, driven, units)
+        return list(states), ks, done, err

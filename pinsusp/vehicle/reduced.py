@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from pinsusp.dynamics.driven import DrivenRow
+from pinsusp.dynamics.driven import DrivenRow, joint_row
 from pinsusp.dynamics.partition import ActuatedSystem, PartitionedSystem, closed_loop_system
 from pinsusp.errors import InputError
 from pinsusp.formulation import FormulationBase
@@ -45,7 +45,7 @@ def rig_rows(vm) -> tuple[DrivenRow, ...]:
     for slot in vm.slots:
         axle.update(range(slot.start, slot.stop))
     names = vm.model.names
-    rows = [DrivenRow(names[i + 1], index=i) for i in range(vm.nv) if i not in axle]
+    rows = [joint_row(vm.model, names[i + 1], i) for i in range(vm.nv) if i not in axle]
     rows += [DrivenRow(f"{t.name}_z", joint=int(t.joint),
                        point=tuple(float(c) for c in t.point)) for t in vm.tyres]  # fmt: skip
     return tuple(rows)
