@@ -61,8 +61,6 @@ __all__ = [
     "MIN_RTOL",
     "Formulation",
     "Trajectory",
-    "kept_interruption",
-    "raise_unkept_run_error",
     "rk4_step",
     "run",
     "validate_default_duration",
@@ -499,42 +497,6 @@ def _adaptive_chunks(form, f, x0, n_steps, dt, every, rtol, atol, progress, stop
         raise
     if times:
         yield times, states
-
-
-def raise_unkept_run_error(tr: Trajectory) -> None:
-    """Raise ``tr``'s error, if any, for a run that keeps no partial result (a ride).
-
-    An interruption says "nothing written" instead of "the rows are kept"; an error the
-    driver passed on without a time says when: after the last valid row's time (s).
-    """
-    err = tr.error
-    if err is None:
-        return
-    if isinstance(err, InterruptedRunError):
-        raise InterruptedRunError.at(
-            err.t, kept="nothing written", rows=err.rows, partial=err.partial
-        ) from None
-    if err.t is None and len(tr.t):
-        t_last = float(tr.t[-1])
-        raise type(err)(f"run stopped after t = {t_last:.6g} s: {err}", t=t_last) from None
-    raise err
-
-
-def kept_interruption(tr: Trajectory) -> InterruptedRunError | None:
-    """``tr``'s interruption, for a run that keeps its rows (a ride); any other error raised.
-
-    A ride interrupted in its stepping loop (Ctrl-C, SIGTERM) keeps the rows recorded up
-    to the interruption: the caller computes its record pass and outputs for them and
-    raises the interruption again with its partial result (its ``t`` is the time reached).
-    Other errors are raised as :func:`raise_unkept_run_error` raises them.
-
-    Returns:
-        The :class:`~pinsusp.errors.InterruptedRunError`, or None (the run completed).
-    """
-    if isinstance(tr.error, InterruptedRunError):
-        return tr.error
-    raise_unkept_run_error(tr)
-    return None
 
 
 def _as_simulation_error(exc: Exception, t: float) -> SimulationError:

@@ -18,12 +18,8 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from pinsusp.dynamics.integrators import (
-    kept_interruption,
-    run,
-    validate_default_duration,
-    validate_times,
-)
+from pinsusp.dynamics.integrators import run, validate_default_duration, validate_times
+from pinsusp.dynamics.interruption import kept_interruption
 from pinsusp.errors import InputError, InterruptedRunError
 from pinsusp.limits import RIDE_DEFAULT_TYRE as DEFAULT_TYRE
 from pinsusp.limits import RIDE_KEEP_ROWS as KEEP_ROWS

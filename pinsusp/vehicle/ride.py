@@ -34,7 +34,8 @@ import numpy as np
 import pinocchio as pin
 
 from pinsusp.dynamics.configuration import project
-from pinsusp.dynamics.integrators import kept_interruption, run
+from pinsusp.dynamics.integrators import run
+from pinsusp.dynamics.interruption import kept_interruption
 from pinsusp.errors import DivergenceError, InputError, InterruptedRunError
 from pinsusp.formulation import FormulationBase
 from pinsusp.limits import RIDE_MAX_DEFAULT_DT, UNILATERAL_STEP_POLE_PRODUCT, step_for_pole
