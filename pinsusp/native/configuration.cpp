@@ -193,20 +193,8 @@ namespace pinsusp_native
       tree_solve_lt(kkt_jt_.col(c).data());
     // D = Y^T Y (lower triangle), cut pair by cut pair on the rows both may fill
     kkt_d_.setZero();
-    for (const auto & pr : kkt_pairs_)
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-        {
-          const Eigen::Index r = 3 * pr.l + i, c = 3 * pr.k + j;
-          if (r < c)
-            continue;
-          const double * yr = kkt_jt_.col(r).data();
-          const double * yc = kkt_jt_.col(c).data();
-          double sum = 0.0;
-          for (const Eigen::Index row : pr.rows)
-            sum += yr[row] * yc[row];
-          kkt_d_(r, c) = sum;
-        }
+    pair_products(
+      kkt_pairs_, [this](Eigen::Index c, Eigen::Index row) { return kkt_jt_(row, c); }, kkt_d_);
     kkt_dl_.compute(kkt_d_);
     kkt_rhs_.noalias() -= kkt_jt_.transpose() * kkt_f_;
     lambda_ = kkt_dl_.solve(kkt_rhs_);

@@ -575,13 +575,13 @@ namespace pinsusp_native
     double element_force(
       const Element & el, const VectorXd & q, const VectorXd & v, VectorXd & tau, bool dampers,
       double t);
-    // The four-post projection (kkt_, model.cpp): closure_error's e_ and jc_ at q, each
-    // cut's columns on its own support only, then the projection on J J^T summed cut pair
-    // by cut pair on shared columns (kkt_pairs_); no allocation.
+    // project()'s closure error and J J^T (model.cpp): on a four-post model (kkt_)
+    // closure_error's e_ and jc_ at q with each cut's columns on its own support only
+    // (cut_system) and J J^T summed cut pair by cut pair on shared columns (gram_cuts,
+    // kkt_pairs_), no allocation; else the dense forms.
+    void closure_at(const VectorXd & q);
+    bool factor_gram();
     void cut_system(const VectorXd & q);
-    bool project_cuts(
-      VectorXd & q, VectorXd & v, double position_tol, double velocity_tol, int max_iter,
-      int & reason, double & value, bool * changed);
     bool gram_cuts();
     MatrixXd gram_m_;
     VectorXd gram_x_, jv_, rate_q_, rate_v_, jz_, g_, proj_q_, proj_v_;
@@ -636,6 +636,25 @@ namespace pinsusp_native
       Eigen::Index k, l;
       std::vector<Eigen::Index> rows;
     };
+    // out(r, c) = sum over the pair's shared indices i of at(r, i) at(c, i), for the 3 x 3
+    // block of each cut pair (l, k), lower triangle (r >= c) only: J J^T (at = J's entries)
+    // and Y^T Y (at = Y's, transposed) on the entries two cuts may both fill.
+    template <class At>
+    static void pair_products(const std::vector<CutPair> & pairs, At at, MatrixXd & out)
+    {
+      for (const auto & pr : pairs)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+          {
+            const Eigen::Index r = 3 * pr.l + i, c = 3 * pr.k + j;
+            if (r < c)
+              continue;
+            double sum = 0.0;
+            for (const Eigen::Index shared : pr.rows)
+              sum += at(r, shared) * at(c, shared);
+            out(r, c) = sum;
+          }
+    }
     std::vector<CutPair> kkt_pairs_;
     MatrixXd kkt_l_, kkt_jt_, kkt_d_; // M = L^T L with L's tree sparsity, L_ki in (i, k)
     VectorXd kkt_f_, kkt_rhs_, lambda_;

@@ -579,15 +579,33 @@ namespace pinsusp_native
     pin::getConstraintsJacobian(model_, data_, m_.cuts, cdatas_, jac);
   }
 
+  // The closure error e_ and its Jacobian jc_ at q: on a four-post model each cut's columns
+  // on its own support (cut_system), else every cut's over the whole tree (closure_error).
+  void Solver::closure_at(const VectorXd & q)
+  {
+    if (kkt_)
+      cut_system(q);
+    else
+      closure_error(q, e_, jc_);
+  }
+
+  // The Cholesky of J J^T at the last closure_at: cut pair by cut pair on shared columns on
+  // a four-post model (gram_cuts), else the dense product; false if J lost rank.
+  bool Solver::factor_gram()
+  {
+    if (kkt_)
+      return gram_cuts();
+    gram_.compute(jc_ * jc_.transpose());
+    return gram_.info() == Eigen::Success;
+  }
+
   bool Solver::project(
     VectorXd & q, VectorXd & v, double position_tol, double velocity_tol, int max_iter,
     int & reason, double & value, bool * changed)
   {
-    if (kkt_)
-      return project_cuts(q, v, position_tol, velocity_tol, max_iter, reason, value, changed);
     if (changed)
       *changed = false;
-    closure_error(q, e_, jc_);
+    closure_at(q);
     double err = e_.norm();
     bool have_chol = false;
     int it = 0;
@@ -599,38 +617,33 @@ namespace pinsusp_native
         value = err;
         return false;
       }
-      gram_.compute(jc_ * jc_.transpose());
-      if (gram_.info() != Eigen::Success)
+      if (!factor_gram())
       {
         reason = JACOBIAN_RANK;
         return false;
       }
       have_chol = true;
-      q += jc_.transpose() * gram_.solve(e_);
+      gram_x_ = e_;
+      gram_.solveInPlace(gram_x_);
+      q.noalias() += jc_.transpose() * gram_x_;
       if (changed)
         *changed = true;
       ++it;
+      closure_at(q); // the Jacobian at the new point (in the quadratic zone e is not used)
       if (err < QUADRATIC_ZONE)
-      {
-        closure_error(q, e_, jc_); // the Jacobian at the new point (e is not used)
         break;
-      }
-      closure_error(q, e_, jc_);
       err = e_.norm();
     }
-    const VectorXd jv = jc_ * v;
-    if (!(jv.norm() <= velocity_tol))
+    jv_.noalias() = jc_ * v;
+    if (!(jv_.norm() <= velocity_tol))
     {
-      if (!have_chol)
+      if (!have_chol && !factor_gram())
       {
-        gram_.compute(jc_ * jc_.transpose());
-        if (gram_.info() != Eigen::Success)
-        {
-          reason = JACOBIAN_RANK;
-          return false;
-        }
+        reason = JACOBIAN_RANK;
+        return false;
       }
-      v -= jc_.transpose() * gram_.solve(jv);
+      gram_.solveInPlace(jv_);
+      v.noalias() -= jc_.transpose() * jv_;
       if (changed)
         *changed = true;
     }
@@ -677,72 +690,10 @@ namespace pinsusp_native
   // J J^T (lower triangle) on the columns each pair of cuts shares, then its Cholesky.
   bool Solver::gram_cuts()
   {
-    for (const auto & pr : kkt_pairs_)
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-        {
-          const Eigen::Index r = 3 * pr.l + i, c = 3 * pr.k + j;
-          if (r < c)
-            continue;
-          double sum = 0.0;
-          for (const Eigen::Index col : pr.rows)
-            sum += jc_(r, col) * jc_(c, col);
-          gram_m_(r, c) = sum;
-        }
+    pair_products(kkt_pairs_, [this](Eigen::Index r, Eigen::Index col) { return jc_(r, col); },
+                  gram_m_);
     gram_.compute(gram_m_);
     return gram_.info() == Eigen::Success;
-  }
-
-  // project()'s iteration on cut_system and gram_cuts.
-  bool Solver::project_cuts(
-    VectorXd & q, VectorXd & v, double position_tol, double velocity_tol, int max_iter,
-    int & reason, double & value, bool * changed)
-  {
-    if (changed)
-      *changed = false;
-    cut_system(q);
-    double err = e_.norm();
-    bool have_chol = false;
-    int it = 0;
-    while (!(err <= position_tol))
-    {
-      if (it == max_iter || !std::isfinite(err))
-      {
-        reason = PROJECTION_FAILED;
-        value = err;
-        return false;
-      }
-      if (!gram_cuts())
-      {
-        reason = JACOBIAN_RANK;
-        return false;
-      }
-      have_chol = true;
-      gram_x_ = e_;
-      gram_.solveInPlace(gram_x_);
-      q.noalias() += jc_.transpose() * gram_x_;
-      if (changed)
-        *changed = true;
-      ++it;
-      cut_system(q); // the Jacobian at the new point
-      if (err < QUADRATIC_ZONE)
-        break;
-      err = e_.norm();
-    }
-    jv_.noalias() = jc_ * v;
-    if (!(jv_.norm() <= velocity_tol))
-    {
-      if (!have_chol && !gram_cuts())
-      {
-        reason = JACOBIAN_RANK;
-        return false;
-      }
-      gram_.solveInPlace(jv_);
-      v.noalias() -= jc_.transpose() * jv_;
-      if (changed)
-        *changed = true;
-    }
-    return true;
   }
 
 } // namespace pinsusp_native
