@@ -151,7 +151,11 @@ class VehicleModes:
 
 
 def chain_rows(vm: VehicleModel) -> list[int]:
-    """The vehicle model's v indices of the bar mounts' chain coordinates (both axles)."""
+    """The vehicle model's v indices of the axles' held chain coordinates (both axles).
+
+    Every chain the axle's rigid kinematics hold at 0 (:attr:`pinsusp.axle.model.Axle.held`):
+    the bar mounts' and a bushed corner's bushing chains, all condensed as the module says.
+    """
     return [s.start + list(s.kept).index(int(i)) for s in vm.slots for i in s.axle.held]
 
 

@@ -317,7 +317,8 @@ def bar_half_inertia(axle: Axle) -> list[tuple[int, pin.Inertia]]:
     out = []
     for j, p, other in zip(joints, ends, ends[::-1], strict=True):
         u = (other - p) / span
-        axial, transverse = mass * d * d / 8.0, mass * (3.0 * d * d / 16.0 + half * half) / 12.0
+        # a solid cylinder: m r^2 / 2 about its axis, m (3 r^2 + l^2) / 12 across it, r = d / 2
+        axial, transverse = mass * d * d / 8.0, mass * (3.0 * d * d / 4.0 + half * half) / 12.0
         world = transverse * np.eye(3) + (axial - transverse) * np.outer(u, u)
         rot = data.oMi[j].rotation
         com = data.oMi[j].actInv(p + 0.5 * half * u)
@@ -445,7 +446,7 @@ def build_rig_model(
         start = model.nv
         where, kept = _hang(model, axle, f"{pos}_", body, np.asarray(off, dtype=float) - cg)
         cuts += [_cut(cm, where) for cm in axle.constraint_list]
-        if bar_mass or (bar_mass is None and axle.held):
+        if bar_mass or (bar_mass is None and axle.bar is not None and axle.bar.mounts is not None):
             _add_bar_mass(model, axle, f"{pos}_")
         context = AxleStatics(axle, rack=0.0)
         elements = [_vehicle_group(e) for e in context.elements
