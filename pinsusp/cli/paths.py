@@ -7,12 +7,12 @@ __all__ = [
     "check_distinct",
     "check_file_kind",
     "check_input_file",
-    "file_kind",
     "output_path",
 ]
 
-#: The kinds of file (:func:`file_kind`) each command takes as its MODEL/FILE; a command not
-#: named takes a corner file (a hardpoint file, a Chrono file or a built-in name).
+#: The kinds of file (:func:`pinsusp.corner.hardpoint_reader.file_kind`) each command takes
+#: as its MODEL/FILE; a command not named takes a corner file (a hardpoint file, a Chrono
+#: file or a built-in name).
 ACCEPTS = {
     "axle": ("axle",),
     "vehicle": ("vehicle",),
@@ -45,38 +45,13 @@ def check_input_file(path: str | None) -> None:
         raise InputError(input_file_problem(path, "file"))
 
 
-def file_kind(path: str) -> str | None:
-    """What a TOML file is by its content: ``"vehicle"``, ``"axle"``, ``"corner"``, or None.
-
-    A vehicle file has a ``wheelbase`` and ``[front]``/``[rear]`` tables naming an ``axle``
-    (as :func:`pinsusp.vehicle.file.is_vehicle_file`), an axle file a ``corner`` key (as the
-    workbench's ``is_axle_file``), a corner file a ``kind`` or ``hardpoints`` key.  Anything
-    else (no readable ``.toml`` file, an empty one) is None: the command's reader says why.
-    """
-    import tomllib
-    from pathlib import Path
-
-    p = Path(path)
-    if p.suffix.lower() != ".toml" or not p.is_file():
-        return None
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        return None
-    ends = [doc.get(k) for k in ("front", "rear")]
-    if "wheelbase" in doc and all(isinstance(t, dict) and "axle" in t for t in ends):
-        return "vehicle"
-    if "corner" in doc:
-        return "axle"
-    return "corner" if "kind" in doc or "hardpoints" in doc else None
-
-
 def check_file_kind(path: str | None, command: str) -> None:
     """Refuse a file of a kind ``command`` does not take (an axle file given to ``kc``, ...).
 
     Raises:
         InputError: one line naming the file, its kind and the command that takes it.
     """
+    from pinsusp.corner.hardpoint_reader import file_kind
     from pinsusp.errors import InputError
 
     kind = file_kind(path) if path else None

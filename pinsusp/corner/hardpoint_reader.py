@@ -36,6 +36,7 @@ __all__ = [
     "Reader",
     "check_coincident",
     "check_inertia",
+    "file_kind",
     "inertia_to0",
     "parse_document",
     "to0",
@@ -244,3 +245,26 @@ def check_inertia(rd: Reader, key: str, diag, products) -> None:
             f"{a:.6g} + {b:.6g} < {c:.6g} by {c - a - b:.3g}, more than the rounding "
             f"tolerance {INERTIA_RTOL:g} of the trace ({tol:.3g})",
         )
+
+
+def file_kind(path: str | Path) -> str | None:
+    """What a model file is by its content: ``"vehicle"``, ``"axle"``, ``"corner"``, or None.
+
+    A vehicle file has a ``wheelbase`` and ``[front]`` and ``[rear]`` tables each naming an
+    ``axle``; an axle file a ``corner`` key; a corner (hardpoint) file a ``kind`` or
+    ``hardpoints`` key; the name is not looked at.  Anything unreadable, or none of these (a
+    Chrono file, an empty one), is None: the caller's reader then says why.
+    """
+    p = Path(path)
+    if not p.is_file():
+        return None
+    try:
+        doc = parse_document(p)
+    except ModelFileError:
+        return None
+    ends = [doc.get(k) for k in ("front", "rear")]  # pinsusp.vehicle.file.AXLES
+    if "wheelbase" in doc and all(isinstance(t, dict) and "axle" in t for t in ends):
+        return "vehicle"
+    if "corner" in doc:
+        return "axle"
+    return "corner" if "kind" in doc or "hardpoints" in doc else None

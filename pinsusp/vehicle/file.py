@@ -45,7 +45,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from pinsusp.corner.hardpoint_reader import Reader, parse_document
+from pinsusp.corner.hardpoint_reader import Reader, file_kind, parse_document
 from pinsusp.errors import ModelFileError
 from pinsusp.io import input_file_problem
 
@@ -172,15 +172,7 @@ def is_vehicle_file(path: str | Path) -> bool:
     ``axle`` key (a corner or an axle file has none of them); the name is not looked at.
     Anything unreadable is not a vehicle file (the caller's loader then says why).
     """
-    p = Path(path)
-    if not p.is_file():
-        return False
-    try:
-        doc = parse_document(p)
-    except ModelFileError:
-        return False
-    tables = [doc.get(k) for k in AXLES]
-    return "wheelbase" in doc and all(isinstance(t, dict) and "axle" in t for t in tables)
+    return file_kind(path) == "vehicle"
 
 
 def read_vehicle_file(path: str | Path) -> VehicleFile:

@@ -93,16 +93,10 @@ _CORNER_KEYS = ("corner", "right")
 
 
 def is_axle_file(model: str) -> bool:
-    """Whether MODEL is a path to an axle file (a TOML file with a ``corner`` key)."""
-    import tomllib
+    """Whether MODEL is a path to an axle file (a ``corner`` key: ``file_kind``)."""
+    from pinsusp.corner.hardpoint_reader import file_kind
 
-    p = Path(model)
-    if p.suffix != ".toml" or not p.is_file():
-        return False
-    try:
-        return "corner" in tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        return False
+    return file_kind(model) == "axle"
 
 
 @dataclass(frozen=True)
