@@ -70,6 +70,23 @@ def _close(a, b) -> None:
     assert a.shape == b.shape and np.max(np.abs(a - b), initial=0.0) <= TOL * scale
 
 
+def _kept_csv_time(out: Path, full_csv: Path, n: int, *, shorter: bool = False) -> float:
+    """The kept CSV's last time (s), after checking it is the complete CSV's first n rows.
+
+    Same header, exactly n rows (fewer than the complete run's when ``shorter``), each
+    column equal to the complete run's to :data:`TOL` of its scale.
+    """
+    rows, full = list(csv.reader(out.open())), list(csv.reader(full_csv.open()))
+    assert rows[0] == full[0] and len(rows) == 1 + n
+    if shorter:
+        assert len(rows) < len(full)
+    kept = np.array(rows[1:], dtype=float)
+    ref = np.array(full[1 : len(rows)], dtype=float)
+    for j in range(kept.shape[1]):
+        _close(kept[:, j], ref[:, j])
+    return float(kept[-1, 0])
+
+
 # ---------------------------------------------------------------------------- corner
 def _corner():
     from pinsusp.ride.rig import RigParameters, build_rig
@@ -123,14 +140,7 @@ def test_corner_ride_cli_writes_the_kept_rows(sig, monkeypatch, capsys, tmp_path
     cap = capsys.readouterr()
     payload = json.loads(cap.out)
     assert payload["completed"] is False and "rows kept" in payload["metrics"]["over"]
-    rows = list(csv.reader(out.open()))
-    full = list(csv.reader(full_csv.open()))
-    assert rows[0] == full[0] and len(rows) == 1 + stop.rows
-    kept = np.array(rows[1:], dtype=float)
-    ref = np.array(full[1 : len(rows)], dtype=float)
-    for j in range(kept.shape[1]):
-        _close(kept[:, j], ref[:, j])
-    t = kept[-1, 0]
+    t = _kept_csv_time(out, full_csv, stop.rows)
     assert payload["t_reached"] == pytest.approx(t, abs=1e-12)
     written = payload["files"]
     assert str(out) in written and any(f.endswith(".png") for f in written)
@@ -181,13 +191,7 @@ def test_four_post_ride_cli_writes_the_kept_rows(loop, space, monkeypatch, capsy
     payload = json.loads(cap.out)
     assert payload["completed"] is False and payload["settings"]["loop"] == loop
     assert "rows kept" in payload["metrics"]["over"]
-    rows, full = list(csv.reader(out.open())), list(csv.reader(full_csv.open()))
-    assert rows[0] == full[0] and len(rows) == 1 + stop.rows < len(full)
-    kept = np.array(rows[1:], dtype=float)
-    ref = np.array(full[1 : len(rows)], dtype=float)
-    for j in range(kept.shape[1]):
-        _close(kept[:, j], ref[:, j])
-    t = kept[-1, 0]
+    t = _kept_csv_time(out, full_csv, stop.rows, shorter=True)
     assert payload["t_reached"] == pytest.approx(t, abs=1e-12)
     assert cap.err == (
         f"pinsusp: error: interrupted at t = {t:.6g} s (Ctrl-C); the rows up to it are "
