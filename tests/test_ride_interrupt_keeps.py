@@ -198,3 +198,24 @@ def test_four_post_ride_cli_writes_the_kept_rows(loop, space, monkeypatch, capsy
         f"written to {out}\n"
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fp.csv", "full.csv"]
+
+
+def test_the_text_of_a_ride_with_no_right_hand_side_counted():
+    """An interruption before the first counted right-hand side: the text says so.
+
+    Property: the kept rows' metrics have no cost ratio (``speed.ratio`` None: nothing to
+    divide by); the text output names that instead of failing to format it (the CLI's
+    SIGTERM test met a traceback there when the signal came inside the first chunk).
+    """
+    import copy
+    import dataclasses
+
+    from pinsusp.ride.text import ride_text
+
+    rig, road = _corner()
+    res = ride(rig, road, duration=0.004, dt=1e-3)
+    metrics = copy.deepcopy(res.metrics)
+    metrics["speed"]["ratio"] = None
+    text = ride_text(dataclasses.replace(res, metrics=metrics))
+    assert "no right-hand side counted" in text and "x bare constraintDynamics" not in text
+    assert "x bare constraintDynamics" in ride_text(res)

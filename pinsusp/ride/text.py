@@ -203,7 +203,7 @@ def ride_text(res) -> str:
         f"                             (W_road {eb['road_work']:.3f} J, "
         f"W_damp {eb['dissipated']:.3f} J)",
         f"  speed                      {sp['wall_s']:.3f} s wall, {sp['rhs_evaluations']} rhs, "
-        f"{sp['ratio']:.2f} x bare constraintDynamics ({sp['loop']} loop); road table "
+        f"{_ratio_text(sp['ratio'])} ({sp['loop']} loop); road table "
         f"{sp['road_table_s']:.3f} s, records {sp['records_s']:.3f} s",
     ]
     if m.get("road_psd_log10_ratio_mean") is not None:
@@ -228,3 +228,13 @@ def ride_text(res) -> str:
     if m.get("stiffness_warning"):
         lines.append(f"  note: {m['stiffness_warning']}")
     return "\n".join(lines)
+
+
+def _ratio_text(ratio: float | None) -> str:
+    """The cost per right-hand side against a bare constraintDynamics call, or why none.
+
+    None when no right-hand side was counted (a run interrupted before its first one).
+    """
+    if ratio is None:
+        return "no right-hand side counted"
+    return f"{ratio:.2f} x bare constraintDynamics"
